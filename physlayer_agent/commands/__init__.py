@@ -1,0 +1,1 @@
+"""One module per ``physlayer`` subcommand: ``register(subparsers)`` and ``run(args)``."""

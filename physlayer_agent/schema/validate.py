@@ -1,0 +1,196 @@
+"""Validation of a plan in three passes, every problem reported with where, what, allowed.
+
+1. jsonschema against the canonical schema (all errors, with JSON pointers);
+2. pydantic (cross-field rules the schema cannot say: the task's sub-object, NaN);
+3. semantics against a Scene when one is given (ids exist, positions inside the image).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from ..errors import InputFileError, Problem
+from .plan import AnimationPlan
+from .registry import json_schema
+from .scene import Scene
+
+__all__ = ["load_json", "validate_plan", "pointer", "pydantic_problems"]
+
+
+def load_json(path: str | Path) -> Any:
+    """Read a JSON file, raising InputFileError naming the file and what is wrong."""
+    p = Path(path)
+    if not p.exists():
+        raise InputFileError(p, "no such file")
+    if p.is_dir():
+        raise InputFileError(p, "is a folder, expected a JSON file")
+    try:
+        text = p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputFileError(p, f"cannot be read as UTF-8 text ({e.__class__.__name__})") from None
+    if not text.strip():
+        raise InputFileError(p, "is empty, expected a JSON object")
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as e:
+        raise InputFileError(p, f"is not valid JSON: {e.msg} at line {e.lineno} column {e.colno}") from None
+
+
+def pointer(parts) -> str:
+    out = ""
+    for p in parts:
+        out += "/" + str(p).replace("~", "~0").replace("/", "~1")
+    return out or "/"
+
+
+@lru_cache(maxsize=None)
+def _validator(name: str):
+    from jsonschema import Draft202012Validator
+
+    return Draft202012Validator(json_schema(name))
+
+
+def _short(value: Any) -> Any:
+    text = json.dumps(value, default=str)
+    return value if len(text) <= 80 else text[:77] + "..."
+
+
+def _allowed(err) -> str | None:
+    v, s = err.validator, err.validator_value
+    if v in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
+        sch = err.schema
+        lo = sch.get("minimum", sch.get("exclusiveMinimum"))
+        hi = sch.get("maximum", sch.get("exclusiveMaximum"))
+        if lo is not None and hi is not None:
+            return f"{lo} to {hi}"
+        return {"minimum": ">= ", "maximum": "<= ", "exclusiveMinimum": "> ", "exclusiveMaximum": "< "}[v] + str(s)
+    if v == "enum":
+        return "one of " + ", ".join(map(str, s))
+    if v == "type":
+        return f"type {s}"
+    if v == "additionalProperties":
+        return "known fields: " + ", ".join(err.schema.get("properties", {}))
+    if v == "required":
+        return "required: " + ", ".join(s)
+    if v in ("minItems", "maxItems", "minLength", "maxLength"):
+        return f"{v} {s}"
+    if v == "pattern":
+        return f"matches {s}"
+    if v == "anyOf":
+        return "null or a valid value (see the schema)"
+    return None
+
+
+def _schema_problems(data: Any, name: str) -> list[Problem]:
+    probs = []
+    for err in sorted(_validator(name).iter_errors(data), key=lambda e: list(map(str, e.absolute_path))):
+        loc = pointer(err.absolute_path)
+        if err.validator == "additionalProperties":
+            extra = sorted(set(err.instance) - set(err.schema.get("properties", {})))
+            for key in extra:
+                probs.append(Problem(pointer([*err.absolute_path, key]), "unknown field", None, _allowed(err)))
+            continue
+        if err.validator == "required":
+            missing = err.message.split("'")[1] if "'" in err.message else err.message
+            probs.append(Problem(pointer([*err.absolute_path, missing]), "required field is missing", None, None))
+            continue
+        if err.validator == "anyOf" and err.context:  # report the most specific branch error
+            best = min(err.context, key=lambda e: len(e.schema_path))
+            probs.append(Problem(loc, best.message, _short(err.instance), _allowed(best)))
+            continue
+        probs.append(Problem(loc, err.message, _short(err.instance), _allowed(err)))
+    return probs
+
+
+def pydantic_problems(exc: ValidationError) -> list[Problem]:
+    probs = []
+    for e in exc.errors():
+        loc = pointer([p for p in e["loc"]])
+        msg = e["msg"].removeprefix("Value error, ")
+        probs.append(Problem(loc, msg, _short(e.get("input")) if e["type"] != "missing" else None, None, "model"))
+    return probs
+
+
+def _non_finite(data: Any, path=()) -> list[Problem]:
+    if isinstance(data, float) and not math.isfinite(data):
+        return [Problem(pointer(path), "number is not finite", str(data), "a finite number", "schema")]
+    if isinstance(data, dict):
+        return [p for k, v in data.items() for p in _non_finite(v, (*path, k))]
+    if isinstance(data, list):
+        return [p for i, v in enumerate(data) for p in _non_finite(v, (*path, i))]
+    return []
+
+
+def _semantic(plan: AnimationPlan, scene: Scene) -> list[Problem]:
+    probs: list[Problem] = []
+    scene_ids = set(scene.object_ids)
+    inserted = plan.insert.object_id if plan.insert else None
+    known = scene_ids | ({inserted} if inserted else set())
+    listing = ", ".join(sorted(scene_ids)) or "(none)"
+
+    def need(loc: str, oid: str | None, pool: set[str] = known) -> None:
+        if oid is not None and oid not in pool:
+            probs.append(Problem(loc, f"object id {oid!r} is not in the scene", oid, f"one of {listing}", "semantic"))
+
+    for i, t in enumerate(plan.targets):
+        need(f"/targets/{i}", t)
+    for i, o in enumerate(plan.objects):
+        need(f"/objects/{i}/object_id", o.object_id)
+    for i, e in enumerate(plan.expectations):
+        need(f"/expectations/{i}/object_id", e.object_id)
+        need(f"/expectations/{i}/other_id", e.other_id)
+        if e.kind == "collides" and e.other_id is None:
+            probs.append(Problem(f"/expectations/{i}/other_id", "collides needs other_id", None, "an object id", "semantic"))
+    if plan.control:
+        for i, a in enumerate(plan.control.actions):
+            need(f"/control/actions/{i}/object_id", a.object_id)
+            if a.object_id in scene_ids and not scene.object(a.object_id).movable:
+                probs.append(Problem(f"/control/actions/{i}/object_id", "object is not movable", a.object_id, "a movable object", "semantic"))
+    if plan.remove:
+        for i, oid in enumerate(plan.remove.object_ids):
+            need(f"/remove/object_ids/{i}", oid, scene_ids)
+    if plan.insert:
+        ins = plan.insert
+        if ins.object_id in scene_ids:
+            probs.append(Problem("/insert/object_id", "id already used by a scene object", ins.object_id, "a new id", "semantic"))
+        W, H = scene.image.width, scene.image.height
+        if not (0 <= ins.position.x < W):
+            probs.append(Problem("/insert/position/x", "position outside the image", ins.position.x, f"0 to {W}", "semantic"))
+        if not (-H <= ins.position.y < H):  # above the frame is allowed: things can drop in
+            probs.append(Problem("/insert/position/y", "position outside the image", ins.position.y, f"{-H} to {H}", "semantic"))
+        if ins.sprite == "cutout":
+            if ins.source_object_id is None:
+                probs.append(Problem("/insert/source_object_id", "cutout needs source_object_id", None, f"one of {listing}", "semantic"))
+            else:
+                need("/insert/source_object_id", ins.source_object_id, scene_ids)
+        if ins.sprite == "image" and not ins.image_file:
+            probs.append(Problem("/insert/image_file", "sprite=image needs image_file", None, "a path to an RGBA image", "semantic"))
+        if ins.sprite == "primitive" and ins.primitive is None:
+            probs.append(Problem("/insert/primitive", "sprite=primitive needs primitive", None, "sphere, box or cylinder", "semantic"))
+    return probs
+
+
+def validate_plan(data: Any, scene: Scene | None = None) -> tuple[AnimationPlan | None, list[Problem]]:
+    """Validate a plan (a dict, or a path to plan.json). Returns the plan when valid."""
+    if isinstance(data, (str, Path)):
+        data = load_json(data)
+    if not isinstance(data, dict):
+        return None, [Problem("/", "a plan is a JSON object", type(data).__name__, "an object")]
+    probs = _non_finite(data) + _schema_problems(data, "plan")
+    try:
+        plan = AnimationPlan.model_validate(data)
+    except ValidationError as e:
+        seen = {p.loc for p in probs}
+        probs += [p for p in pydantic_problems(e) if p.loc not in seen]
+        return None, probs
+    if probs:
+        return None, probs
+    if scene is not None:
+        probs = _semantic(plan, scene)
+    return (plan if not probs else None), probs

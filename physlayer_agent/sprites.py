@@ -1,0 +1,134 @@
+"""Sprites for inserted objects: an RGBA picture and its mask, from an InsertSpec.
+
+Physics takes the mask (the collision shape) and the renderer takes the picture, so both
+see the same object. Primitives are drawn flat-coloured with a soft edge; the renderer
+shades them from the scene's light.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputFileError, UserError
+from .schema.plan import InsertSpec
+
+__all__ = ["Sprite", "COLORS", "parse_color", "make_sprite"]
+
+COLORS: dict[str, tuple[int, int, int]] = {
+    "red": (205, 40, 40), "green": (50, 160, 70), "blue": (45, 90, 200), "yellow": (235, 200, 40),
+    "orange": (240, 130, 30), "purple": (130, 60, 170), "pink": (235, 120, 170), "white": (235, 235, 230),
+    "black": (30, 30, 32), "grey": (128, 128, 128), "gray": (128, 128, 128), "brown": (120, 75, 40),
+    "cyan": (40, 190, 210), "magenta": (200, 40, 160), "gold": (212, 175, 55), "silver": (190, 190, 198),
+    "beige": (225, 205, 170), "navy": (30, 40, 100), "teal": (30, 128, 128), "lime": (140, 210, 50),
+}
+
+
+def parse_color(text: str | None, default: tuple[int, int, int] = (205, 40, 40)) -> tuple[int, int, int]:
+    """A colour name ('red'), a phrase containing one ('bright red'), or '#rrggbb'."""
+    if not text:
+        return default
+    t = text.strip().lower()
+    if t.startswith("#") and len(t) == 7:
+        try:
+            return tuple(int(t[i : i + 2], 16) for i in (1, 3, 5))  # type: ignore[return-value]
+        except ValueError:
+            raise UserError(f"insert.color: {text!r} is not a #rrggbb colour") from None
+    for word in t.replace("-", " ").split():
+        if word in COLORS:
+            return COLORS[word]
+    return default
+
+
+@dataclass
+class Sprite:
+    rgba: np.ndarray  # HxWx4 uint8, RGB order, alpha 0..255
+    shape: str  # circle | box | polygon: how physics should model it
+
+    @property
+    def mask(self) -> np.ndarray:
+        return self.rgba[..., 3] >= 128
+
+    @property
+    def size(self) -> tuple[int, int]:
+        return self.rgba.shape[1], self.rgba.shape[0]
+
+
+def _primitive(spec: InsertSpec) -> Sprite:
+    w = max(2, int(round(spec.size_px)))
+    kind = spec.primitive or "sphere"
+    h = w if kind == "sphere" else max(2, int(round(spec.size_px * spec.aspect)))
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    cx, cy = (w - 1) / 2, (h - 1) / 2
+    if kind == "sphere":
+        r = w / 2
+        dist = np.hypot(xx - cx, yy - cy)
+        alpha = np.clip(r - dist + 0.5, 0, 1)  # one-pixel anti-aliased edge
+        shape = "circle"
+    else:
+        alpha = np.ones((h, w), np.float32)
+        shape = "box"
+    rgba = np.zeros((h, w, 4), np.uint8)
+    rgba[..., :3] = parse_color(spec.color or spec.label)
+    rgba[..., 3] = (alpha * 255).round().astype(np.uint8)
+    return Sprite(rgba, shape)
+
+
+def _from_file(spec: InsertSpec, base: Path | None) -> Sprite:
+    import cv2
+
+    path = Path(spec.image_file or "")
+    if base is not None and not path.is_absolute():
+        path = base / path
+    if not path.is_file():
+        raise InputFileError(path, "insert.image_file: no such image")
+    img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if img is None or img.size == 0:
+        raise InputFileError(path, "insert.image_file: not a readable image")
+    if img.ndim == 2:
+        img = cv2.cvtColor(img, cv2.COLOR_GRAY2BGRA)
+    elif img.shape[2] == 3:
+        img = cv2.cvtColor(img, cv2.COLOR_BGR2BGRA)
+    rgba = cv2.cvtColor(img, cv2.COLOR_BGRA2RGBA)
+    if rgba.dtype != np.uint8:
+        rgba = (rgba / 257).astype(np.uint8)
+    scale = spec.size_px / rgba.shape[1]
+    size = (max(2, round(rgba.shape[1] * scale)), max(2, round(rgba.shape[0] * scale)))
+    rgba = cv2.resize(rgba, size, interpolation=cv2.INTER_AREA)
+    if not (rgba[..., 3] >= 128).any():
+        raise InputFileError(path, "insert.image_file: the image is fully transparent")
+    return Sprite(rgba, "polygon")
+
+
+def _cutout(spec: InsertSpec, run_path: Path) -> Sprite:
+    import cv2
+
+    from .schema.scene import Scene
+
+    scene = Scene.model_validate_json((run_path / "scene.json").read_text())
+    try:
+        obj = scene.object(spec.source_object_id or "")
+    except KeyError:
+        raise UserError(f"insert.source_object_id: {spec.source_object_id!r} is not in the scene; "
+                        f"one of {', '.join(scene.object_ids)}") from None
+    photo = cv2.cvtColor(cv2.imread(str(run_path / scene.image.path)), cv2.COLOR_BGR2RGB)
+    mask = cv2.imread(str(run_path / obj.mask), cv2.IMREAD_GRAYSCALE)
+    x0, y0, x1, y1 = (int(v) for v in (obj.box.x0, obj.box.y0, np.ceil(obj.box.x1), np.ceil(obj.box.y1)))
+    rgba = np.dstack([photo[y0:y1, x0:x1], mask[y0:y1, x0:x1]])
+    scale = spec.size_px / rgba.shape[1]
+    size = (max(2, round(rgba.shape[1] * scale)), max(2, round(rgba.shape[0] * scale)))
+    return Sprite(cv2.resize(rgba, size, interpolation=cv2.INTER_AREA), "polygon")
+
+
+def make_sprite(spec: InsertSpec, run_path: str | Path | None = None) -> Sprite:
+    """The inserted object's picture; ``run_path`` resolves cut-outs and relative files."""
+    base = Path(run_path) if run_path is not None else None
+    if spec.sprite == "image":
+        return _from_file(spec, base)
+    if spec.sprite == "cutout":
+        if base is None:
+            raise UserError("insert.sprite=cutout needs a run folder with scene.json")
+        return _cutout(spec, base)
+    return _primitive(spec)

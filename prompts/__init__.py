@@ -1,0 +1,1 @@
+"""Versioned prompt templates, shipped as package data (``physlayer_agent.prompts``)."""
