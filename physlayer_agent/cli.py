@@ -61,6 +61,11 @@ def main(argv: list[str] | None = None) -> int:
     except PhysLayerError as e:
         print(f"physlayer {args.command}: {e}", file=sys.stderr)
         return e.exit_code
+    except BrokenPipeError:  # `physlayer schema plan | head`: the reader left, not an error
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except KeyboardInterrupt:
         print(f"physlayer {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -1,0 +1,155 @@
+"""Reading the inputs of analyze: the photo and a user depth file, with limits.
+
+Everything a user names is checked here, before any artifact is written, so a bad input
+fails fast with a message naming the file and what is wrong (never a traceback, never a
+half-written run folder).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputFileError
+
+__all__ = ["DEFAULT_MAX_PIXELS", "load_image", "as_rgb", "load_depth_file", "fill_invalid"]
+
+DEFAULT_MAX_PIXELS = 40_000_000  # 40 MP: above this GrabCut/inpainting memory gets silly
+
+
+def _check_pixels(source, width: int, height: int, max_pixels: int) -> None:
+    if width <= 0 or height <= 0:
+        raise InputFileError(source, f"image has 0 pixels ({width}x{height}); need at least 1x1")
+    if width * height > max_pixels:
+        raise InputFileError(
+            source,
+            f"image is {width}x{height} = {width * height / 1e6:.1f} MP, over the limit of "
+            f"{max_pixels / 1e6:.1f} MP (raise it with --max-pixels)",
+        )
+
+
+def as_rgb(array, source: str = "<array>", max_pixels: int = DEFAULT_MAX_PIXELS) -> np.ndarray:
+    """An in-memory picture -> contiguous HxWx3 uint8 RGB (grey and RGBA accepted)."""
+    a = np.asarray(array)
+    if a.ndim == 2:
+        a = np.repeat(a[..., None], 3, axis=2)
+    if a.ndim != 3 or a.shape[2] not in (1, 3, 4):
+        raise InputFileError(source, f"expected an HxW, HxWx3 or HxWx4 image, got shape {a.shape}")
+    _check_pixels(source, a.shape[1], a.shape[0], max_pixels)
+    if a.shape[2] == 1:
+        a = np.repeat(a, 3, axis=2)
+    a = a[..., :3]
+    if a.dtype != np.uint8:
+        if np.issubdtype(a.dtype, np.floating):
+            if not np.isfinite(a).all():
+                raise InputFileError(source, "image contains NaN or infinite values")
+            scale = 255.0 if a.max() <= 1.0 else 1.0
+            a = np.clip(a * scale, 0, 255).astype(np.uint8)
+        elif a.dtype == np.uint16:
+            a = (a >> 8).astype(np.uint8)
+        else:
+            a = np.clip(a, 0, 255).astype(np.uint8)
+    return np.ascontiguousarray(a)
+
+
+def load_image(path: str | Path, max_pixels: int = DEFAULT_MAX_PIXELS) -> np.ndarray:
+    """Read a photo as HxWx3 uint8 RGB.
+
+    The size is checked from the header before decoding (a 100 MP PNG is refused without
+    allocating it), and decoding is forced so a truncated file fails here rather than
+    yielding a half-grey picture.
+    """
+    from PIL import Image, UnidentifiedImageError
+
+    p = Path(path)
+    if not p.exists():
+        raise InputFileError(p, "no such image file")
+    if not p.is_file():
+        raise InputFileError(p, "is not a file (expected a PNG/JPEG/... photo)")
+    if p.stat().st_size == 0:
+        raise InputFileError(p, "image file is empty (0 bytes)")
+    old_limit = Image.MAX_IMAGE_PIXELS
+    # Our own limit replaces Pillow's bomb guard, so the message names --max-pixels.
+    Image.MAX_IMAGE_PIXELS = None
+    try:
+        try:
+            im = Image.open(p)
+        except UnidentifiedImageError:
+            raise InputFileError(p, "is not an image format that can be read (PNG, JPEG, BMP, TIFF, WebP...)") from None
+        except OSError as e:
+            raise InputFileError(p, f"cannot read the image ({e})") from None
+        with im:
+            _check_pixels(p, im.width, im.height, max_pixels)
+            try:
+                im.load()
+            except (OSError, SyntaxError, ValueError) as e:
+                raise InputFileError(p, f"image data is truncated or corrupt ({e})") from None
+            if im.mode not in ("RGB", "L", "RGBA", "I;16", "I"):
+                im = im.convert("RGBA" if "A" in im.mode else "RGB")
+            arr = np.asarray(im)
+    finally:
+        Image.MAX_IMAGE_PIXELS = old_limit
+    if arr.dtype != np.uint8 and arr.ndim == 2:  # 16-bit grey
+        arr = (arr.astype(np.float64) / max(1.0, float(arr.max())) * 255).astype(np.uint8)
+    return as_rgb(arr, str(p), max_pixels)
+
+
+def load_depth_file(path: str | Path, shape: tuple[int, int]) -> np.ndarray:
+    """A user depth map: float ``.npy`` (any units, > 0 = valid) or a 16-bit PNG (millimetres).
+
+    Returns float32 HxW; invalid pixels (<= 0, NaN, inf) are filled from the nearest valid
+    ones so downstream stages see a dense map. The shape must equal the photo's.
+    """
+    import cv2
+
+    p = Path(path)
+    if not p.is_file():
+        raise InputFileError(p, "no such depth file")
+    if p.stat().st_size == 0:
+        raise InputFileError(p, "depth file is empty (0 bytes)")
+    suffix = p.suffix.lower()
+    if suffix == ".npy":
+        try:
+            d = np.load(p, allow_pickle=False)
+        except (ValueError, OSError, EOFError) as e:
+            raise InputFileError(p, f"is not a readable .npy array ({e})") from None
+        if d.ndim == 3 and d.shape[0] == 1:
+            d = d[0]
+        elif d.ndim == 3 and d.shape[-1] == 1:
+            d = d[..., 0]
+        if not np.issubdtype(d.dtype, np.number):
+            raise InputFileError(p, f"depth array must be numeric, got dtype {d.dtype}")
+        d = d.astype(np.float32)
+    elif suffix == ".png":
+        d = cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
+        if d is None:
+            raise InputFileError(p, "is not a readable PNG")
+        if d.ndim == 3:
+            raise InputFileError(p, f"depth PNG must be single-channel 16-bit, got {d.shape[2]} channels")
+        if d.dtype != np.uint16:
+            raise InputFileError(p, f"depth PNG must be 16-bit (millimetres), got {d.dtype}")
+        d = d.astype(np.float32) / 1000.0
+    else:
+        raise InputFileError(p, f"unsupported depth file type {suffix!r}; use .npy (float) or .png (16-bit)")
+    if d.ndim != 2 or d.shape != tuple(shape):
+        raise InputFileError(p, f"depth map has shape {tuple(d.shape)}, the image is {shape[0]}x{shape[1]} (HxW); they must match")
+    valid = np.isfinite(d) & (d > 0)
+    if valid.mean() < 0.01:
+        raise InputFileError(p, "depth map has no usable values (need finite values > 0)")
+    if not valid.all():
+        # Nearest-valid fill: distance transform gives the index of the closest valid pixel.
+        d = fill_invalid(d, valid)
+    return np.ascontiguousarray(d, dtype=np.float32)
+
+
+def fill_invalid(values: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """Replace invalid pixels by the value of the nearest valid pixel."""
+    import cv2
+
+    # Each valid (zero) pixel gets its own label; every pixel learns the label of the nearest one.
+    _, labels = cv2.distanceTransformWithLabels((~valid).astype(np.uint8), cv2.DIST_L2, 5,
+                                                labelType=cv2.DIST_LABEL_PIXEL)
+    lut = np.zeros(int(labels.max()) + 1, np.float32)
+    lut[labels[valid]] = values[valid]
+    return lut[labels]
