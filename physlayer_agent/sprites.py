@@ -1,8 +1,9 @@
 """Sprites for inserted objects: an RGBA picture and its mask, from an InsertSpec.
 
 Physics takes the mask (the collision shape) and the renderer takes the picture, so both
-see the same object. Primitives are drawn flat-coloured with a soft edge; the renderer
-shades them from the scene's light.
+see the same object. Primitives are shaded from the scene's light (Lambert plus a faint
+highlight) with analytic normals; the renderer uses the same normals to re-shade them as
+they turn, so a rolling ball keeps its lit side towards the light.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 from .errors import InputFileError, UserError
 from .schema.plan import InsertSpec
 
-__all__ = ["Sprite", "COLORS", "parse_color", "make_sprite"]
+__all__ = ["Sprite", "COLORS", "parse_color", "make_sprite", "primitive_normals", "shade"]
 
 COLORS: dict[str, tuple[int, int, int]] = {
     "red": (205, 40, 40), "green": (50, 160, 70), "blue": (45, 90, 200), "yellow": (235, 200, 40),
@@ -56,7 +57,54 @@ class Sprite:
         return self.rgba.shape[1], self.rgba.shape[0]
 
 
-def _primitive(spec: InsertSpec) -> Sprite:
+def primitive_normals(kind: str, w: int, h: int) -> np.ndarray:
+    """Unit normals (h x w x 3, camera frame: x right, y down, z away) of a primitive's picture.
+
+    A sphere bulges towards the camera (z < 0), an upright cylinder curves left-right, a box
+    shows its flat front face.
+    """
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    dx = (xx - (w - 1) / 2) / (w / 2)
+    n = np.zeros((h, w, 3), np.float32)
+    if kind == "sphere":
+        dy = (yy - (h - 1) / 2) / (h / 2)
+        d2 = np.minimum(dx * dx + dy * dy, 1.0)
+        n[..., 0], n[..., 1], n[..., 2] = dx, dy, -np.sqrt(1.0 - d2)
+    elif kind == "cylinder":
+        dx = np.clip(dx, -1.0, 1.0)
+        n[..., 0], n[..., 2] = dx, -np.sqrt(1.0 - dx * dx)
+    else:
+        n[..., 2] = -1.0
+    return n / np.maximum(np.linalg.norm(n, axis=2, keepdims=True), 1e-6)
+
+
+def shade(normals: np.ndarray, light=None, gloss: float = 0.18) -> np.ndarray:
+    """Shading (h x w) of unit normals under a Light: ``k*(n.l) + ambient`` plus a faint
+    Blinn-Phong highlight. ``light`` is a schema Light (default: the schema's default)."""
+    from .schema.scene import Light
+
+    light = light or Light()
+    l = np.array([light.direction.x, light.direction.y, light.direction.z], np.float32)
+    l /= max(float(np.linalg.norm(l)), 1e-6)
+    ndotl = np.maximum(normals @ l, 0.0)
+    half = l + np.array([0, 0, -1], np.float32)  # the camera looks along +z
+    half /= max(float(np.linalg.norm(half)), 1e-6)
+    spec = np.maximum(normals @ half, 0.0) ** 40 * gloss
+    return (light.intensity * ndotl + light.ambient + spec).astype(np.float32)
+
+
+def _scene_light(run_path: Path | None):
+    if run_path is None or not (run_path / "scene.json").is_file():
+        return None
+    from .schema.scene import Scene
+
+    try:
+        return Scene.model_validate_json((run_path / "scene.json").read_text()).light
+    except ValueError:
+        return None  # an unreadable scene is reported by the stage that needs it
+
+
+def _primitive(spec: InsertSpec, light=None) -> Sprite:
     w = max(2, int(round(spec.size_px)))
     kind = spec.primitive or "sphere"
     h = w if kind == "sphere" else max(2, int(round(spec.size_px * spec.aspect)))
@@ -70,8 +118,10 @@ def _primitive(spec: InsertSpec) -> Sprite:
     else:
         alpha = np.ones((h, w), np.float32)
         shape = "box"
+    base = np.array(parse_color(spec.color or spec.label), np.float32)
+    s = shade(primitive_normals(str(kind), w, h), light)
     rgba = np.zeros((h, w, 4), np.uint8)
-    rgba[..., :3] = parse_color(spec.color or spec.label)
+    rgba[..., :3] = np.clip(base * s[..., None], 0, 255).round().astype(np.uint8)
     rgba[..., 3] = (alpha * 255).round().astype(np.uint8)
     return Sprite(rgba, shape)
 
@@ -122,8 +172,9 @@ def _cutout(spec: InsertSpec, run_path: Path) -> Sprite:
     return Sprite(cv2.resize(rgba, size, interpolation=cv2.INTER_AREA), "polygon")
 
 
-def make_sprite(spec: InsertSpec, run_path: str | Path | None = None) -> Sprite:
-    """The inserted object's picture; ``run_path`` resolves cut-outs and relative files."""
+def make_sprite(spec: InsertSpec, run_path: str | Path | None = None, light=None) -> Sprite:
+    """The inserted object's picture; ``run_path`` resolves cut-outs and relative files and
+    gives the scene's light for primitives (``light``, a schema Light, overrides it)."""
     base = Path(run_path) if run_path is not None else None
     if spec.sprite == "image":
         return _from_file(spec, base)
@@ -131,4 +182,4 @@ def make_sprite(spec: InsertSpec, run_path: str | Path | None = None) -> Sprite:
         if base is None:
             raise UserError("insert.sprite=cutout needs a run folder with scene.json")
         return _cutout(spec, base)
-    return _primitive(spec)
+    return _primitive(spec, light if light is not None else _scene_light(base))

@@ -13,14 +13,17 @@ import numpy as np
 
 from ..errors import InputFileError
 
-__all__ = ["DEFAULT_MAX_PIXELS", "load_image", "as_rgb", "load_depth_file", "fill_invalid"]
+__all__ = ["DEFAULT_MAX_PIXELS", "load_image", "as_rgb", "load_depth_file", "fill_invalid", "load_supports_file"]
 
 DEFAULT_MAX_PIXELS = 40_000_000  # 40 MP: above this GrabCut/inpainting memory gets silly
+MIN_SIDE = 8  # below this there is nothing to segment (and gradients/GrabCut degenerate)
 
 
 def _check_pixels(source, width: int, height: int, max_pixels: int) -> None:
     if width <= 0 or height <= 0:
-        raise InputFileError(source, f"image has 0 pixels ({width}x{height}); need at least 1x1")
+        raise InputFileError(source, f"image has 0 pixels ({width}x{height}); need at least {MIN_SIDE}x{MIN_SIDE}")
+    if width < MIN_SIDE or height < MIN_SIDE:
+        raise InputFileError(source, f"image is only {width}x{height} pixels; need at least {MIN_SIDE}x{MIN_SIDE}")
     if width * height > max_pixels:
         raise InputFileError(
             source,
@@ -153,3 +156,22 @@ def fill_invalid(values: np.ndarray, valid: np.ndarray) -> np.ndarray:
     lut = np.zeros(int(labels.max()) + 1, np.float32)
     lut[labels[valid]] = values[valid]
     return lut[labels]
+
+
+def load_supports_file(path: str | Path) -> list:
+    """User support geometry: a JSON list of Support objects (or ``{"supports": [...]}``)."""
+    from pydantic import TypeAdapter, ValidationError
+
+    from ..schema.scene import Support
+    from ..schema.validate import load_json, pydantic_problems
+
+    data = load_json(path)
+    if isinstance(data, dict) and "supports" in data:
+        data = data["supports"]
+    if not isinstance(data, list):
+        raise InputFileError(path, "expected a JSON list of supports ({id, kind, segment: {a, b}, layers, ...})")
+    try:
+        return TypeAdapter(list[Support]).validate_python(data)
+    except ValidationError as e:
+        probs = "; ".join(str(p) for p in pydantic_problems(e)[:5])
+        raise InputFileError(path, f"is not a valid list of supports: {probs}") from None

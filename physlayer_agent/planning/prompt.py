@@ -34,7 +34,7 @@ __all__ = [
     "MAX_FEEDBACK",
 ]
 
-PROMPT_VERSION = "v1"
+from ..prompts import PROMPT_VERSION  # noqa: E402  (prompts/ ships as physlayer_agent.prompts)
 MAX_FEEDBACK = 12  # problems fed back per attempt; more only drown the useful ones
 # Providers whose API enforces the schema natively; the rest get it in the prompt text.
 NATIVE_SCHEMA = {"openai", "anthropic", "gemini"}
@@ -92,6 +92,19 @@ def scene_summary(scene: Scene) -> dict[str, Any]:
     }
 
 
+def summary_json(summary: dict[str, Any]) -> str:
+    """One line per key and per list item: readable in review, cheap in tokens."""
+    lines = []
+    for i, (k, v) in enumerate(summary.items()):
+        comma = "," if i < len(summary) - 1 else ""
+        if isinstance(v, list) and v:
+            items = ",\n".join("  " + json.dumps(x, ensure_ascii=False) for x in v)
+            lines.append(f' {json.dumps(k)}: [\n{items}\n ]{comma}')
+        else:
+            lines.append(f" {json.dumps(k)}: {json.dumps(v, ensure_ascii=False)}{comma}")
+    return "{\n" + "\n".join(lines) + "\n}"
+
+
 def _range(r: tuple[float, float]) -> str:
     return f"{_r(r[0])} to {_r(r[1])}"
 
@@ -123,7 +136,7 @@ def render_messages(scene: Scene, instruction: str, wire: WireSchema) -> list[Me
     )
     user = template("scene").substitute(
         depth_units=scene.depth_units,
-        scene_json=json.dumps(scene_summary(scene), indent=1, sort_keys=False),
+        scene_json=summary_json(scene_summary(scene)),
         instruction_json=json.dumps(instruction, ensure_ascii=False),
     )
     return [Message("system", system.rstrip() + "\n"), Message("user", user.rstrip() + "\n")]

@@ -75,6 +75,7 @@ class SceneObject(Model):
     depth: float = Field(gt=0, description="Median depth under the mask, in the scene's depth units.")
     depth_source: str = Field(default="median", description="median | contact | given | imported")
     contact_row: float | None = Field(default=None, description="Lowest mask row (ground contact), px.")
+    rests_on: str | None = Field(default=None, description="Id of the object this one stands on (it falls if that goes).")
     layer: int = Field(default=0, ge=0, le=7)
     movable: bool = True
     material: str | None = Field(default=None, description="Material guess, e.g. 'ceramic', 'wood', 'rubber'.")

@@ -1,0 +1,300 @@
+"""analyze(): a photo -> a Scene plus its arrays in the run folder.
+
+Order matters for "nothing half-written": every input (image, hints, depth file, ONNX
+models) is read and checked first, everything is computed in memory, and only then are
+the artifacts written -- scene.json last, so a scene.json on disk always describes arrays
+that are there.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import UserError
+from ..layering import assign_layers
+from ..materials import guess_material
+from ..rundir import RunDir
+from ..schema.common import Box, Vec2
+from ..schema.scene import Camera, ImageInfo, ObjectSource, Scene, SceneFiles, SceneObject, View
+from .options import AnalyzeOptions
+
+__all__ = ["analyze", "STAGE"]
+
+STAGE = "analyze"
+Progress = Callable[[str, float, str], None] | None
+
+
+class _Timer:
+    def __init__(self, progress: Progress):
+        self.times: dict[str, float] = {}
+        self.progress = progress
+        self._t = time.perf_counter()
+
+    def done(self, stage: str, fraction: float, message: str = "") -> None:
+        now = time.perf_counter()
+        self.times[stage] = round(self.times.get(stage, 0.0) + (now - self._t) * 1000.0, 2)
+        self._t = now
+        if self.progress:
+            self.progress(STAGE, fraction, message or stage)
+
+
+def _png(img: np.ndarray) -> bytes:
+    """PNG bytes (RGB order in), fast compression: these are working files, not archives."""
+    import cv2
+
+    a = cv2.cvtColor(img, cv2.COLOR_RGB2BGR) if img.ndim == 3 else img
+    params = [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_RLE]
+    ok, buf = cv2.imencode(".png", a, params)
+    if not ok:  # pragma: no cover - imencode fails only on impossible shapes
+        raise UserError(f"cannot encode an image of shape {img.shape} as PNG")
+    return buf.tobytes()
+
+
+def _focal(options: AnalyzeOptions, width: int) -> tuple[float, str, float | None]:
+    if options.focal_px is not None:
+        fov = 2 * math.degrees(math.atan(width / 2 / options.focal_px))
+        return float(options.focal_px), "given", fov
+    return width / 2 / math.tan(math.radians(options.fov_deg) / 2), "fov", float(options.fov_deg)
+
+
+def _object_depth(depth: np.ndarray, mask: np.ndarray, contact_row: int, x0: int, x1: int) -> tuple[float, str]:
+    """Median depth under the (eroded) mask, or the depth of the floor just under the object
+    when the mask is thin or mixes near and far (its median would be background)."""
+    import cv2
+
+    h = depth.shape[0]
+    core = cv2.erode(mask.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+    vals = depth[core] if core.sum() >= 0.3 * mask.sum() and core.any() else depth[mask]
+    med = float(np.median(vals))
+    q1, q3 = np.percentile(vals, [25, 75])
+    if (q3 - q1) / max(med, 1e-9) > 0.5 and contact_row + 2 < h:
+        below = depth[min(h - 1, contact_row + 1):min(h, contact_row + 4), x0:x1]
+        if below.size:
+            return float(np.median(below)), "contact"
+    return med, "median"
+
+
+def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = None, progress: Progress = None) -> Scene:
+    """Segment, estimate depth, layers, supports, inpaint and intrinsics; write the run folder.
+
+    ``image``: a path or an HxWx3 array. ``out``: a RunDir (or a path for one). Raises
+    UserError/InputFileError for bad inputs before anything is written.
+    """
+    from . import depth as depth_mod
+    from .describe import describe, unique_id
+    from .horizon import ground_fit_horizon, prior_horizon, vanishing_horizon
+    from .inpaint import LamaModel, dilate_hole, inpaint
+    from .intrinsics import fit_light, normals_from_depth, shading_albedo
+    from .io import as_rgb, load_depth_file, load_image
+    from .lines import line_segments
+    from .sam import SamModel
+    from .segment import propose_objects, segment_box, segment_point
+    from .sheet import scene_sheet
+    from .stacking import rests_on
+    from .supports import ObjectFootprint, estimate_supports
+
+    options = options or AnalyzeOptions()
+    options.validate()
+    timer = _Timer(progress)
+
+    # -- inputs: all checked before any write -----------------------------------------------
+    if isinstance(image, (str, Path)):
+        rgb = load_image(image, options.max_pixels)
+        source = str(image)
+    else:
+        rgb = as_rgb(image, "<array>", options.max_pixels)
+        source = None
+    h, w = rgb.shape[:2]
+    for hint in options.objects:
+        hint.check_inside(w, h)
+    if len(options.objects) > 256:
+        raise UserError(f"{len(options.objects)} objects given; at most 256")
+    user_depth = load_depth_file(options.depth_file, (h, w)) if options.depth_file else None
+    depth_model = None
+    if options.depth_model:
+        depth_model = depth_mod.DepthModel(options.depth_model, normalize=options.depth_normalize,
+                                           output=options.depth_output, input_size=options.depth_input_size)
+    sam = SamModel(options.sam_encoder, options.sam_decoder) if options.sam_encoder else None
+    lama = LamaModel(options.inpaint_model) if options.inpaint_model else None
+    run = out if isinstance(out, RunDir) else RunDir(out)
+    timer.done("load", 0.05, f"image {w}x{h}")
+
+    # -- segmentation ----------------------------------------------------------------------
+    segs: list[tuple[str, np.ndarray, float, str]] = []  # (label, mask, score, source)
+    if sam is not None and options.objects:
+        sam.set_image(rgb)
+        for hint in options.objects:
+            m, score = sam.predict(box=hint.box, point=hint.point)
+            if not m.any():
+                raise UserError(f"--object {hint.label}: the SAM model returned an empty mask")
+            segs.append((hint.label, m, score, f"sam:{sam.name}"))
+    else:
+        def one(hint):
+            if hint.box is not None:
+                return segment_box(rgb, hint.box, options.work_side, options.grabcut_iters)
+            return segment_point(rgb, hint.point, options.work_side, options.grabcut_iters)
+
+        # OpenCV releases the GIL inside grabCut, so objects segment in parallel threads.
+        workers = max(1, min(len(options.objects), os.cpu_count() or 1, 8))
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            for i, (hint, s) in enumerate(zip(options.objects, pool.map(one, options.objects))):
+                segs.append((hint.label, s.mask, s.score, "grabcut"))
+                if progress:
+                    progress(STAGE, 0.05 + 0.3 * (i + 1) / len(options.objects), f"segmented {hint.label}")
+    proposed = not options.objects
+    if proposed and options.max_proposals > 0:
+        for s in propose_objects(rgb, options.max_proposals, options.work_side):
+            segs.append(("", s.mask, s.score, "proposal"))
+    timer.done("segment", 0.35, f"{len(segs)} object(s)")
+
+    taken: set[str] = set()
+    objs: list[dict] = []
+    for label, m, score, how in segs:
+        colour, shape, auto_label = describe(rgb, m)
+        label = label or auto_label
+        ys, xs = np.nonzero(m)
+        area = int(len(xs))
+        objs.append(dict(
+            id=unique_id(label, taken), label=label, mask=m, area=area, score=score, how=how,
+            box=(int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1),
+            centroid=(float(xs.mean()), float(ys.mean())), contact=int(ys.max()), colour=colour, shape=shape,
+            movable=not proposed or area < 0.25 * h * w,
+        ))
+    timer.done("describe", 0.4)
+
+    # -- camera and depth ------------------------------------------------------------------
+    focal, focal_source, fov = _focal(options, w)
+    contacts = [o["contact"] for o in objs]
+    union = np.zeros((h, w), bool)
+    for o in objs:
+        union |= o["mask"]
+    if user_depth is not None:
+        depth_map, depth_source, units = user_depth, "file", "m"
+    elif depth_model is not None:
+        depth_map, depth_source, units = depth_model.predict(rgb), f"onnx:{depth_model.name}", "relative"
+    else:
+        depth_map, depth_source, units = None, "ground_plane", "m"
+    segments = line_segments(rgb) if options.view == "side" else None
+    if options.view == "top":
+        horizon = -10.0 * h  # looking straight down: the horizon is far above the picture
+        horizon_source = "default" if options.horizon_row is None else "given"
+        if options.horizon_row is not None:
+            horizon = float(options.horizon_row)
+    elif options.horizon_row is not None:
+        horizon, horizon_source = float(options.horizon_row), "given"
+    else:
+        limit = (min(contacts) if contacts else h) - 0.02 * h
+        est = vanishing_horizon(rgb, segments=segments, max_row=limit)
+        if est is not None and est.row >= limit:
+            est = None  # objects resting on the floor must touch it below the horizon
+        if est is None and depth_map is not None:
+            est = ground_fit_horizon(depth_map, focal, exclude=union)
+            if est is not None and est.row >= limit:
+                est = None
+        if est is None:
+            est = prior_horizon(h, [float(c) for c in contacts])
+        horizon, horizon_source = est.row, est.source
+    if depth_map is None:
+        if options.view == "top":
+            depth_map = np.full((h, w), options.camera_height_m, np.float32)
+            for o in objs:
+                o["depth"], o["depth_source"] = 0.97 * options.camera_height_m, "contact"
+        else:
+            depth_map = depth_mod.ground_plane_depth(h, w, focal, horizon, options.camera_height_m, options.z_max)
+            for o in objs:
+                o["depth"] = depth_mod.ground_depth_at(o["contact"], focal, horizon, options.camera_height_m, options.z_max)
+                o["depth_source"] = "contact"
+    else:
+        for o in objs:
+            o["depth"], o["depth_source"] = _object_depth(depth_map, o["mask"], o["contact"], o["box"][0], o["box"][2])
+    # An object standing on another takes its support's depth (and so its layer).
+    by_id = {o["id"]: o for o in objs}
+    for top, base in rests_on({o["id"]: o["mask"] for o in objs}).items():
+        by_id[top]["rests_on"] = base
+        by_id[top]["depth"], by_id[top]["depth_source"] = by_id[base]["depth"], f"rests_on:{base}"
+    if depth_source == "ground_plane":
+        depth_map = depth_mod.paint_objects(depth_map, [o["mask"] for o in objs], [o["depth"] for o in objs])
+    for o in objs:
+        o["depth"] = max(float(o["depth"]), 1e-6)
+    timer.done("depth", 0.5, f"{depth_source}, horizon {horizon:.0f} ({horizon_source})")
+
+    # -- layers and supports ---------------------------------------------------------------
+    layers = assign_layers([(o["id"], o["depth"]) for o in objs])
+    layer_by_id = {oid: l.index for l in layers for oid in l.object_ids}
+    for o in objs:
+        o["layer"] = layer_by_id[o["id"]]
+    timer.done("layers", 0.52, f"{len(layers)} layer(s)")
+    if options.supports is not None:
+        supports = list(options.supports)
+    else:
+        fps = [ObjectFootprint(o["id"], o["box"][0], o["box"][2], float(o["contact"]), o["layer"]) for o in objs
+               if "rests_on" not in o]  # a stacked object stands on its support, not on a line
+        measured = depth_map if depth_source != "ground_plane" else None
+        supports = estimate_supports(rgb, fps, options.view, segments=segments, depth=measured, exclude=union,
+                                     layers=layers)
+    timer.done("supports", 0.56, f"{len(supports)} support(s)")
+
+    # -- background, intrinsics ------------------------------------------------------------
+    hole = dilate_hole(union) if union.any() else union
+    if lama is not None and hole.any():
+        background = lama(rgb, hole)
+    else:
+        background = inpaint(rgb, hole, options.inpaint)
+    timer.done("inpaint", 0.7)
+    normals = normals_from_depth(depth_map, focal)
+    shading, albedo = shading_albedo(rgb)
+    light = fit_light(normals, shading)
+    timer.done("intrinsics", 0.8)
+
+    # -- the Scene -------------------------------------------------------------------------
+    scene_objects = []
+    for o in objs:
+        x0, y0, x1, y1 = o["box"]
+        scene_objects.append(SceneObject(
+            id=o["id"], label=o["label"][:200], box=Box(x0=x0, y0=y0, x1=x1, y1=y1), mask=f"masks/{o['id']}.png",
+            area_px=o["area"], centroid=Vec2(x=o["centroid"][0], y=o["centroid"][1]), depth=o["depth"],
+            depth_source=o["depth_source"], contact_row=float(o["contact"]), rests_on=o.get("rests_on"),
+            layer=o["layer"], movable=o["movable"],
+            material=guess_material(o["label"]), color=o["colour"], shape=o["shape"],
+            source=ObjectSource.proposed if o["how"] == "proposal" else ObjectSource.segmented,
+            score=float(np.clip(o["score"], 0.0, 1.0)),
+        ))
+    scene = Scene(
+        image=ImageInfo(path="image.png", width=w, height=h, source=source),
+        view=View(options.view),
+        camera=Camera(focal_px=focal, focal_source=focal_source, fov_deg=fov, horizon_row=float(horizon),
+                      horizon_source=horizon_source, height_m=options.camera_height_m),
+        depth_units=units, depth_source=depth_source, objects=scene_objects, supports=supports, layers=layers,
+        light=light, files=SceneFiles(sheet="scene_sheet.png" if options.sheet else None),
+    )
+    masks = {o["id"]: o["mask"] for o in objs}
+    sheet = scene_sheet(rgb, scene, masks, depth_map, background) if options.sheet else None
+    timer.done("sheet", 0.85)
+
+    # -- write (scene.json last) -----------------------------------------------------------
+    pngs = {"image.png": rgb, "background.png": background, "albedo.png": albedo}
+    pngs.update({f"masks/{oid}.png": m.astype(np.uint8) * 255 for oid, m in masks.items()})
+    if sheet is not None:
+        pngs["scene_sheet.png"] = sheet
+    # PNG encoding releases the GIL: encode in parallel, then write (each write is atomic).
+    with ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1))) as pool:
+        encoded = dict(zip(pngs, pool.map(_png, pngs.values())))
+    for rel, data in encoded.items():
+        run.write_bytes(rel, data, stage=STAGE)
+    run.write_npy("depth.npy", depth_map.astype(np.float32), stage=STAGE)
+    run.write_npy("normals.npy", normals.astype(np.float32), stage=STAGE)
+    run.write_npy("shading.npy", shading.astype(np.float32), stage=STAGE)
+    timer.done("write", 0.98)
+    scene.timings_ms = dict(timer.times)
+    scene.timings_ms["total"] = round(sum(timer.times.values()), 2)
+    run.write_json("scene.json", scene, stage=STAGE)
+    if progress:
+        progress(STAGE, 1.0, f"wrote {run.path / 'scene.json'}")
+    return scene

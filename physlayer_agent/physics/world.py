@@ -1,0 +1,390 @@
+"""The layered world: one pymunk space, a collision filter per depth layer, static supports.
+
+Coordinates are image pixels (x right, y down), masses kg, time s; so a force of F newtons is
+``F * px_per_m`` in the space's units and a torque ``tau * px_per_m**2``. Gravity points down
+the image (+y). pymunk's positive angle turns +x towards +y, which in y-down coordinates is
+clockwise on screen -- the trajectory's convention, so no sign flips anywhere.
+
+Body-local coordinates are image coordinates of the photo at t0 (``body.position`` starts at
+(0, 0)); pymunk derives the centre of gravity from the pieces' masses, and that is the
+cut-out's origin. Each piece gets ``mass * area_i / sum(area)``, so the plan's mass sets the
+density and pymunk derives the moment and the centre of gravity.
+
+Objects cut from one photo overlap at t0. A few pixels (a cup's mask reaching into the book
+it stands on) is a resting contact: the body starts lifted clear and the lift is added back
+on output (:meth:`World.settle_initial_overlaps`). A deeper overlap is an occlusion (one in
+front of the other at a similar depth): the pair is *ghosted* -- pymunk ignores their contact
+until it first separates (``begin`` rejects it, ``separate`` ends the ghosting), so they do
+not explode apart. Supports are never ghosted, an inserted body never.
+
+Collision events are recorded at the start of each contact (``begin``, cheap: a
+``post_solve`` handler costs a Python call per contact per sub-step); their impulse is the
+impact estimate ``(1 + e) * m_red * |v_rel . n|`` in N*s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..schema.trajectory import CollisionEvent
+from .depth import DepthState
+from .inputs import BodySpec, Setup
+from .layers import layer_filter, layer_of, support_filter
+from .shapes import Geometry
+
+__all__ = ["SimBody", "World"]
+
+GHOST_MIN_PX = 0.5  # touching (or a sliver of overlap) is a contact, not an occlusion
+
+
+def settle_limit(geo: Geometry) -> float:
+    """Deepest t0 overlap treated as a resting contact (px); deeper ones are occlusions."""
+    return max(4.0, 0.3 * math.sqrt(max(geo.area, 1.0) / math.pi))
+
+
+@dataclass
+class SimBody:
+    spec: BodySpec
+    body: object  # pymunk.Body
+    shapes: list
+    geometry: Geometry  # at scale 1, image coordinates of t0
+    depth: DepthState
+    layer: int
+    origin: tuple[float, float]  # centre of gravity at t0, image px (= local coordinates)
+    moment0: float = 0.0  # kg px^2 at scale 1
+    alive: bool = True
+    depth_active: bool = False
+    last: tuple | None = None  # last finite state, for frozen (non-finite) bodies
+    read: tuple | None = None  # (px, py, vx, vy, angle, omega) read after this step
+
+
+@dataclass
+class Contacts:
+    events: list[CollisionEvent] = field(default_factory=list)
+    touched: set = field(default_factory=set)  # frozenset({a, b}) of ids that touched
+
+
+class World:
+    def __init__(self, setup: Setup, dt: float, substeps: int, iterations: int = 10):
+        import pymunk
+
+        self.setup = setup
+        self.dt = dt
+        self.h = dt / substeps
+        self.substeps = substeps
+        self.ppm = setup.px_per_m
+        self.space = pymunk.Space()
+        self.space.iterations = iterations
+        self.space.gravity = (0.0, setup.gravity_px_s2)
+        self.owner: dict = {}  # shape -> id (object or support)
+        self.static_ids: set[str] = set()
+        self.bodies: dict[str, SimBody] = {}
+        self.ghost: set = set()  # frozenset({shape, shape}) ignored until they separate
+        self.offset: dict[str, float] = {}  # id -> px a body was lifted at t0 (added back on output)
+        self.contacts = Contacts()
+        self.step_index = 0
+        self._event_pairs_this_step: set = set()
+        self._add_supports()
+        for spec in setup.bodies:
+            self._add_body(spec)
+        self.space.on_collision(None, None, begin=self._begin, separate=self._separate)
+
+    # -- building ----------------------------------------------------------------------
+    def _add_supports(self) -> None:
+        import pymunk
+
+        sb = self.space.static_body
+        bounds = self.setup.plan.simulation.bounds
+        for s in self.setup.scene.supports:
+            if s.kind == "frame":
+                # The picture's border closes the world only when the plan asks for it
+                # (simulation.bounds), and then as the thick walls below, which nothing tunnels.
+                continue
+            seg = pymunk.Segment(sb, (s.segment.a.x, s.segment.a.y), (s.segment.b.x, s.segment.b.y), max(s.segment.radius, 0.5))
+            seg.friction, seg.elasticity = s.friction, s.elasticity
+            seg.filter = support_filter(s.layers)
+            self.owner[seg] = s.id
+            self.static_ids.add(s.id)
+            self.space.add(seg)
+        if bounds:
+            # Walls as thick as the picture, so a fast body that ends a sub-step inside one is
+            # still nearer its inner face and is pushed back in. Boxes, not fat segments: their
+            # bounding boxes stay outside the picture and cost nothing in the broad phase.
+            W, H = self.setup.scene.image.width, self.setup.scene.image.height
+            R = float(max(W, H))
+            top = -10.0 * H
+            walls = {"frame_left": [(-R, top), (0.0, top), (0.0, H + R), (-R, H + R)],
+                     "frame_right": [(W, top), (W + R, top), (W + R, H + R), (W, H + R)],
+                     "frame_bottom": [(-R, H), (W + R, H), (W + R, H + R), (-R, H + R)]}
+            for wid, pts in walls.items():
+                wall = pymunk.Poly(sb, pts)
+                wall.friction, wall.elasticity = 0.6, 0.3
+                wall.filter = support_filter([])
+                self.owner[wall] = wid
+                self.static_ids.add(wid)
+                self.space.add(wall)
+
+    def _make_shapes(self, sb: SimBody, geo: Geometry) -> list:
+        import pymunk
+
+        areas = geo.piece_areas()
+        total = sum(areas) or 1.0
+        body = sb.body
+        if geo.kind == "circle":
+            cx, cy, r = geo.circle  # type: ignore[misc]
+            shapes = [pymunk.Circle(body, r, (cx, cy))]
+        else:
+            shapes = [pymunk.Poly(body, p, radius=geo.skin) for p in geo.polygons]
+        for shp, a in zip(shapes, areas):
+            if not sb.spec.static:
+                shp.mass = sb.spec.mass * a / total
+            shp.friction, shp.elasticity = sb.spec.friction, sb.spec.elasticity
+            shp.filter = layer_filter(sb.layer)
+            self.owner[shp] = sb.spec.id
+        return shapes
+
+    def _add_body(self, spec: BodySpec) -> None:
+        import pymunk
+
+        if spec.static:
+            body = pymunk.Body(body_type=pymunk.Body.STATIC)
+            self.static_ids.add(spec.id)
+        else:
+            body = pymunk.Body()
+        sb = SimBody(spec, body, [], spec.geometry, DepthState(spec.z0, 0.0, self.setup.units_per_m), spec.layer, (0.0, 0.0))
+        sb.shapes = self._make_shapes(sb, spec.geometry)
+        self.space.add(body, *sb.shapes)
+        if spec.static:
+            xs = spec.geometry.centroid
+            sb.origin = (float(xs[0]), float(xs[1]))
+        else:
+            cog = body.center_of_gravity
+            sb.origin = (float(cog.x), float(cog.y))
+            sb.moment0 = float(body.moment)
+        self.bodies[spec.id] = sb
+
+    def start(self, schedule) -> None:
+        """Initial velocities with the half-kick that makes the integrator exact for constant
+        acceleration. Chipmunk moves positions with the velocity of the previous sub-step and
+        then adds ``a h`` to it, so after n sub-steps ``x = v0 t + 1/2 a t^2 - a h t / 2``;
+        starting from ``v0 + a h / 2`` (the velocity at t = h/2: leapfrog) removes the bias,
+        so free fall and projectiles follow 1/2 a t^2 at every sub-step."""
+        g = self.setup.gravity_px_s2
+        for sb in self.bodies.values():
+            if sb.spec.static:
+                continue
+            vx, vy, vz = sb.spec.velocity
+            fx, fy, fz = schedule.force_at_start(sb.spec.id)
+            m = sb.spec.mass
+            ax, ay = fx * self.ppm / m, g + fy * self.ppm / m
+            sb.body.velocity = (vx * self.ppm + ax * self.h / 2, vy * self.ppm + ay * self.h / 2)
+            sb.body.angular_velocity = sb.spec.omega
+            sb.depth.set_velocity(vz - fz / m * self.h / 2)
+            sb.depth_active = vz != 0.0 or fz != 0.0
+
+    def settle_initial_overlaps(self) -> None:
+        """Lift movable scene bodies out of small t0 overlaps (side view, lowest first).
+
+        Masks of a stack (a cup on a book, a box on the ground line) overlap by a few pixels;
+        pymunk would correct that by pushing, which shows as a jump. Instead the body starts
+        clear, ``lift`` px higher, and the trajectory adds the lift back (``offset``), so the
+        cut-out is drawn exactly where the photo has it. Overlaps deeper than
+        ``settle_limit`` are occlusions, not contacts: they are ghosted instead.
+        """
+        if self.setup.gravity_px_s2 <= 0:
+            return
+        movable = [sb for sb in self.bodies.values() if sb.spec.source == "scene" and not sb.spec.static]
+        for sb in sorted(movable, key=lambda b: -b.geometry.bottom):
+            pen, _ = self.penetration(sb, ignore_ghosts=False)
+            limit = settle_limit(sb.geometry)
+            if pen <= 0 or pen > limit:
+                continue
+            dy, step = 0.0, 0.25
+            while dy < limit + 1.0:
+                dy += step
+                sb.body.position = (0.0, -dy)
+                self.space.reindex_shapes_for_body(sb.body)
+                if self.penetration(sb, ignore_ghosts=False)[0] <= 0.0:
+                    self.offset[sb.spec.id] = dy
+                    break
+            else:
+                sb.body.position = (0.0, 0.0)
+                self.space.reindex_shapes_for_body(sb.body)
+
+    def ghost_initial_overlaps(self) -> None:
+        """Ghost every pair of scene bodies' pieces that (still) overlap at t0."""
+        for sb in self.bodies.values():
+            if sb.spec.source != "scene":
+                continue
+            for shp in sb.shapes:
+                for info in self.space.shape_query(shp):
+                    other = self.owner.get(info.shape)
+                    if other is None or other == sb.spec.id or other not in self.bodies:
+                        continue
+                    deep = max((abs(p.distance) for p in info.contact_point_set.points), default=0.0)
+                    if self.bodies[other].spec.source == "scene" and deep > GHOST_MIN_PX:
+                        self.ghost.add(frozenset((shp, info.shape)))
+
+    # -- queries -----------------------------------------------------------------------
+    def penetration(self, sb: SimBody, ignore_ghosts: bool = True) -> tuple[float, str | None]:
+        """Deepest overlap (px) of a body's pieces with anything it can collide with now."""
+        deepest, with_id = 0.0, None
+        for shp in sb.shapes:
+            for info in self.space.shape_query(shp):
+                other = self.owner.get(info.shape)
+                if other is None or other == sb.spec.id:
+                    continue
+                if ignore_ghosts and frozenset((shp, info.shape)) in self.ghost:
+                    continue
+                # pymunk's shape_query reports the depth with either sign depending on the
+                # pair's order; only overlapping pairs are reported, so the size is the depth.
+                for p in info.contact_point_set.points:
+                    if abs(p.distance) > deepest:
+                        deepest, with_id = abs(p.distance), other
+        return deepest, with_id
+
+    def com(self, sb: SimBody) -> tuple[float, float]:
+        if sb.spec.static:
+            return sb.origin
+        b = sb.body
+        p, a = b.position, b.angle
+        cx, cy = sb.origin  # the centre of gravity in body-local (t0 image) coordinates
+        c, s = math.cos(a), math.sin(a)
+        return p.x + c * cx - s * cy, p.y + s * cx + c * cy
+
+    def support_friction(self, sb: SimBody) -> float:
+        """Friction coefficient of the contact a body rests on (0 if it rests on nothing)."""
+        out = [0.0]
+
+        def visit(arb) -> None:
+            n = arb.normal
+            a_is_me = arb.shapes[0].body is sb.body
+            ny = n.y if a_is_me else -n.y  # normal from me to the other
+            if ny > 0.5:  # the other is below me
+                out[0] = max(out[0], arb.friction)
+
+        sb.body.each_arbiter(visit)
+        return out[0]
+
+    def resting(self, sb: SimBody) -> bool:
+        """Whether the body touches something below it (a support or another body)."""
+        out = [False]
+
+        def visit(arb) -> None:
+            ny = arb.normal.y if arb.shapes[0].body is sb.body else -arb.normal.y
+            if ny > 0.5:
+                out[0] = True
+
+        sb.body.each_arbiter(visit)
+        return out[0]
+
+    # -- changes -----------------------------------------------------------------------
+    def translate(self, sb: SimBody, dx: float, dy: float) -> None:
+        p = sb.body.position
+        sb.body.position = (p.x + dx, p.y + dy)
+        self.space.reindex_shapes_for_body(sb.body)
+
+    def rescale(self, sb: SimBody, s: float, keep_bottom: bool) -> None:
+        """Rebuild the collision pieces at scale ``s`` about the t0 centre of gravity."""
+        if keep_bottom:
+            before = max(shp.bb.top for shp in sb.shapes)
+        geo = sb.geometry.scaled(s, sb.origin)
+        v, w = sb.body.velocity, sb.body.angular_velocity
+        new = self._make_shapes(sb, geo)
+        self.space.add(*new)
+        self.space.remove(*sb.shapes)
+        remap = dict(zip(sb.shapes, new)) if len(new) == len(sb.shapes) else {}
+        for pair in [p for p in self.ghost if p & set(sb.shapes)]:
+            self.ghost.discard(pair)
+            a, b = tuple(pair)
+            if a in remap or b in remap:
+                self.ghost.add(frozenset((remap.get(a, a), remap.get(b, b))))
+        for shp in sb.shapes:
+            self.owner.pop(shp, None)
+        sb.shapes = new
+        sb.body.velocity, sb.body.angular_velocity = v, w
+        sb.depth.shape_scale = s
+        if keep_bottom:
+            for shp in new:
+                shp.cache_bb()
+            after = max(shp.bb.top for shp in new)
+            if after != before:
+                self.translate(sb, 0.0, before - after)
+
+    def rebuild(self, sb: SimBody, geo: Geometry) -> None:
+        """Replace a body's pieces by new t0 geometry (the insert, lifted clear)."""
+        new = self._make_shapes(sb, geo)
+        self.space.add(*new)
+        self.space.remove(*sb.shapes)
+        for shp in sb.shapes:
+            self.owner.pop(shp, None)
+        sb.shapes, sb.geometry = new, geo
+        cog = sb.body.center_of_gravity
+        sb.origin = (float(cog.x), float(cog.y))
+        sb.moment0 = float(sb.body.moment)
+
+    def set_layer(self, sb: SimBody, layer: int) -> None:
+        sb.layer = layer
+        f = layer_filter(layer)
+        for shp in sb.shapes:
+            shp.filter = f
+
+    def update_layer(self, sb: SimBody) -> None:
+        layers = self.setup.scene.layers
+        if layers and sb.depth.z > 0:
+            new = layer_of(sb.depth.z, layers)
+            if new != sb.layer:
+                self.set_layer(sb, new)
+
+    def kill(self, sb: SimBody) -> None:
+        """Take a body out of the simulation (non-finite state); it stays where it last was."""
+        if sb.alive:
+            sb.alive = False
+            self.space.remove(sb.body, *sb.shapes)
+
+    # -- collision callbacks -------------------------------------------------------------
+    def _begin(self, arb, space, data) -> None:
+        sa, sb_ = arb.shapes
+        if self.ghost and frozenset((sa, sb_)) in self.ghost:
+            arb.process_collision = False
+            return
+        a, b = self.owner.get(sa), self.owner.get(sb_)
+        if a is None or b is None or a == b:
+            return
+        key = frozenset((a, b))
+        self.contacts.touched.add(key)
+        if (key, self.step_index) in self._event_pairs_this_step:
+            return
+        self._event_pairs_this_step.add((key, self.step_index))
+        ba, bb = sa.body, sb_.body
+        n = arb.normal
+        rel = (bb.velocity - ba.velocity).dot(n)
+        ma = ba.mass if ba.body_type == ba.DYNAMIC else math.inf
+        mb = bb.mass if bb.body_type == bb.DYNAMIC else math.inf
+        m_red = ma * mb / (ma + mb) if math.isfinite(ma) and math.isfinite(mb) else (ma if math.isfinite(ma) else mb)
+        if not math.isfinite(m_red):
+            return
+        e = sa.elasticity * sb_.elasticity
+        pts = arb.contact_point_set.points
+        pt = None
+        if pts:
+            p = pts[0].point_a
+            pt = {"x": float(p.x), "y": float(p.y)}
+        self.contacts.events.append(CollisionEvent.model_construct(
+            step=self.step_index, time_s=self.step_index * self.dt, a=a, b=b,
+            impulse=float((1 + e) * m_red * abs(rel) / self.ppm), point=None if pt is None else _vec2(pt)))
+
+    def _separate(self, arb, space, data) -> None:
+        if self.ghost:
+            self.ghost.discard(frozenset(arb.shapes))
+
+    def new_step(self, index: int) -> None:
+        self.step_index = index
+        self._event_pairs_this_step.clear()
+
+
+def _vec2(p):
+    from ..schema.common import Vec2
+
+    return Vec2.model_construct(x=p["x"], y=p["y"])

@@ -1,0 +1,114 @@
+"""The whole loop, photo + sentence -> video: analyze -> plan (simulate, check, retry) -> render.
+
+The CLI's ``animate``/``demo`` and the MCP ``animate`` tool are thin shells over
+:func:`animate`. Each stage is imported when it runs, so importing this module is cheap.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+from pydantic import Field
+
+from .errors import PhysicsCheckFailed, UserError
+from .rundir import RunDir
+from .schema.common import Model
+
+__all__ = ["AnimateSummary", "animate", "Progress"]
+
+Progress = Callable[[str, float, str], None]
+
+
+class AnimateSummary(Model):
+    """What ``physlayer animate`` reports at the end (``summary.json``)."""
+
+    run_dir: str
+    instruction: str
+    task_type: str | None = None
+    targets: list[str] = Field(default_factory=list)
+    attempts: int = 0
+    checks_passed: bool = False
+    violations: list[dict[str, Any]] = Field(default_factory=list)
+    unsupported: str | None = None
+    timings_s: dict[str, float] = Field(default_factory=dict)
+    outputs: dict[str, str] = Field(default_factory=dict)
+    quality: dict[str, Any] = Field(default_factory=dict)
+
+
+def _stage(progress: Progress | None, name: str) -> Progress | None:
+    if progress is None:
+        return None
+    return lambda stage, fraction, message="": progress(name if stage in (None, "") else stage, fraction, message)
+
+
+def animate(
+    image: Any,
+    instruction: str,
+    out: RunDir | str | Path,
+    *,
+    analyze_options: Any = None,
+    provider: str = "offline",
+    model: str | None = None,
+    max_attempts: int = 3,
+    render_options: Any = None,
+    progress: Progress | None = None,
+    planner_kwargs: dict[str, Any] | None = None,
+) -> AnimateSummary:
+    """Run every stage into ``out``. Raises UserError for bad input or an unsupported
+    instruction, PhysicsCheckFailed (with the summary) when the checks still fail after the
+    retries -- the best attempt is rendered and every report is written in that case too."""
+    from . import perception, planning, render
+
+    if not instruction or not instruction.strip():
+        raise UserError("instruction: empty; say what should happen, e.g. 'push the cup to the left'")
+    run = out if isinstance(out, RunDir) else RunDir(out)
+    summary = AnimateSummary(run_dir=str(run.path), instruction=instruction)
+    t = time.perf_counter()
+    perception.analyze(image, run, analyze_options, progress=_stage(progress, "analyze"))
+    summary.timings_s["analyze"] = round(time.perf_counter() - t, 3)
+
+    t = time.perf_counter()
+    result = planning.plan_run(run, instruction, provider=provider, model=model, max_attempts=max_attempts,
+                               progress=_stage(progress, "plan"), **(planner_kwargs or {}))
+    summary.timings_s["plan+simulate"] = round(time.perf_counter() - t, 3)
+    summary.attempts = result.attempts
+    if result.plan is None:
+        summary.unsupported = result.unsupported
+        run.write_json("summary.json", summary, stage="animate")
+        raise UserError(f"instruction {instruction!r} is not supported: {result.unsupported}")
+    summary.task_type = str(result.plan.task_type)
+    summary.targets = list(result.plan.targets)
+    report = result.report
+    summary.checks_passed = bool(report is not None and report.passed)
+    if report is not None:
+        summary.violations = [v.feedback() for v in report.violations]
+
+    t = time.perf_counter()
+    rendered = render.render_run(run, render_options, progress=_stage(progress, "render"))
+    summary.timings_s["render"] = round(time.perf_counter() - t, 3)
+    summary.timings_s["total"] = round(sum(summary.timings_s.values()), 3)
+    summary.outputs = {k: str(run.file(v)) for k, v in _outputs(rendered).items()}
+    summary.quality = _quality(rendered)
+    run.write_json("summary.json", summary, stage="animate")
+    if not summary.checks_passed:
+        raise PhysicsCheckFailed(
+            f"physics checks still fail after {summary.attempts} attempt(s); best attempt written to {run.path}",
+            report=summary,
+        )
+    return summary
+
+
+def _outputs(rendered: Any) -> dict[str, str]:
+    outputs = getattr(rendered, "outputs", None) or {}
+    if hasattr(outputs, "model_dump"):
+        outputs = outputs.model_dump()
+    return {k: v for k, v in dict(outputs).items() if isinstance(v, str)}
+
+
+def _quality(rendered: Any) -> dict[str, Any]:
+    q = getattr(rendered, "quality", None)
+    if q is None:
+        return {}
+    return q.model_dump() if hasattr(q, "model_dump") else dict(q)

@@ -1,0 +1,175 @@
+"""Planning: one sentence + a scene -> a validated AnimationPlan, retried on physics failures.
+
+>>> from physlayer_agent.planning import plan_run            # doctest: +SKIP
+>>> result = plan_run(RunDir("runs/cup"), "push the cup off the table")  # doctest: +SKIP
+>>> result.plan.task_type, result.attempts                     # doctest: +SKIP
+('control', 1)
+
+``plan_run`` reads ``scene.json`` from the run folder, runs the agent loop (``loop.py``) with
+the chosen provider (``providers/``; ``offline`` needs no key) and writes ``plan.json`` (only
+when a plan passed) and ``transcript.jsonl`` (always).
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Callable
+
+from ..errors import UserError
+from ..rundir import RunDir
+from ..schema.checks import CheckReport
+from ..schema.plan import AnimationPlan
+from ..schema.scene import Scene
+from .loop import Budget, LoopOutcome, run_loop, transcript_header
+from .providers import PROVIDERS, Provider, Settings, Usage, get_provider
+
+__all__ = ["plan_run", "plan_scene", "PlanResult", "Budget", "Settings", "physics_simulate_run", "PROVIDERS"]
+
+MAX_INSTRUCTION = 2000
+
+
+@dataclass
+class PlanResult:
+    status: str  # ok | unsupported | failed | budget
+    plan: AnimationPlan | None
+    attempts: int
+    unsupported: str | None = None
+    report: CheckReport | None = None
+    problems: list[dict[str, Any]] = field(default_factory=list)
+    usage: Usage = field(default_factory=Usage)
+    provider: str = "offline"
+    model: str = ""
+    simulated: bool = False
+    reason: str = ""
+    transcript: Path | None = None
+    plan_path: Path | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok" and self.plan is not None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "status": self.status, "attempts": self.attempts, "provider": self.provider, "model": self.model,
+            "simulated": self.simulated, "unsupported": self.unsupported, "reason": self.reason,
+            "task_type": self.plan.task_type if self.plan else None, "targets": self.plan.targets if self.plan else [],
+            "checks_passed": self.report.passed if self.report else None, "problems": self.problems,
+            "usage": self.usage.to_dict(), "plan": str(self.plan_path) if self.plan_path else None,
+            "transcript": str(self.transcript) if self.transcript else None,
+        }
+
+
+def physics_simulate_run() -> Callable[[RunDir, AnimationPlan], tuple[Any, CheckReport]] | None:
+    """``physlayer_agent.physics.simulate_run`` when the physics stage is installed, else None."""
+    try:
+        mod = importlib.import_module("physlayer_agent.physics")
+    except ImportError:
+        return None
+    return getattr(mod, "simulate_run", None)
+
+
+def _check_instruction(instruction: str) -> str:
+    if not isinstance(instruction, str):
+        raise UserError(f"instruction must be text, got {type(instruction).__name__}")
+    text = " ".join(instruction.split())
+    if not text:
+        raise UserError("instruction is empty; say what should happen, e.g. \"push the cup to the left\"")
+    if len(text) > MAX_INSTRUCTION:
+        raise UserError(f"instruction is {len(text)} characters; allowed: at most {MAX_INSTRUCTION}")
+    return text
+
+
+def _provider(provider: str | Provider) -> Provider:
+    return get_provider(provider) if isinstance(provider, str) else provider
+
+
+def plan_scene(
+    scene: Scene,
+    instruction: str,
+    provider: str | Provider = "offline",
+    model: str | None = None,
+    max_attempts: int = 3,
+    *,
+    base_url: str | None = None,
+    settings: Settings | None = None,
+    budget: Budget | None = None,
+    simulate: Callable[[AnimationPlan], tuple[Any, CheckReport]] | None = None,
+    record: Callable[[dict[str, Any]], None] = lambda e: None,
+    sleep: Callable[[float], None] | None = None,
+) -> tuple[LoopOutcome, Provider, Settings]:
+    """The loop on a Scene in memory (no files); ``plan_run`` is the run-folder wrapper."""
+    text = _check_instruction(instruction)
+    if not 1 <= int(max_attempts) <= 20:
+        raise UserError(f"--max-attempts {max_attempts} is outside 1 to 20")
+    prov = _provider(provider)
+    settings = replace(settings or Settings(), **({"model": model} if model else {}), **({"base_url": base_url} if base_url else {}))
+    budget = replace(budget or Budget(), max_attempts=int(max_attempts))
+    record(transcript_header(prov, settings, text, budget))
+    kw = {"sleep": sleep} if sleep is not None else {}
+    out = run_loop(scene, text, prov, settings, budget, simulate, record=record, **kw)
+    record({"event": "end", "status": out.status, "attempts": len(out.attempts), "usage": out.usage.to_dict(),
+            "simulated": out.simulated, "reason": out.reason, "unsupported": out.unsupported})
+    return out, prov, settings
+
+
+def plan_run(
+    run: RunDir | str | Path,
+    instruction: str,
+    provider: str | Provider = "offline",
+    model: str | None = None,
+    max_attempts: int = 3,
+    *,
+    base_url: str | None = None,
+    simulate: bool | Callable[[RunDir, AnimationPlan], tuple[Any, CheckReport]] = True,
+    settings: Settings | None = None,
+    budget: Budget | None = None,
+    sleep: Callable[[float], None] | None = None,
+    progress: Callable[[str, float, str], None] | None = None,
+) -> PlanResult:
+    """Plan ``instruction`` for the scene in ``run``; see the module docstring.
+
+    ``simulate``: True uses ``physics.simulate_run`` when installed (skipped, and said so in
+    the transcript, when not); False validates without simulating; a callable
+    ``(run, plan) -> (Trajectory, CheckReport)`` replaces the physics step (tests).
+    """
+    run = run if isinstance(run, RunDir) else RunDir(run, create=False)
+    scene = run.read_model("scene.json", Scene)
+    text = _check_instruction(instruction)
+    sim_fn = None
+    note = None
+    if callable(simulate):
+        sim_fn = simulate
+    elif simulate:
+        sim_fn = physics_simulate_run()
+        if sim_fn is None:
+            note = "physics stage not installed: plans are validated but not simulated"
+    lines: list[str] = []
+
+    def record(event: dict[str, Any]) -> None:
+        lines.append(json.dumps(event, default=str, ensure_ascii=False))
+        run.write_text("transcript.jsonl", "\n".join(lines) + "\n", stage="plan")
+        if progress and event.get("event") == "attempt":
+            progress("plan", min(1.0, event["number"] / max(1, max_attempts)), f"attempt {event['number']}: {event['stage']}")
+
+    if note:
+        lines.append(json.dumps({"event": "note", "msg": note}))
+    try:
+        out, prov, settings = plan_scene(
+            scene, text, provider, model, max_attempts, base_url=base_url, settings=settings, budget=budget,
+            simulate=(lambda plan: sim_fn(run, plan)) if sim_fn else None, record=record, sleep=sleep,
+        )
+    except Exception as e:
+        record({"event": "error", "error": f"{e.__class__.__name__}: {e}"[:500]})
+        raise
+    plan_path = None
+    if out.status == "ok" and out.plan is not None:
+        plan_path = run.write_json("plan.json", out.plan, stage="plan")
+    return PlanResult(
+        status=out.status, plan=out.plan if out.status == "ok" else None, attempts=len(out.attempts),
+        unsupported=out.unsupported, report=out.report, problems=out.problems, usage=out.usage,
+        provider=prov.name, model=settings.model or prov.default_model, simulated=out.simulated, reason=out.reason,
+        transcript=run.file("transcript.jsonl"), plan_path=plan_path,
+    )

@@ -1,0 +1,213 @@
+"""The agent loop: render -> call -> parse -> jsonschema -> pydantic/semantic -> simulate ->
+physics checks -> feedback -> retry.
+
+What the model sees on a retry is the base prompt, its last reply and that reply's problems
+(``{loc, msg, observed, allowed}``), never the whole history: a long history costs tokens
+and anchors the model on its oldest mistake. Transport errors (network, 429, 5xx) are a
+different thing: they back off and call again with the same messages, are never shown to the
+model and do not use up an attempt. Budgets cap attempts, tokens and wall time; every
+attempt lands in ``transcript.jsonl``.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any, Callable
+
+from ..errors import InputFileError, PhysLayerError
+from ..schema.checks import CheckReport
+from ..schema.plan import AnimationPlan
+from ..schema.scene import Scene
+from ..schema.validate import validate_plan
+from ..schema.wire import normalize_reply, wire_schema
+from .prompt import PROMPT_VERSION, Message, messages_hash, render_messages, render_repair
+from .providers.base import Provider, Settings, TransportError, Usage
+
+__all__ = ["Budget", "Attempt", "LoopOutcome", "run_loop", "parse_reply", "Simulate"]
+
+Simulate = Callable[[AnimationPlan], tuple[Any, CheckReport]]
+
+
+@dataclass
+class Budget:
+    max_attempts: int = 3
+    max_tokens: int | None = 200_000  # input + output over all attempts
+    max_wall_s: float | None = 600.0
+    transport_retries: int = 4  # per attempt
+    backoff_s: float = 1.0
+    backoff_max_s: float = 20.0
+
+
+@dataclass
+class Attempt:
+    number: int
+    prompt_sha256: str
+    stage: str  # parse | schema | physics | ok | unsupported
+    reply: str
+    problems: list[dict[str, Any]] = field(default_factory=list)
+    checks: dict[str, Any] | None = None
+    usage: dict[str, int] = field(default_factory=dict)
+    elapsed_s: float = 0.0
+    feedback_sent: int = 0  # problems of the previous attempt that this prompt carried
+    transport_retries: int = 0
+
+
+@dataclass
+class LoopOutcome:
+    status: str  # ok | unsupported | failed | budget
+    plan: AnimationPlan | None
+    unsupported: str | None
+    attempts: list[Attempt]
+    report: CheckReport | None
+    problems: list[dict[str, Any]]
+    usage: Usage
+    simulated: bool
+    reason: str = ""
+
+
+_FENCE = re.compile(r"^```(?:json)?\s*\n?(.*?)\n?```\s*$", re.S)
+
+
+def parse_reply(text: str) -> Any:
+    """The JSON object in a reply: bare, fenced in ```json, or the outermost {...}."""
+    t = text.strip()
+    m = _FENCE.match(t)
+    if m:
+        t = m.group(1).strip()
+    try:
+        return json.loads(t)
+    except json.JSONDecodeError:
+        i, j = t.find("{"), t.rfind("}")
+        if i >= 0 and j > i:
+            return json.loads(t[i : j + 1])
+        raise
+
+
+def _unsupported(data: Any, plan: AnimationPlan | None) -> str | None:
+    if isinstance(data, dict) and "unsupported" in data and "task_type" not in data:
+        why = str(data.get("unsupported") or "no reason given")
+        return why if why.startswith("unsupported") else f"unsupported: {why}"
+    if plan is not None and plan.rationale.strip().lower().startswith("unsupported"):
+        return plan.rationale.strip()
+    return None
+
+
+def run_loop(
+    scene: Scene,
+    instruction: str,
+    provider: Provider,
+    settings: Settings,
+    budget: Budget,
+    simulate: Simulate | None,
+    record: Callable[[dict[str, Any]], None] = lambda event: None,
+    sleep: Callable[[float], None] = time.sleep,
+    clock: Callable[[], float] = time.monotonic,
+) -> LoopOutcome:
+    wire = wire_schema("plan", provider.wire_provider)
+    base = render_messages(scene, instruction, wire)
+    t0 = clock()
+    usage = Usage()
+    attempts: list[Attempt] = []
+    messages: list[Message] = base
+    last_problems: list[dict[str, Any]] = []
+    last_report: CheckReport | None = None
+    sent = 0
+
+    def outcome(status: str, plan=None, why=None, reason="") -> LoopOutcome:
+        return LoopOutcome(status, plan, why, attempts, last_report, last_problems, usage, simulate is not None, reason)
+
+    for n in range(1, budget.max_attempts + 1):
+        if budget.max_wall_s is not None and clock() - t0 > budget.max_wall_s:
+            return outcome("budget", reason=f"wall-time budget of {budget.max_wall_s:g} s used up before attempt {n}")
+        started = clock()
+        reply, tries = _call(provider, messages, wire, settings, budget, n, record, sleep, clock, t0)
+        usage = usage + reply.usage
+        att = Attempt(n, messages_hash(messages), "parse", reply.text, usage=reply.usage.to_dict(), feedback_sent=sent,
+                      transport_retries=tries)
+        attempts.append(att)
+        problems, stage, plan = _check(reply.text, scene)
+        why = None
+        if stage != "parse":
+            why = _unsupported(_safe_json(reply.text), plan)
+        if why:
+            att.stage, att.problems = "unsupported", []
+            att.elapsed_s = round(clock() - started, 4)
+            record({"event": "attempt", **asdict(att)})
+            last_problems = []
+            return outcome("unsupported", why=why)
+        if plan is not None and simulate is not None:
+            if not plan.instruction:
+                plan.instruction = instruction
+            try:
+                _, report = simulate(plan)
+            except InputFileError:
+                raise  # the run folder is broken (a missing mask): no plan can fix that
+            except PhysLayerError as e:  # the plan asked for something physics cannot build
+                report = None
+                problems, stage = [{"loc": "/", "msg": f"simulation failed: {e}"}], "physics"
+            else:
+                report.attempt = n
+                last_report = report
+                att.checks = report.model_dump(mode="json")
+                if not report.passed:
+                    problems, stage = [v.feedback() for v in report.violations], "physics"
+        elif plan is not None and not plan.instruction:
+            plan.instruction = instruction
+        att.stage, att.problems = (stage if problems else "ok"), problems
+        att.elapsed_s = round(clock() - started, 4)
+        record({"event": "attempt", **asdict(att)})
+        last_problems = problems
+        if not problems:
+            return outcome("ok", plan=plan)
+        if budget.max_tokens is not None and usage.total > budget.max_tokens:
+            return outcome("budget", reason=f"token budget of {budget.max_tokens} used up ({usage.total}) after attempt {n}")
+        messages = render_repair(base, reply.text, problems, n, budget.max_attempts, stage)
+        sent = len(problems)
+    return outcome("failed", reason=f"no plan passed after {budget.max_attempts} attempt(s)")
+
+
+def _safe_json(text: str) -> Any:
+    try:
+        return parse_reply(text)
+    except (json.JSONDecodeError, ValueError):
+        return None
+
+
+def _check(text: str, scene: Scene) -> tuple[list[dict[str, Any]], str, AnimationPlan | None]:
+    try:
+        data = parse_reply(text)
+    except (json.JSONDecodeError, ValueError) as e:
+        snippet = text.strip()[:80]
+        return [{"loc": "/", "msg": f"reply is not JSON ({getattr(e, 'msg', e)})", "observed": snippet,
+                 "allowed": "one JSON object matching the schema"}], "parse", None
+    if isinstance(data, dict) and "unsupported" in data and "task_type" not in data:
+        return [], "schema", None
+    data = normalize_reply(data)
+    plan, probs = validate_plan(data, scene)
+    return [p.to_dict() for p in probs], "schema", plan
+
+
+def _call(provider, messages, wire, settings, budget, n, record, sleep, clock, t0):
+    delay = budget.backoff_s
+    for k in range(budget.transport_retries + 1):
+        try:
+            return provider.complete(messages, wire, settings), k
+        except TransportError as e:
+            out_of_time = budget.max_wall_s is not None and clock() - t0 + delay > budget.max_wall_s
+            last = k == budget.transport_retries or out_of_time
+            record({"event": "transport_error", "attempt": n, "try": k + 1, "error": str(e)[:300],
+                    "wait_s": None if last else delay})
+            if last:
+                raise TransportError(f"{provider.name}: gave up after {k + 1} tries: {e}") from e
+            sleep(delay)
+            delay = min(delay * 2, budget.backoff_max_s)
+    raise AssertionError("unreachable")
+
+
+def transcript_header(provider: Provider, settings: Settings, instruction: str, budget: Budget) -> dict[str, Any]:
+    return {"event": "start", "provider": provider.name, "model": settings.model or provider.default_model,
+            "wire": provider.wire_provider, "prompt_version": PROMPT_VERSION, "instruction": instruction,
+            "sampling": settings.sampling(), "budget": asdict(budget), "time": time.strftime("%Y-%m-%dT%H:%M:%S%z")}

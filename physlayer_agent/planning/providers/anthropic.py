@@ -1,0 +1,64 @@
+"""Anthropic's Messages API through the official ``anthropic`` SDK.
+
+The system prompt is a separate parameter; the schema goes in
+``output_config={"format": {"type": "json_schema", "schema": ...}}`` (structured outputs),
+so the first text block of the reply is the plan. This SDK's ``messages.create`` takes no
+sampling temperature (current models fix it), so none is sent.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar, Sequence
+
+from ...schema.wire import WireSchema
+from ..prompt import Message
+from .base import ProviderError, Reply, Settings, TransportError, Usage, env_first, split_system
+
+__all__ = ["AnthropicProvider"]
+
+
+class AnthropicProvider:
+    name: ClassVar[str] = "anthropic"
+    wire_provider: ClassVar[str] = "anthropic"
+    default_model: ClassVar[str] = "claude-sonnet-4-5"
+
+    def __init__(self, client=None):
+        self._client = client
+
+    def client(self, settings: Settings):
+        if self._client is not None:
+            return self._client
+        try:
+            import anthropic
+        except ImportError:
+            raise ProviderError("--provider anthropic needs the anthropic package: pip install 'physlayer-agent[anthropic]'") from None
+        key = settings.api_key or env_first("ANTHROPIC_API_KEY")
+        base_url = settings.base_url or env_first("ANTHROPIC_BASE_URL")
+        if not key:
+            if not base_url:
+                raise ProviderError("--provider anthropic needs ANTHROPIC_API_KEY (or --base-url for a compatible server)")
+            key = "not-needed"
+        self._client = anthropic.Anthropic(api_key=key, base_url=base_url, max_retries=0, timeout=settings.timeout_s)
+        return self._client
+
+    def complete(self, messages: Sequence[Message], wire: WireSchema, settings: Settings) -> Reply:
+        import anthropic
+
+        system, turns = split_system(messages)
+        try:
+            resp = self.client(settings).messages.create(
+                model=settings.model or self.default_model,
+                max_tokens=settings.max_tokens,
+                system=system,
+                messages=[m.to_dict() for m in turns],
+                output_config={"format": {"type": "json_schema", "schema": wire.schema}},
+            )
+        except (anthropic.APIConnectionError, anthropic.RateLimitError, anthropic.InternalServerError) as e:
+            raise TransportError(f"anthropic: {e.__class__.__name__}: {e}") from e
+        except anthropic.APIStatusError as e:
+            if e.status_code >= 500:  # 529 overloaded and friends
+                raise TransportError(f"anthropic: HTTP {e.status_code}") from e
+            raise ProviderError(f"anthropic: HTTP {e.status_code}: {e.message}") from e
+        text = "".join(getattr(b, "text", "") for b in resp.content if getattr(b, "type", "") == "text")
+        u = resp.usage
+        return Reply(text, Usage(u.input_tokens or 0, u.output_tokens or 0) if u else Usage(), raw=resp)

@@ -1,0 +1,89 @@
+"""The provider interface: ``complete(messages, wire, settings) -> Reply``.
+
+A provider turns rendered messages into reply text; it knows its API's quirks and nothing
+about plans, scenes or retries. Errors come in two kinds the agent loop treats differently:
+:class:`TransportError` (network, timeouts, 429/5xx: back off and call again, never shown to
+the model) and :class:`ProviderError` (bad key, unknown model, missing SDK: stop at once).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, Protocol, Sequence, runtime_checkable
+
+from ...errors import PhysLayerError, UserError
+from ...schema.wire import WireSchema
+from ..prompt import Message
+
+__all__ = ["Usage", "Reply", "Settings", "Provider", "TransportError", "ProviderError", "env_first"]
+
+
+@dataclass
+class Usage:
+    input_tokens: int = 0
+    output_tokens: int = 0
+
+    @property
+    def total(self) -> int:
+        return self.input_tokens + self.output_tokens
+
+    def __add__(self, other: "Usage") -> "Usage":
+        return Usage(self.input_tokens + other.input_tokens, self.output_tokens + other.output_tokens)
+
+    def to_dict(self) -> dict[str, int]:
+        return {"input_tokens": self.input_tokens, "output_tokens": self.output_tokens}
+
+
+@dataclass
+class Reply:
+    text: str
+    usage: Usage = field(default_factory=Usage)
+    raw: Any = None  # the provider's own response object (or dict), for debugging only
+
+
+@dataclass
+class Settings:
+    """What the caller chose; ``sampling()`` is the part that changes a reply."""
+
+    model: str | None = None
+    base_url: str | None = None
+    api_key: str | None = None
+    temperature: float = 0.0
+    max_tokens: int = 4096
+    seed: int | None = 0
+    timeout_s: float = 120.0
+
+    def sampling(self) -> dict[str, Any]:
+        return {"temperature": self.temperature, "max_tokens": self.max_tokens, "seed": self.seed}
+
+
+class TransportError(PhysLayerError):
+    """The call did not get through (or the service is busy); worth retrying later."""
+
+
+class ProviderError(UserError):
+    """The provider cannot be used as configured; the message says what to set."""
+
+
+@runtime_checkable
+class Provider(Protocol):
+    name: ClassVar[str]
+    wire_provider: ClassVar[str]  # which wire-schema flavour its API takes
+    default_model: ClassVar[str]
+
+    def complete(self, messages: Sequence[Message], wire: WireSchema, settings: Settings) -> Reply: ...
+
+
+def env_first(*names: str) -> str | None:
+    for n in names:
+        v = os.environ.get(n)
+        if v:
+            return v
+    return None
+
+
+def split_system(messages: Sequence[Message]) -> tuple[str, list[Message]]:
+    """APIs that take the system prompt apart from the turns (Anthropic, Gemini)."""
+    system = "\n\n".join(m.content for m in messages if m.role == "system")
+    return system, [m for m in messages if m.role != "system"]

@@ -1,0 +1,70 @@
+"""Google Gemini through the official ``google-genai`` SDK.
+
+The schema goes in ``response_json_schema`` with ``response_mime_type="application/json"``;
+the wire schema for Gemini has every ``$ref`` inlined. Roles are ``user``/``model`` and the
+system prompt is ``system_instruction``.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar, Sequence
+
+from ...schema.wire import WireSchema
+from ..prompt import Message
+from .base import ProviderError, Reply, Settings, TransportError, Usage, env_first, split_system
+
+__all__ = ["GeminiProvider"]
+
+
+class GeminiProvider:
+    name: ClassVar[str] = "gemini"
+    wire_provider: ClassVar[str] = "gemini"
+    default_model: ClassVar[str] = "gemini-2.5-flash"
+
+    def __init__(self, client=None):
+        self._client = client
+
+    def client(self, settings: Settings):
+        if self._client is not None:
+            return self._client
+        try:
+            from google import genai
+            from google.genai import types
+        except ImportError:
+            raise ProviderError("--provider gemini needs google-genai: pip install 'physlayer-agent[gemini]'") from None
+        key = settings.api_key or env_first("GEMINI_API_KEY", "GOOGLE_API_KEY")
+        base_url = settings.base_url or env_first("GEMINI_BASE_URL")
+        if not key:
+            if not base_url:
+                raise ProviderError("--provider gemini needs GEMINI_API_KEY (or GOOGLE_API_KEY)")
+            key = "not-needed"
+        opts = types.HttpOptions(base_url=base_url, timeout=int(settings.timeout_s * 1000)) if base_url else types.HttpOptions(timeout=int(settings.timeout_s * 1000))
+        self._client = genai.Client(api_key=key, http_options=opts)
+        return self._client
+
+    def complete(self, messages: Sequence[Message], wire: WireSchema, settings: Settings) -> Reply:
+        import httpx
+        from google.genai import errors, types
+
+        system, turns = split_system(messages)
+        contents = [types.Content(role="model" if m.role == "assistant" else "user", parts=[types.Part(text=m.content)]) for m in turns]
+        config = types.GenerateContentConfig(
+            system_instruction=system,
+            temperature=settings.temperature,
+            max_output_tokens=settings.max_tokens,
+            seed=settings.seed,
+            response_mime_type="application/json",
+            response_json_schema=wire.schema,
+        )
+        try:
+            resp = self.client(settings).models.generate_content(model=settings.model or self.default_model, contents=contents, config=config)
+        except errors.APIError as e:
+            if e.code == 429 or (e.code or 0) >= 500:
+                raise TransportError(f"gemini: HTTP {e.code}") from e
+            raise ProviderError(f"gemini: HTTP {e.code}: {e.message}") from e
+        except httpx.TransportError as e:
+            raise TransportError(f"gemini: {e.__class__.__name__}: {e}") from e
+        text = resp.text or ""
+        u = resp.usage_metadata
+        usage = Usage(u.prompt_token_count or 0, u.candidates_token_count or 0) if u else Usage()
+        return Reply(text, usage, raw=resp)

@@ -1,0 +1,133 @@
+"""The offline planner behind the provider interface.
+
+It reads what any model would read -- the rendered messages -- so the agent loop runs the
+same way for it as for an LLM: the scene summary and the instruction come out of the first
+user message, and on a repair turn it reads the problems and turns the strength of the
+previous plan's inputs down for the objects that overshot (left the frame, exploded, gained
+energy, sank in) or up for those whose commanded motion fell short (``repair``).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from typing import Any, ClassVar, Sequence
+
+from ...schema.wire import WireSchema
+from ..prompt import Message
+from .base import ProviderError, Reply, Settings, Usage
+
+__all__ = ["OfflineProvider", "read_prompt", "repair"]
+
+_SCENE = re.compile(r"```json\s*\n(.*?)\n```", re.S)
+_INSTR = re.compile(r"^Instruction: (.*)$", re.M)
+TOO_MUCH = ("left_frame", "explosion", "energy_gain", "penetration", "depth_range", "scale_range", "non_finite", "insert_overlap")
+TOO_LITTLE = ("direction", "falls", "collision", "removed")
+
+
+def read_prompt(messages: Sequence[Message]) -> tuple[dict[str, Any], str]:
+    users = [m for m in messages if m.role == "user"]
+    if not users:
+        raise ProviderError("offline: no user message to read")
+    first = users[0].content
+    ms, mi = _SCENE.search(first), _INSTR.search(first)
+    if not ms or not mi:
+        raise ProviderError("offline: the prompt has no scene summary / instruction (was it rendered by planning.prompt?)")
+    return json.loads(ms.group(1)), json.loads(mi.group(1))
+
+
+LIMITS = {"velocity": 50.0, "impulse": 1000.0, "force": 10000.0}
+
+
+def repair(previous: dict[str, Any], problems: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """The previous plan with the inputs of the objects the problems name turned down
+    (overshoot: left the frame, too fast, sank in) or up (the motion fell short). When the
+    object named has no input of its own (it was hit), the objects that do are turned down.
+    None when nothing here can help (then the planner starts over)."""
+    factors: dict[str, float] = {}
+    for p in problems:
+        m = re.match(r"objects\[(.+)\]$", str(p.get("loc", "")))
+        check = str(p.get("msg", "")).split(" ")[0].rstrip(":")
+        if not m:
+            continue
+        oid = m.group(1)
+        if check in TOO_MUCH:
+            factors[oid] = min(factors.get(oid, 1.0), 0.5)
+        elif check in TOO_LITTLE and factors.get(oid, 1.0) >= 1.0:
+            factors[oid] = 1.6
+    sinks = any(str(p.get("msg", "")).startswith("penetration") for p in problems)
+    if not factors and not sinks:
+        return None
+    plan = json.loads(json.dumps(previous))
+    if sinks:  # the checks' own advice: finer sub-steps stop fast bodies sinking into each other
+        sim = plan.setdefault("simulation", {})
+        sim["substeps"] = min(64, int(sim.get("substeps") or 8) * 2)
+    actions = (plan.get("control") or {}).get("actions") or []
+    driven = {a["object_id"] for a in actions} | {o["object_id"] for o in plan.get("objects", [])
+                                                  if any((o.get("initial_velocity") or {}).get(k) for k in "xyz")}
+    for oid, f in list(factors.items()):
+        if oid not in driven:
+            del factors[oid]
+            if f < 1.0:
+                for d in driven:
+                    factors[d] = min(factors.get(d, 1.0), f)
+    if not factors and not sinks:
+        return None
+    for a in actions:
+        f = factors.get(a["object_id"])
+        if f is None:
+            continue
+        lim = LIMITS.get(a.get("kind"), 1000.0)
+        if a.get("vector"):
+            a["vector"] = {k: round(max(-lim, min(lim, v * f)), 4) for k, v in a["vector"].items()}
+        if a.get("amount"):
+            a["amount"] = round(max(-100.0, min(100.0, a["amount"] * f)), 4)
+    for o in plan.get("objects", []):
+        f = factors.get(o["object_id"])
+        if f is not None and o.get("initial_velocity"):
+            o["initial_velocity"] = {k: round(max(-50.0, min(50.0, v * f)), 4) for k, v in o["initial_velocity"].items()}
+    note = ", ".join([f"{k} x{v:g}" for k, v in sorted(factors.items())] + ([f"substeps {plan['simulation']['substeps']}"] if sinks else []))
+    plan["rationale"] = (plan.get("rationale", "") + f" [repair: {note}]")[:4000]
+    return plan
+
+
+class OfflineProvider:
+    name: ClassVar[str] = "offline"
+    wire_provider: ClassVar[str] = "json"
+    default_model: ClassVar[str] = "offline-lexicon-v1"
+
+    def __init__(self, **_: Any):
+        pass
+
+    def complete(self, messages: Sequence[Message], wire: WireSchema, settings: Settings) -> Reply:
+        from ..offline import plan_instruction
+
+        summary, instruction = read_prompt(messages)
+        if len([m for m in messages if m.role == "user"]) > 1:
+            fixed = self._repair(messages)
+            if fixed is not None:
+                return Reply(json.dumps(fixed), Usage(0, 0), raw=fixed)
+        res = plan_instruction(summary, instruction)
+        if res.plan is None:
+            text = json.dumps({"unsupported": res.unsupported})
+        else:
+            text = res.plan.model_dump_json()
+        return Reply(text, Usage(0, 0), raw=res)
+
+    @staticmethod
+    def _repair(messages: Sequence[Message]) -> dict[str, Any] | None:
+        last = [m for m in messages if m.role == "assistant"]
+        try:
+            previous = json.loads(last[-1].content) if last else None
+        except json.JSONDecodeError:
+            return None
+        if not isinstance(previous, dict) or "task_type" not in previous:
+            return None
+        problems = []
+        for line in messages[-1].content.splitlines():
+            if line.startswith("{"):
+                try:
+                    problems.append(json.loads(line))
+                except json.JSONDecodeError:
+                    pass
+        return repair(previous, problems)

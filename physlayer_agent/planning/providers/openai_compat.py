@@ -1,0 +1,82 @@
+"""OpenAI and every server that speaks its chat-completions API (vLLM, llama.cpp, Ollama,
+LM Studio) through the official ``openai`` SDK.
+
+The plan schema goes in ``response_format={"type": "json_schema", "strict": true}``; a local
+server without a key gets a placeholder key (the SDK insists on one). The SDK's own retries
+are off: the agent loop owns back-off, so a test or a user sees one policy, not two.
+"""
+
+from __future__ import annotations
+
+from typing import ClassVar, Sequence
+
+from ...schema.wire import WireSchema
+from ..prompt import Message
+from .base import ProviderError, Reply, Settings, TransportError, Usage, env_first
+
+__all__ = ["OpenAIProvider"]
+
+
+class OpenAIProvider:
+    name: ClassVar[str] = "openai"
+    wire_provider: ClassVar[str] = "openai"
+    default_model: ClassVar[str] = "gpt-4.1-mini"
+
+    def __init__(self, client=None):
+        self._client = client
+
+    def client(self, settings: Settings):
+        if self._client is not None:
+            return self._client
+        try:
+            import openai
+        except ImportError:
+            raise ProviderError("--provider openai needs the openai package: pip install 'physlayer-agent[openai]'") from None
+        base_url = settings.base_url or env_first("OPENAI_BASE_URL")
+        key = settings.api_key or env_first("OPENAI_API_KEY")
+        if not key:
+            if not base_url:
+                raise ProviderError("--provider openai needs OPENAI_API_KEY, or --base-url for a local server (vLLM, llama.cpp, Ollama, LM Studio)")
+            key = "not-needed"  # local servers ignore it; the SDK refuses None
+        self._client = openai.OpenAI(api_key=key, base_url=base_url, max_retries=0, timeout=settings.timeout_s)
+        return self._client
+
+    def complete(self, messages: Sequence[Message], wire: WireSchema, settings: Settings) -> Reply:
+        import openai
+
+        kwargs = dict(
+            model=settings.model or self.default_model,
+            messages=[m.to_dict() for m in messages],
+            response_format={"type": "json_schema", "json_schema": {"name": wire.name, "schema": wire.schema, "strict": True}},
+            temperature=settings.temperature,
+        )
+        # OpenAI itself wants max_completion_tokens (newer models refuse max_tokens); the
+        # compatible servers (vLLM, llama.cpp, Ollama, LM Studio) know max_tokens.
+        official = not (settings.base_url or env_first("OPENAI_BASE_URL"))
+        kwargs["max_completion_tokens" if official else "max_tokens"] = settings.max_tokens
+        if settings.seed is not None:
+            kwargs["seed"] = settings.seed
+        try:
+            resp = self.client(settings).chat.completions.create(**kwargs)
+        except (openai.APIConnectionError, openai.RateLimitError, openai.InternalServerError) as e:
+            raise TransportError(f"openai: {e.__class__.__name__}: {e}") from e
+        except openai.APIStatusError as e:
+            if e.status_code >= 500:
+                raise TransportError(f"openai: HTTP {e.status_code}") from e
+            raise ProviderError(f"openai: HTTP {e.status_code} from {self.client(settings).base_url}: {e.message}") from e
+        choice = resp.choices[0] if resp.choices else None
+        if choice is None:
+            raise TransportError("openai: the reply had no choices")
+        msg = choice.message
+        text = msg.content or ""
+        if not text and getattr(msg, "refusal", None):
+            text = f'{{"unsupported": {json_str(msg.refusal)}}}'
+        u = resp.usage
+        usage = Usage(u.prompt_tokens or 0, u.completion_tokens or 0) if u else Usage()
+        return Reply(text, usage, raw=resp)
+
+
+def json_str(s: str) -> str:
+    import json
+
+    return json.dumps("model refused: " + s)

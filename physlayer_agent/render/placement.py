@@ -1,0 +1,169 @@
+"""Where every layer goes in every frame: warps, draw order, holes and shadows.
+
+Pure geometry, computed before any pixel is touched and shared by both compositing
+backends (OpenCV and torch), so they differ only in how they resample.
+
+Per frame and object the trajectory gives ``p -> (x, y) + S R(angle) (p - origin)`` in photo
+px; in output px (scale ``D = diag(sx, sy)``) the linear part is ``A = D S R D^-1``. An
+object whose crop corners all move less than ``STILL_PX`` is *unmoved*: it is not warped
+and its photo pixels stay as they are, so frame 0 (and any frame where nothing moved) is the
+photo itself. Moved objects leave a hole (the inpainted background shows through), get a
+shadow, and are drawn far-to-near by their current depth; unmoved objects that overlap
+anything that changed are re-drawn from the photo in their depth order, so a near object
+that stays put still hides a far one that passes behind it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cutout import Canvas, Layer
+from .relight import depth_gain, light_in_object, light_vector
+from .shadows import Shadow, contact_shadow, silhouette_shadow, strength_for, support_lines
+
+__all__ = ["Draw", "FrameOps", "Placement", "place", "STILL_PX"]
+
+STILL_PX = 0.02  # below this the warp would only blur the photo
+FADE_PX = 4.0  # a scene object's new shadow fades in over this much motion (no pop at frame 1)
+MIN_TURN = 1e-4  # rad: below this the shading does not change
+
+
+@dataclass
+class Draw:
+    layer: int
+    identity: bool
+    rect: tuple[int, int, int, int]  # destination x0, y0, x1, y1 (clipped to the frame)
+    z: float
+    M: np.ndarray | None = None  # 2x3 inverse map: destination rect pixel -> crop pixel
+    inside: bool = True  # the whole warped crop lies inside the frame
+    l_obj: np.ndarray | None = None  # light in the object's frame; None: shading unchanged
+    gain: float = 1.0  # depth term of the relighting
+
+
+@dataclass
+class FrameOps:
+    index: int
+    holes: list[int] = field(default_factory=list)
+    shadows: list[Shadow] = field(default_factory=list)
+    draws: list[Draw] = field(default_factory=list)
+    unmoved: list[int] = field(default_factory=list)  # tracked layers shown as in the photo
+
+
+@dataclass
+class Placement:
+    frames: list[FrameOps]
+    moving: list[int]  # layer indices that moved in some frame
+    light: np.ndarray  # unit vector towards the light
+    k: float
+    ambient: float
+
+
+def linear_part(scale: float, angle: float, sx: float, sy: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return scale * np.array([[c, -s * sx / sy], [s * sy / sx, c]])
+
+
+def _corners(lay: Layer) -> np.ndarray:
+    w, h = lay.w, lay.h
+    return lay.offset + np.array([[-0.5, -0.5], [w - 0.5, -0.5], [-0.5, h - 0.5], [w - 0.5, h - 0.5]])
+
+
+def _overlaps(a: tuple[int, int, int, int], rects: list[tuple[int, int, int, int]]) -> bool:
+    ax0, ay0, ax1, ay1 = a
+    return any(ax0 < bx1 and bx0 < ax1 and ay0 < by1 and by0 < ay1 for bx0, by0, bx1, by1 in rects)
+
+
+def place(inputs, canvas: Canvas, layers: list[Layer], relight: bool = True, shadows: bool = True) -> Placement:
+    scene, traj = inputs.scene, inputs.trajectory
+    light = scene.light
+    l = light_vector(light)
+    W, H = canvas.width, canvas.height
+    lines = support_lines(scene, canvas.sx, canvas.sy)
+    strength = strength_for(light.ambient)
+    side = scene.view != "top"
+    corners = {lay.index: _corners(lay) for lay in layers}
+    by_id = {lay.id: lay for lay in layers}
+
+    # First pass: transforms, and the lowest row each object reaches (the fallback support).
+    geo: list[dict[int, tuple]] = []
+    lowest: dict[int, float] = {}
+    for frame in traj.frames:
+        g: dict[int, tuple] = {}
+        for st in frame.objects:
+            lay = by_id.get(st.id)
+            if lay is None or lay.kind == "static" or lay.removed or not st.visible:
+                continue
+            A = linear_part(st.scale, st.angle, canvas.sx, canvas.sy)
+            t = canvas.to_out(st.x, st.y)
+            c = corners[lay.index]
+            disp = float(np.abs((c - lay.origin) @ A.T + t - c).max())
+            pts = lay.hull @ A.T + t
+            g[lay.index] = (st, A, t, disp, pts)
+            bottom = float(pts[:, 1].max())
+            lowest[lay.index] = max(lowest.get(lay.index, -1e9), bottom)
+        geo.append(g)
+
+    frames: list[FrameOps] = []
+    moving: set[int] = set()
+    for frame, g in zip(traj.frames, geo):
+        ops = FrameOps(frame.index)
+        unmoved: list[tuple[Layer, float]] = []
+        for lay in layers:
+            if lay.kind == "static":
+                unmoved.append((lay, lay.z0))
+                continue
+            if lay.index not in g:  # removed, hidden or absent: only its hole shows
+                if lay.kind == "scene":
+                    ops.holes.append(lay.index)
+                continue
+            st, A, t, disp, pts = g[lay.index]
+            if lay.kind != "inserted" and disp < STILL_PX:
+                unmoved.append((lay, st.z))
+                ops.unmoved.append(lay.index)
+                continue
+            moving.add(lay.index)
+            if lay.kind == "scene":
+                ops.holes.append(lay.index)
+            c = corners[lay.index]
+            fwd = (c - lay.origin) @ A.T + t
+            ux0, uy0 = int(math.floor(fwd[:, 0].min())) - 1, int(math.floor(fwd[:, 1].min())) - 1
+            ux1, uy1 = int(math.ceil(fwd[:, 0].max())) + 2, int(math.ceil(fwd[:, 1].max())) + 2
+            rect = (max(0, ux0), max(0, uy0), min(W, ux1), min(H, uy1))
+            if rect[2] > rect[0] and rect[3] > rect[1]:
+                Ai = np.linalg.inv(A)
+                b = Ai @ (np.array(rect[:2], np.float64) - t) + lay.origin - lay.offset
+                M = np.hstack([Ai, b[:, None]])
+                l_obj = None
+                gain = 1.0
+                if relight:
+                    gain = depth_gain(lay.z0, st.z)
+                    if lay.normals is not None and abs(st.angle) > MIN_TURN:
+                        l_obj = light_in_object(l, st.angle)
+                inside = ux0 >= 0 and uy0 >= 0 and ux1 <= W and uy1 <= H
+                ops.draws.append(Draw(lay.index, False, rect, st.z, M, inside, l_obj, gain))
+            if shadows:
+                fade = 1.0 if lay.kind == "inserted" else min(1.0, disp / FADE_PX)
+                left, right = float(pts[:, 0].min()), float(pts[:, 0].max())
+                bottom = float(pts[:, 1].max())
+                if side:
+                    tol = 2.0 + 0.05 * (bottom - float(pts[:, 1].min()))
+                    sup = lines.below(float(t[0]), bottom, tol)
+                    if sup is None:
+                        sup = max(lowest[lay.index], bottom)
+                    sh = contact_shadow(float(t[0]), left, right, bottom, sup, l, strength * fade, W, H)
+                else:
+                    sh = silhouette_shadow(pts, l, max(right - left, bottom - float(pts[:, 1].min())),
+                                           strength * fade, W, H)
+                if sh is not None:
+                    ops.shadows.append(sh)
+        dirty = [layers[i].hole_rect for i in ops.holes] + [s.rect for s in ops.shadows] + [d.rect for d in ops.draws]
+        if dirty:
+            for lay, z in unmoved:
+                if _overlaps(lay.rect, dirty):
+                    ops.draws.append(Draw(lay.index, True, lay.rect, z))
+        ops.draws.sort(key=lambda d: (-d.z, d.layer))  # painter's order: far first
+        frames.append(ops)
+    return Placement(frames, sorted(moving), l, light.intensity, light.ambient)

@@ -1,0 +1,160 @@
+"""Quality figures for every render, without model weights (see schema.render for meanings).
+
+Motion fidelity is gathered while composing (the centroid of each warped alpha, in photo px,
+against the trajectory's x, y). The rest is measured on the decoded mp4, so the codec's
+loss counts: background PSNR and temporal flicker (VBench ``temporal_flickering``:
+``(255 - mean |f_t - f_t+1|) / 255``) on the pixels that no moving object, hole or shadow ever
+touched, and the flow warping error over the whole frame: frame t+1 warped onto frame t with
+OpenCV DIS optical flow, squared colour error (0..1) over pixels passing a forward-backward
+consistency check (Lai et al. 2018), on at most ``max_pairs`` evenly spread pairs at <= 256 px (DIS ultrafast preset).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..schema.render import ObjectFidelity, QualityFigures
+from .compose import Composed
+from .cutout import Canvas, Layer
+from .placement import Placement
+
+__all__ = ["QualityMeter", "flow_warping_error", "vbench_flicker"]
+
+PSNR_CAP = 100.0  # identical pixels: report a finite, clearly-perfect figure
+FLOW_SIZE = 256
+
+
+def vbench_flicker(mean_abs_diffs: list[float]) -> float | None:
+    if not mean_abs_diffs:
+        return None
+    return (255.0 - float(np.mean(mean_abs_diffs))) / 255.0
+
+
+def flow_warping_error(a: np.ndarray, b: np.ndarray, dis=None) -> float | None:
+    """Squared colour error (0..1) of ``b`` warped onto ``a`` by DIS flow a -> b."""
+    import cv2
+
+    dis = dis or cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_ULTRAFAST)
+    ga, gb = cv2.cvtColor(a, cv2.COLOR_RGB2GRAY), cv2.cvtColor(b, cv2.COLOR_RGB2GRAY)
+    fw = dis.calc(ga, gb, None)
+    bw = dis.calc(gb, ga, None)
+    h, w = ga.shape
+    gx, gy = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
+    mx, my = gx + fw[..., 0], gy + fw[..., 1]
+    warped = cv2.remap(b, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    bw_at = cv2.remap(bw, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    s = fw + bw_at
+    mag = cv2.magnitude(fw[..., 0], fw[..., 1]) ** 2 + cv2.magnitude(bw_at[..., 0], bw_at[..., 1]) ** 2
+    valid = cv2.magnitude(s[..., 0], s[..., 1]) ** 2 < 0.01 * mag + 0.5
+    valid &= (mx >= 0) & (mx <= w - 1) & (my >= 0) & (my <= h - 1)
+    if not valid.any():
+        return None
+    d = cv2.absdiff(warped, a).astype(np.float32)
+    return float(np.mean(cv2.mean(d * d, valid.astype(np.uint8))[:3])) / 255.0 ** 2
+
+
+class QualityMeter:
+    def __init__(self, inputs, canvas: Canvas, layers: list[Layer], placement: Placement, max_pairs: int = 24):
+        self.canvas, self.layers, self.placement = canvas, layers, placement
+        self.max_pairs = max_pairs
+        self.swept = np.zeros((canvas.height, canvas.width), np.uint8)
+        self.errors: dict[int, list[float]] = {i: [] for i in placement.moving}
+        self.states = []
+        for f in inputs.trajectory.frames:
+            self.states.append({s.id: s for s in f.objects})
+
+    def add(self, c: Composed, k: int) -> None:
+        """Record frame number ``k`` (its ops are placement.frames[k])."""
+        ops = self.placement.frames[k]
+        for li in ops.holes:
+            lay = self.layers[li]
+            x0, y0, x1, y1 = lay.hole_rect
+            self.swept[y0:y1, x0:x1] |= lay.hole > 0
+        for sh in ops.shadows:
+            x0, y0, x1, y1 = sh.rect
+            self.swept[y0:y1, x0:x1] |= sh.alpha > 0.002
+        for d in ops.draws:
+            if not d.identity:
+                x0, y0, x1, y1 = d.rect
+                self.swept[y0:y1, x0:x1] = 1
+        unmoved = set(ops.unmoved)
+        states = self.states[k]
+        for li, errs in self.errors.items():
+            lay = self.layers[li]
+            st = states.get(lay.id)
+            if st is None or not st.visible:
+                continue
+            if li in c.centroids:
+                q = c.centroids[li]
+            elif li in unmoved:
+                q = lay.alpha_centroid
+            else:
+                continue  # partly outside the picture: its centroid is not comparable
+            p = self.canvas.to_photo(*q)
+            errs.append(float(math.hypot(p[0] - st.x, p[1] - st.y)))
+
+    def finish(self, video: Path | None, frames: list[np.ndarray] | None = None) -> QualityFigures:
+        import cv2
+
+        per = []
+        all_errs: list[float] = []
+        for li, errs in self.errors.items():
+            per.append(ObjectFidelity(id=self.layers[li].id, frames=len(errs),
+                                      mean_px=float(np.mean(errs)) if errs else None,
+                                      max_px=float(np.max(errs)) if errs else None))
+            all_errs += errs
+        k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (7, 7))
+        static = (cv2.dilate(self.swept, k) == 0).astype(np.uint8)
+        n_static = int(static.sum())
+        W, H = self.canvas.width, self.canvas.height
+        photo = self.canvas.photo
+        sse, nf, diffs, warp_errs = 0.0, 0, [], []
+        prev = None
+        source = self._frames(video, W, H) if video is not None else iter(frames or [])
+        sw = min(1.0, FLOW_SIZE / max(W, H))
+        fsize = (max(8, round(W * sw)), max(8, round(H * sw)))
+        total = len(self.placement.frames)
+        pairs = set(np.linspace(0, total - 2, min(self.max_pairs, max(total - 1, 0))).round().astype(int).tolist()) \
+            if total > 1 else set()
+        dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_ULTRAFAST)
+        prev_small = None
+        for i, f in enumerate(source):
+            if n_static:
+                d = cv2.absdiff(f, photo).astype(np.float32)
+                sse += float(np.sum(cv2.mean(d * d, static)[:3]))
+                if prev is not None:
+                    diffs.append(float(np.mean(cv2.mean(cv2.absdiff(f, prev), static)[:3])))
+            small = cv2.resize(f, fsize, interpolation=cv2.INTER_AREA) if sw < 1 else f
+            if prev_small is not None and (i - 1) in pairs:
+                e = flow_warping_error(prev_small, small, dis)
+                if e is not None:
+                    warp_errs.append(e)
+            prev, prev_small = f, small
+            nf += 1
+        psnr = None
+        if n_static and nf:
+            mse = sse / (3 * nf)
+            psnr = PSNR_CAP if mse <= 0 else min(PSNR_CAP, 10 * math.log10(255.0 ** 2 / mse))
+        return QualityFigures(
+            measured_on="video" if video is not None else "frames",
+            motion_mean_px=float(np.mean(all_errs)) if all_errs else None,
+            motion_max_px=float(np.max(all_errs)) if all_errs else None,
+            motion=per, background_psnr_db=psnr, static_fraction=n_static / (W * H),
+            temporal_flicker=vbench_flicker(diffs),
+            flow_warping_error=float(np.mean(warp_errs)) if warp_errs else None, flow_pairs=len(warp_errs))
+
+    @staticmethod
+    def _frames(video: Path, W: int, H: int):
+        import imageio_ffmpeg
+
+        gen = imageio_ffmpeg.read_frames(str(video))
+        meta = next(gen)
+        vw, vh = meta["size"]
+        try:
+            for buf in gen:
+                yield np.frombuffer(buf, np.uint8).reshape(vh, vw, 3)[:H, :W]
+        finally:
+            gen.close()
