@@ -119,8 +119,8 @@ DEMO_TASKS: Mapping[str, DemoTask] = MappingProxyType({
         ({"kind": "gone", "label": "book"}, {"kind": "falls", "label": "cup"}),
     ),
     "control": DemoTask(
-        "control", "push the cup to the left", "cup",
-        ({"kind": "moves", "label": "cup", "direction": (-1.0, 0.0, 0.0)},),
+        "control", "push the cup to the right", "cup",
+        ({"kind": "moves", "label": "cup", "direction": (1.0, 0.0, 0.0)},),
     ),
 })
 

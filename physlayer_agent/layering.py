@@ -129,11 +129,17 @@ def assign_layers(depths: Mapping[str, float] | Sequence[tuple[str, float]], n_l
 
 
 def layer_of(depth: float, layers: Sequence[Layer]) -> int:
-    """The layer whose range holds ``depth`` (nearer than all: 0; farther than all: the last)."""
+    """The layer that holds ``depth``: layers own their ranges, and the gap between two
+    neighbours is split at its middle (nearer than all: the first; farther: the last).
+
+    >>> ls = [Layer(index=0, depth_min=2, depth_max=2), Layer(index=1, depth_min=4, depth_max=5)]
+    >>> layer_of(2.0, ls), layer_of(2.9, ls), layer_of(3.1, ls), layer_of(9, ls)
+    (0, 0, 1, 1)
+    """
     if not layers:
         return 0
     ordered = sorted(layers, key=lambda l: l.depth_min)
-    for layer in ordered:
-        if depth < layer.depth_max:
+    for layer, nxt in zip(ordered, ordered[1:]):
+        if depth <= (layer.depth_max + nxt.depth_min) / 2:
             return layer.index
     return ordered[-1].index

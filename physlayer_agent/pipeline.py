@@ -74,10 +74,15 @@ def animate(
                                progress=_stage(progress, "plan"), **(planner_kwargs or {}))
     summary.timings_s["plan+simulate"] = round(time.perf_counter() - t, 3)
     summary.attempts = result.attempts
-    if result.plan is None:
+    if result.status == "unsupported":
         summary.unsupported = result.unsupported
         run.write_json("summary.json", summary, stage="animate")
         raise UserError(f"instruction {instruction!r} is not supported: {result.unsupported}")
+    if result.plan is None:  # no attempt produced a valid plan (an LLM kept breaking the schema)
+        summary.violations = list(result.problems)
+        run.write_json("summary.json", summary, stage="animate")
+        raise PhysicsCheckFailed(f"no valid plan after {result.attempts} attempt(s): {result.reason}; "
+                                 f"see {run.file('transcript.jsonl')}", report=summary)
     summary.task_type = str(result.plan.task_type)
     summary.targets = list(result.plan.targets)
     report = result.report

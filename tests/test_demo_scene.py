@@ -135,7 +135,7 @@ def test_demo_tasks_one_per_task_type(scene):
     assert list(DEMO_TASKS) == ["insert", "remove", "control"]
     assert DEMO_TASKS["insert"].instruction == "drop a red rubber ball on the book"
     assert DEMO_TASKS["remove"].instruction == "remove the book"
-    assert DEMO_TASKS["control"].instruction == "push the cup to the left"
+    assert DEMO_TASKS["control"].instruction == "push the cup to the right"
     labels = {o.label for o in scene.objects}
     for kind, task in DEMO_TASKS.items():
         assert task.task_type == kind

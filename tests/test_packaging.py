@@ -31,6 +31,14 @@ def test_wheel_ships_schemas_prompts_and_the_script(wheel):
     assert entry and "physlayer = physlayer_agent.cli:main" in zipfile.ZipFile(wheel).read(entry[0]).decode()
 
 
+def test_wheel_holds_every_package_of_the_source_tree(wheel):
+    names = set(zipfile.ZipFile(wheel).namelist())
+    packages = [p.parent.relative_to(ROOT).as_posix() for p in (ROOT / "physlayer_agent").rglob("__init__.py")
+                if "__pycache__" not in p.parts]
+    missing = [p for p in packages if f"{p}/__init__.py" not in names]
+    assert not missing, f"add these to [tool.setuptools] packages in pyproject.toml: {missing}"
+
+
 def test_installed_wheel_works_from_another_folder(wheel, tmp_path):
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), str(wheel)],

@@ -258,7 +258,8 @@ def test_cli_exit_3_when_physics_keeps_failing(tmp_path, scenes, capsys, monkeyp
     assert cli.main(["plan", str(run.path), "push the red ball to the right", "--max-attempts", "2"]) == 3
     err = capsys.readouterr().err
     assert "no plan passed after 2 attempt(s)" in err and "penetration at frame 5" in err
-    assert not run.exists("plan.json")
+    # the best attempt (ties: the latest) is still written beside its checks
+    assert json.loads(run.file("plan.json").read_text())["simulation"]["substeps"] == 16
     att = [e for e in events(run) if e["event"] == "attempt"]
     # the offline provider repaired attempt 1 as the checks advised: finer sub-steps
     assert json.loads(att[1]["reply"])["simulation"]["substeps"] == 16 and att[1]["feedback_sent"] == 1

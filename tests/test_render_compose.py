@@ -201,3 +201,17 @@ def test_placement_marks_only_objects_that_moved():
     prep = prepare(inp)
     assert [prep.layers[i].id for i in prep.placement.moving] == ["mover"]
     assert prep.placement.frames[0].draws == [] and prep.placement.frames[0].holes == []
+
+
+def test_object_removed_by_the_plan_is_erased_even_without_a_track():
+    from physlayer_agent.schema.plan import AnimationPlan
+
+    inp = synthetic_inputs([Thing("cup", "box", 128.0, 96.0, 40, BLUE), Thing("ball", "disc", 50.0, 60.0, 20, RED)],
+                           frames=3, motion=linear_motion(vx=1.0))
+    inp.trajectory.tracks = [t for t in inp.trajectory.tracks if t.id != "cup"]
+    for f in inp.trajectory.frames:
+        f.objects = [s for s in f.objects if s.id != "cup"]
+    inp.plan = AnimationPlan.model_validate({"task_type": "remove", "targets": ["cup"],
+                                             "remove": {"object_ids": ["cup"]}})
+    out = list(frames(inp, RenderOptions(size=256)))  # the photo's size (the plan's default is 512)
+    assert np.abs(out[0][86:106, 118:138].astype(int) - inp.background[86:106, 118:138]).max() <= 1

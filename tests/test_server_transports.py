@@ -126,3 +126,18 @@ def test_cli_rejects_token_on_stdio(tmp_path):
     from physlayer_agent.cli import main
 
     assert main(["mcp", "--token", "x", "--root", str(tmp_path)]) == 2
+
+
+def test_token_from_the_environment_guards_http_but_not_stdio(tmp_path, monkeypatch):
+    from physlayer_agent.server.app import TOKEN_ENV, BearerAuth, ServerConfig, http_app
+
+    monkeypatch.setenv(TOKEN_ENV, "from-env")
+    assert isinstance(http_app(ServerConfig(roots=[tmp_path])), BearerAuth)
+    monkeypatch.delenv(TOKEN_ENV)
+    assert not isinstance(http_app(ServerConfig(roots=[tmp_path])), BearerAuth)
+
+
+def test_cli_refuses_a_missing_root(tmp_path):
+    from physlayer_agent.cli import main
+
+    assert main(["mcp", "--root", str(tmp_path / "nope")]) == 2

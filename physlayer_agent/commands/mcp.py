@@ -39,9 +39,9 @@ def run(args: argparse.Namespace) -> int:
 
     if not (0 < args.port < 65536):
         raise UserError(f"--port {args.port}: allowed 1 to 65535")
-    token = args.token or os.environ.get(TOKEN_ENV)
-    if token and args.transport == "stdio":
+    if args.token and args.transport == "stdio":
         raise UserError("--token applies to --transport http only (a stdio server is reached only by its parent)")
+    token = args.token or os.environ.get(TOKEN_ENV)
     if args.transport == "http" and args.host not in ("127.0.0.1", "localhost", "::1") and not token:
         print(f"physlayer mcp: warning: serving on {args.host} without --token; anyone who can reach it can use it",
               file=sys.stderr)

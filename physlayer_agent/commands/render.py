@@ -12,6 +12,13 @@ def register(sub) -> None:
                        "cut-outs in depth order, relighting, contact shadows), encode video.mp4 (H.264, yuv420p) "
                        "and preview.gif, draw sheet.png, and write render.json with quality figures.")
     p.add_argument("run_dir", metavar="RUN_DIR", help="run folder with scene.json and trajectory.json")
+    add_render_arguments(p)
+    p.add_argument("--json", action="store_true", help="print render.json")
+    p.set_defaults(run=run)
+
+
+def add_render_arguments(p) -> None:
+    """Rendering flags, shared with ``physlayer animate``."""
     p.add_argument("--size", type=int, metavar="N", help="longest side of the video in px "
                    "(default: the plan's simulation.size, else the photo's)")
     p.add_argument("--fps", type=float, metavar="F", help="playback rate (default: real time, 1/dt of the frames)")
@@ -22,19 +29,27 @@ def register(sub) -> None:
     p.add_argument("--device", choices=["cpu", "cuda"], default="cpu", help="torch device (with --backend torch)")
     p.add_argument("--no-relight", action="store_true", help="do not re-shade turning or receding objects")
     p.add_argument("--no-shadows", action="store_true", help="do not draw contact shadows")
+    p.add_argument("--preset", default="ultrafast", metavar="P",
+                   help="x264 preset (ultrafast..veryslow): slower = smaller file at the same quality")
     p.add_argument("--no-quality", action="store_true", help="skip the quality figures in render.json")
-    p.add_argument("--json", action="store_true", help="print render.json")
-    p.set_defaults(run=run)
+
+
+def render_options(args: argparse.Namespace):
+    from ..render import RenderOptions
+
+    return RenderOptions(size=args.size, fps=args.fps, frames_png=args.frames_png, gif=not args.no_gif,
+                         backend=args.backend, device=args.device, relight=not args.no_relight,
+                         shadows=not args.no_shadows, quality=not args.no_quality,
+                         preset=args.preset)
+
 
 
 def run(args: argparse.Namespace) -> int:
     import sys
 
-    from ..render import RenderOptions, render_run
+    from ..render import render_run
 
-    opts = RenderOptions(size=args.size, fps=args.fps, frames_png=args.frames_png, gif=not args.no_gif,
-                         backend=args.backend, device=args.device, relight=not args.no_relight,
-                         shadows=not args.no_shadows, quality=not args.no_quality)
+    opts = render_options(args)
 
     def progress(stage: str, fraction: float, message: str) -> None:
         if not args.json and sys.stderr.isatty():

@@ -97,6 +97,7 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     from .sam import SamModel
     from .segment import propose_objects, segment_box, segment_point
     from .sheet import scene_sheet
+    from .occlusion import exclusive_masks
     from .stacking import rests_on
     from .supports import ObjectFootprint, estimate_supports
 
@@ -152,6 +153,9 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     if proposed and options.max_proposals > 0:
         for s in propose_objects(rgb, options.max_proposals, options.work_side):
             segs.append(("", s.mask, s.score, "proposal"))
+    # A pixel belongs to one object: the cup's pixels are not also the saucer's.
+    exclusive = exclusive_masks([m for _, m, _, _ in segs])
+    segs = [(label, m, score, how) for (label, _, score, how), m in zip(segs, exclusive)]
     timer.done("segment", 0.35, f"{len(segs)} object(s)")
 
     taken: set[str] = set()

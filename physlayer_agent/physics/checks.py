@@ -109,10 +109,14 @@ def check(scene: Scene, plan: AnimationPlan, trajectory: Trajectory, diagnostics
         bound = min(SPEED_CAP, max(2.0, 1.5 * (v_in + v_hit + v_fall) + 1.0))
         r = d.radius.get(oid, 10.0) if d is not None else 10.0
         w_bound = max(MAX_SPIN, 1.5 * bound * ppm / max(r, 1.0)) + spins.get(oid, 0.0) + (abs(po.angular_velocity) if po else 0.0)
+        y_start = path[0].y if path else 0.0
         for s in path:
             if not s.visible:
                 continue
             speed = math.sqrt((s.vx / ppm) ** 2 + (s.vy / ppm) ** 2 + (s.vz / units_per_m) ** 2)
+            if g > 0 and s.y > y_start + 2 * H:  # fell past the picture's height: energy sets the bound
+                drop = math.sqrt(2 * g * (s.y - y_start) / ppm)
+                bound = max(bound, min(SPEED_CAP, 1.5 * (v_in + v_hit + drop) + 1.0))
             if speed > bound:
                 v.append(Violation(check="explosion", object_id=oid, frame=_at(s), observed=round(speed, 3),
                                    allowed=f"<= {bound:.3g} m/s",

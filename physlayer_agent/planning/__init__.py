@@ -6,8 +6,9 @@
 ('control', 1)
 
 ``plan_run`` reads ``scene.json`` from the run folder, runs the agent loop (``loop.py``) with
-the chosen provider (``providers/``; ``offline`` needs no key) and writes ``plan.json`` (only
-when a plan passed) and ``transcript.jsonl`` (always).
+the chosen provider (``providers/``; ``offline`` needs no key) and writes ``plan.json`` (the
+plan that passed, or the best simulated attempt when none did) and ``transcript.jsonl``
+(always).
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ MAX_INSTRUCTION = 2000
 @dataclass
 class PlanResult:
     status: str  # ok | unsupported | failed | budget
-    plan: AnimationPlan | None
+    plan: AnimationPlan | None  # ok: the plan; failed: the best simulated attempt
     attempts: int
     unsupported: str | None = None
     report: CheckReport | None = None
@@ -82,6 +83,22 @@ def _check_instruction(instruction: str) -> str:
     return text
 
 
+def _check_overrides(overrides: dict[str, Any]) -> None:
+    """Simulation settings given by the user, checked against SimSettings' ranges."""
+    from pydantic import ValidationError
+
+    from ..schema.plan import SimSettings
+
+    unknown = sorted(set(overrides) - set(SimSettings.model_fields))
+    if unknown:
+        raise UserError(f"simulation setting(s) {unknown} unknown; known: {', '.join(SimSettings.model_fields)}")
+    try:
+        SimSettings.model_validate(overrides)
+    except ValidationError as e:
+        err = e.errors()[0]
+        raise UserError(f"simulation.{err['loc'][0]}={err.get('input')!r}: {err['msg']}") from None
+
+
 def _provider(provider: str | Provider) -> Provider:
     return get_provider(provider) if isinstance(provider, str) else provider
 
@@ -99,16 +116,21 @@ def plan_scene(
     simulate: Callable[[AnimationPlan], tuple[Any, CheckReport]] | None = None,
     record: Callable[[dict[str, Any]], None] = lambda e: None,
     sleep: Callable[[float], None] | None = None,
+    sim_overrides: dict[str, Any] | None = None,
 ) -> tuple[LoopOutcome, Provider, Settings]:
     """The loop on a Scene in memory (no files); ``plan_run`` is the run-folder wrapper."""
     text = _check_instruction(instruction)
+    if sim_overrides:
+        _check_overrides(sim_overrides)
     if not 1 <= int(max_attempts) <= 20:
         raise UserError(f"--max-attempts {max_attempts} is outside 1 to 20")
     prov = _provider(provider)
     settings = replace(settings or Settings(), **({"model": model} if model else {}), **({"base_url": base_url} if base_url else {}))
     budget = replace(budget or Budget(), max_attempts=int(max_attempts))
     record(transcript_header(prov, settings, text, budget))
-    kw = {"sleep": sleep} if sleep is not None else {}
+    kw: dict[str, Any] = {"sleep": sleep} if sleep is not None else {}
+    if sim_overrides:
+        kw["sim_overrides"] = sim_overrides
     out = run_loop(scene, text, prov, settings, budget, simulate, record=record, **kw)
     record({"event": "end", "status": out.status, "attempts": len(out.attempts), "usage": out.usage.to_dict(),
             "simulated": out.simulated, "reason": out.reason, "unsupported": out.unsupported})
@@ -128,6 +150,7 @@ def plan_run(
     budget: Budget | None = None,
     sleep: Callable[[float], None] | None = None,
     progress: Callable[[str, float, str], None] | None = None,
+    sim_overrides: dict[str, Any] | None = None,
 ) -> PlanResult:
     """Plan ``instruction`` for the scene in ``run``; see the module docstring.
 
@@ -160,15 +183,17 @@ def plan_run(
         out, prov, settings = plan_scene(
             scene, text, provider, model, max_attempts, base_url=base_url, settings=settings, budget=budget,
             simulate=(lambda plan: sim_fn(run, plan)) if sim_fn else None, record=record, sleep=sleep,
+            sim_overrides=sim_overrides,
         )
     except Exception as e:
         record({"event": "error", "error": f"{e.__class__.__name__}: {e}"[:500]})
         raise
     plan_path = None
-    if out.status == "ok" and out.plan is not None:
+    if out.status in ("ok", "failed") and out.plan is not None:
+        # a failed loop still leaves its best attempt beside its trajectory and checks
         plan_path = run.write_json("plan.json", out.plan, stage="plan")
     return PlanResult(
-        status=out.status, plan=out.plan if out.status == "ok" else None, attempts=len(out.attempts),
+        status=out.status, plan=out.plan if out.status in ("ok", "failed") else None, attempts=len(out.attempts),
         unsupported=out.unsupported, report=out.report, problems=out.problems, usage=out.usage,
         provider=prov.name, model=settings.model or prov.default_model, simulated=out.simulated, reason=out.reason,
         transcript=run.file("transcript.jsonl"), plan_path=plan_path,

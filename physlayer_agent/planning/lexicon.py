@@ -8,7 +8,7 @@ looks the same in a 300 px and a 4000 px photo; adverbs multiply them.
 from __future__ import annotations
 
 __all__ = [
-    "VERBS", "VerbSense", "UNSUPPORTED_VERBS", "ADVERBS", "DIRECTIONS", "SYNONYMS", "INSERTABLE", "PARTICLES", "INDEFINITE", "INTENSIFIERS", "SKY_WORDS", "MATERIAL_ADJ", "WEIGHT_ADJ", "SPIN_CCW", "SPIN_CW",
+    "VERBS", "VerbSense", "UNSUPPORTED_VERBS", "ADVERBS", "DIRECTIONS", "SYNONYMS", "INSERTABLE", "GENERIC", "PARTICLES", "INDEFINITE", "INTENSIFIERS", "SKY_WORDS", "MATERIAL_ADJ", "WEIGHT_ADJ", "SPIN_CCW", "SPIN_CW",
     "COLOURS", "SHAPES", "SIZES", "POSITIONS", "DETERMINERS", "PREPOSITIONS", "POLITE", "CAUSATIVE",
     "STOPWORDS", "SUPPORT_WORDS", "CAMERA_WORDS", "FRAME_WORDS",
 ]
@@ -120,7 +120,10 @@ INSERTABLE: dict[str, tuple[str, str, float]] = {
 
 COLOURS = {"red", "green", "blue", "yellow", "orange", "purple", "pink", "white", "black", "grey", "gray", "brown",
            "cyan", "magenta", "gold", "golden", "silver", "beige", "navy", "teal", "lime"}
-SHAPES = {"round", "tall", "flat", "square", "long", "short", "thin", "wide", "rectangular", "circular"}
+SHAPES = {"round", "tall", "flat", "square", "long", "short", "thin", "wide", "rectangular", "circular", "irregular", "oval"}
+# Words for "some object": they match every scene object, then colour/shape/position pick one
+# (automatic proposals are labelled like "orange round object").
+GENERIC = {"object", "thing", "item", "one", "shape", "blob", "body", "piece"}
 SIZES: dict[str, float] = {"small": 0.6, "tiny": 0.4, "little": 0.6, "mini": 0.5, "big": 1.6, "large": 1.6, "huge": 2.2,
                            "giant": 2.4, "enormous": 2.4, "medium": 1.0}
 # position / ordinal qualifiers inside a noun phrase ("the left cup", "the nearest book")

@@ -105,7 +105,10 @@ def run_loop(
     record: Callable[[dict[str, Any]], None] = lambda event: None,
     sleep: Callable[[float], None] = time.sleep,
     clock: Callable[[], float] = time.monotonic,
+    sim_overrides: dict[str, Any] | None = None,
 ) -> LoopOutcome:
+    """``sim_overrides``: simulation settings the user fixed (``--frames 16``); they replace
+    whatever the planner chose, so no attempt is spent on them."""
     wire = wire_schema("plan", provider.wire_provider)
     base = render_messages(scene, instruction, wire)
     t0 = clock()
@@ -115,6 +118,8 @@ def run_loop(
     last_problems: list[dict[str, Any]] = []
     last_report: CheckReport | None = None
     sent = 0
+    best: tuple[int, int, AnimationPlan, CheckReport] | None = None  # fewest violations, then latest
+    last_simulated = 0
 
     def outcome(status: str, plan=None, why=None, reason="") -> LoopOutcome:
         return LoopOutcome(status, plan, why, attempts, last_report, last_problems, usage, simulate is not None, reason)
@@ -129,6 +134,8 @@ def run_loop(
                       transport_retries=tries)
         attempts.append(att)
         problems, stage, plan = _check(reply.text, scene)
+        if plan is not None and sim_overrides:
+            plan = plan.model_copy(update={"simulation": plan.simulation.model_copy(update=sim_overrides)})
         why = None
         if stage != "parse":
             why = _unsupported(_safe_json(reply.text), plan)
@@ -151,6 +158,9 @@ def run_loop(
             else:
                 report.attempt = n
                 last_report = report
+                last_simulated = n
+                if best is None or len(report.violations) <= best[0]:
+                    best = (len(report.violations), n, plan, report)
                 att.checks = report.model_dump(mode="json")
                 if not report.passed:
                     problems, stage = [v.feedback() for v in report.violations], "physics"
@@ -166,7 +176,16 @@ def run_loop(
             return outcome("budget", reason=f"token budget of {budget.max_tokens} used up ({usage.total}) after attempt {n}")
         messages = render_repair(base, reply.text, problems, n, budget.max_attempts, stage)
         sent = len(problems)
-    return outcome("failed", reason=f"no plan passed after {budget.max_attempts} attempt(s)")
+    if best is None:
+        return outcome("failed", reason=f"no plan passed after {budget.max_attempts} attempt(s)")
+    # The best simulated attempt is the result; simulate it again when a later attempt
+    # overwrote its trajectory, so plan, trajectory and checks on disk belong together.
+    _, n_best, plan, last_report = best
+    if n_best != last_simulated and simulate is not None:
+        _, last_report = simulate(plan)
+        last_report.attempt = n_best
+    return outcome("failed", plan=plan,
+                   reason=f"no plan passed after {budget.max_attempts} attempt(s); attempt {n_best} came closest")
 
 
 def _safe_json(text: str) -> Any:

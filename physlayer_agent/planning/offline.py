@@ -186,6 +186,7 @@ _POST = {
     ("at", "the", "front"): "front", ("on", "top"): "top", ("at", "the", "top"): "top", ("at", "the", "bottom"): "bottom",
 }
 _ADJ_NOUN = L.COLOURS | set(L.MATERIAL_ADJ) | {"light"}  # words that are adjectives when a noun follows
+_ADJECTIVES = L.COLOURS | L.SHAPES | set(L.SIZES) | set(L.MATERIAL_ADJ) | set(L.WEIGHT_ADJ)
 
 
 class Parser:
@@ -200,14 +201,22 @@ class Parser:
         w = self.t[i]
         nxt = self.t[i + 1] if i + 1 < len(self.t) else None
         prev = self.t[i - 1] if i > 0 else None
-        if w in _ADJ_NOUN and nxt is not None and self._is_noun_word(nxt):
-            return None
+        if w in _ADJ_NOUN:
+            j = i + 1
+            while j < len(self.t) and self.t[j] in _ADJECTIVES:
+                j += 1
+            if j < len(self.t) and self._is_noun_word(self.t[j]):
+                return None  # "orange round object", "stone block": an adjective here
         if w == "can" and prev not in (L.DETERMINERS | L.COLOURS | set(L.SIZES) | set(L.MATERIAL_ADJ)):
             return None
         if w in ("back", "front", "top", "bottom", "left", "right", "middle") :
             return None
         for cand, plural in ((w, False), (_singular(w), w != _singular(w))):
             c = _canon_word(cand)
+            if cand in L.GENERIC:
+                if cand == "one" and nxt is not None and self._is_noun_word(nxt):
+                    return None  # "one ball": a number
+                return "*", "thing", plural
             if c in self.scene_nouns or cand in self.scene_nouns:
                 return (c if c in self.scene_nouns else cand), "thing", plural
             if cand in L.INSERTABLE or c in L.INSERTABLE:
@@ -224,7 +233,7 @@ class Parser:
 
     def _is_noun_word(self, w: str) -> bool:
         s = _singular(w)
-        return any(x in self.scene_nouns or x in L.INSERTABLE for x in (w, s, _canon_word(w), _canon_word(s)))
+        return any(x in self.scene_nouns or x in L.INSERTABLE or x in L.GENERIC for x in (w, s, _canon_word(w), _canon_word(s)))
 
     def phrases(self) -> list[NP]:
         t, out = self.t, []
@@ -350,7 +359,7 @@ class _Planner:
         return min(sv.W, sv.H) / 2.0  # relative depth: assume the picture spans about 2 m
 
     def resolve(self, np_: NP, pool: list[Obj] | None = None) -> list[Obj]:
-        objs = [o for o in (pool or self.sv.objects) if np_.noun in o.nouns]
+        objs = [o for o in (pool or self.sv.objects) if np_.noun == "*" or np_.noun in o.nouns]
         if not objs:
             names = ", ".join(f"{o.id} ({o.label})" for o in self.sv.objects) or "none"
             raise Unsupported(f"unsupported: there is no {np_.word!r} in the scene; its objects are: {names}")
@@ -436,7 +445,12 @@ class _Planner:
             movable = [o for o in self.sv.objects if o.movable]
             if len(movable) == 1 and self.has("it", "this", "that"):
                 return movable
-            names = ", ".join(o.id for o in self.sv.objects) or "none"
+            names = ", ".join(f"{o.id} ({o.label})" for o in self.sv.objects) or "none"
+            unknown = [w for w in self.t if w not in L.DETERMINERS and w not in L.POLITE and w not in L.STOPWORDS
+                       and _verb_stem(w) is None and w not in L.DIRECTIONS and w not in L.ADVERBS and w not in _ADJECTIVES
+                       and w not in L.PARTICLES and w not in L.CAUSATIVE and w not in {p for q in L.PREPOSITIONS for p in q.split()}]
+            if unknown:
+                raise Unsupported(f"unsupported: there is no {' '.join(unknown)!r} in the scene; its objects are: {names}")
             raise Unsupported(f"unsupported: which object? name one of the scene's objects: {names}")
         out: list[Obj] = []
         for n in direct:
@@ -556,6 +570,8 @@ class _Planner:
 
     # -- task builders -----------------------------------------------------------------
     def remove(self, nps: list[NP]) -> OfflineResult:
+        if not nps and self.has("everything", "all objects", "all the objects", "every object"):
+            nps = [NP(0, 0, "*", "everything", True, "all", [], None)]
         if not nps:
             raise Unsupported("unsupported: remove what? name an object of the scene: " + ", ".join(o.id for o in self.sv.objects))
         gone: list[Obj] = []
@@ -646,15 +662,16 @@ class _Planner:
             else:
                 default = (0, 0, 0)
             d, how, aim = self.direction(o, refs, default)
-            if mode == "lift" and not sv.side and d[2] == 0 and d[1] < 0 and how != "default for the verb":
-                pass  # "up" in a top view means toward the top of the picture
             travel = sense.frac * f * short
             if "off" in how:  # must reach the edge first
                 travel = max(travel, 1.3 * self._edge_distance(o, d)) if sv.side else max(travel, 1.2 * max(o.w, o.h))
                 leave = leave or sv.side
             if aim is not None:
                 travel = max(travel, 1.1 * math.hypot(aim.cx - o.cx, aim.cy - o.cy))
-            if sv.side and (o.shape == "round" or "ball" in o.nouns) and abs(d[0]) > 0.5 and mode in ("push", "roll", "throw"):
+            # a named thing (a cup) is what its noun says; only an unnamed one ("red round object")
+            # is judged by its outline
+            rolls = "ball" in o.nouns or (o.shape == "round" and set(o.nouns) <= {"object", "thing", "shape"})
+            if sv.side and rolls and abs(d[0]) > 0.5 and mode in ("push", "roll", "throw"):
                 leave = True  # nothing stops a rolling ball on a flat support: it may roll out of the picture
             if mode == "bounce":
                 p.elasticity = max(p.elasticity, 0.8)
@@ -693,7 +710,7 @@ class _Planner:
                 dist = max(3.0, 0.3 * travel) if planar > 0 else 1.0
                 exps.append(Expectation(kind="moves", object_id=o.id, direction={"x": round(d[0], 4), "y": round(d[1], 4), "z": d[2]},
                                         min_distance_px=round(dist, 1)))
-            if aim is not None and aim.movable is not None:
+            if aim is not None:
                 exps.append(Expectation(kind="collides", object_id=o.id, other_id=aim.id))
             what.append(f"{o.id} {mode} {how}" + (f" at {math.hypot(*v):.2f} m/s" if any(v) else "") + (f", spin {spin:.1f} rad/s" if spin else ""))
         sim = SimSettings(px_per_m=round(self.ppm(patients[0]), 3), allow_leave_frame=leave)
@@ -766,7 +783,8 @@ class _Planner:
             x, y = self._free_start(anchor, y, size)
             dx, dy = anchor.cx - x, anchor.cy - y
             dist = math.hypot(dx, dy)
-            flight = 0.6 / f
+            # side view: a quick throw; top view: nothing slows it, so it arrives mid-animation
+            flight = (0.6 if sv.side else 0.5 * SimSettings().steps * SimSettings().dt) / f
             v = dist / ppm / flight * self.strength
             vx, vy = v * dx / dist, v * dy / dist
             if sv.side:  # aim high enough that gravity brings it onto the target
@@ -780,7 +798,8 @@ class _Planner:
             how = f"thrown from x={x:.0f} at {anchor.id}"
         elif anchor is not None and target_ref is not None and target_ref[1] is anchor:
             x = self._clear_column(anchor, size)
-            y = (anchor.box[1] - 1.5 * size) if sv.side else anchor.cy
+            # side view: a visible drop -- at least 1.5 sizes, or 40% of the room above the target
+            y = (anchor.box[1] - max(1.5 * size, 0.4 * anchor.box[1])) if sv.side else anchor.cy
             if sv.side and y < size / 2:
                 # no room above the target inside the picture: it drops in from above the frame,
                 # and a bounce may carry it out again the same way
@@ -861,18 +880,31 @@ class _Planner:
     def _free_start(self, anchor: Obj, y: float, size: float) -> tuple[float, float]:
         """Where to throw from: the far side of the picture from ``anchor``, moved inward
         until the thrown thing does not start inside another object."""
-        W, half = self.sv.W, size / 2 + 1
+        W, H, half = self.sv.W, self.sv.H, size / 2 + 1
         far_left = anchor.cx > W / 2
-        sides = [far_left, not far_left]
-        for left in sides:
-            xs = [half + k * (anchor.box[0] - half) / 10 for k in range(10)] if left else \
-                 [W - half - k * (W - half - anchor.box[2]) / 10 for k in range(10)]
-            for x in xs:
-                if self._free(anchor, x, y, half):
-                    return x, y
-        if self._free(anchor, anchor.cx, half, half):
-            return anchor.cx, half  # no room at the sides: throw it down from the top
+        cands: list[tuple[float, float]] = []
+        for left in (far_left, not far_left):
+            cands += [(half + k * (anchor.box[0] - half) / 10, y) for k in range(10)] if left else \
+                     [(W - half - k * (W - half - anchor.box[2]) / 10, y) for k in range(10)]
+        cands.append((anchor.cx, half))  # from the top
+        if not self.sv.side:
+            cands.append((anchor.cx, H - half))  # from the bottom edge of a table seen from above
+        free = [c for c in cands if self._free(anchor, c[0], c[1], half)]
+        for c in free:
+            if self._clear_path(anchor, c[0], c[1], half):
+                return c
+        if free:
+            return free[0]
         return min(max(0.08 * W if far_left else 0.92 * W, half), W - half), y
+
+    def _clear_path(self, anchor: Obj, x: float, y: float, half: float) -> bool:
+        """Nothing of the anchor's layer lies between (x, y) and the anchor."""
+        dx, dy = anchor.cx - x, anchor.cy - y
+        n = math.hypot(dx, dy) or 1.0
+        hit = _ray_box(x, y, dx / n, dy / n, anchor.box)
+        return not any(o is not anchor and o.layer == anchor.layer and
+                       _ray_box(x, y, dx / n, dy / n, (o.box[0] - half, o.box[1] - half, o.box[2] + half, o.box[3] + half)) < hit
+                       for o in self.sv.objects)
 
     def _free(self, anchor: Obj, x: float, y: float, half: float) -> bool:
         # only bodies of the anchor's layer can collide with the thrown thing

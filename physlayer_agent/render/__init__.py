@@ -9,7 +9,7 @@ build Scene, Trajectory and arrays directly); ``frames(inputs)`` just yields the
 frames. Modules, one idea each: ``inputs`` (load + check), ``cutout`` (layers at the output
 size), ``placement`` (per-frame warps, order, holes, shadows), ``relight``, ``shadows``,
 ``compose`` (OpenCV), ``torch_backend`` (batched grid_sample), ``encode``, ``quality``,
-``sheet``.
+``sheet``; ``synthetic`` builds known scenes for tests and ``tools/bench_render.py``.
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ class RenderOptions:
     quality: bool = True
     sheet: bool = True
     crf: int = 18
-    preset: str = "veryfast"
+    preset: str = "ultrafast"  # x264: the fastest; CRF keeps the quality, the file is larger
     gif_size: int = 256  # a preview: GIF encoding costs ~3 ms per 256-px frame
     gif_fps: float = 10.0  # GIF stores delays in 1/100 s: 10 fps keeps real time exactly
 
@@ -91,18 +91,24 @@ def _fps(inputs: RenderInputs, options: RenderOptions) -> float:
     return float(inputs.trajectory.fps)
 
 
+def _out_size(inputs: RenderInputs, options: RenderOptions) -> tuple[int, int]:
+    from .cutout import output_size
+
+    size = options.size
+    if size is None and inputs.plan is not None:
+        size = inputs.plan.simulation.size
+    return output_size(*inputs.size, size)
+
+
 def prepare(inputs: RenderInputs, options: RenderOptions | None = None) -> Prepared:
     """Validate, then build the layers and the per-frame placement (no pixels composed yet)."""
-    from .cutout import build_canvas, build_layers, output_size
+    from .cutout import build_canvas, build_layers
     from .placement import place
 
     options = options or RenderOptions()
     options.check()
     inputs.validate()
-    size = options.size
-    if size is None and inputs.plan is not None:
-        size = inputs.plan.simulation.size
-    w, h = output_size(*inputs.size, size)
+    w, h = _out_size(inputs, options)
     canvas = build_canvas(inputs, w, h)
     layers = build_layers(inputs, canvas)
     placement = place(inputs, canvas, layers, relight=options.relight, shadows=options.shadows)
@@ -154,7 +160,7 @@ def render(inputs: RenderInputs, run: RunDir, options: RenderOptions | None = No
     import cv2
     import numpy as np
 
-    from .encode import GifWriter, Mp4Writer
+    from .encode import Background, GifWriter, Mp4Writer
     from .quality import QualityMeter
     from .sheet import contact_sheet, keyframe_indices
 
@@ -163,40 +169,47 @@ def render(inputs: RenderInputs, run: RunDir, options: RenderOptions | None = No
     options = options or RenderOptions()
     options.check()
     _check_writable(run)
-    t = time.perf_counter()
-    prep = prepare(inputs, options)
-    timings["prepare"] = (time.perf_counter() - t) * 1e3
-    canvas, layers, placement = prep.canvas, prep.layers, prep.placement
-    W, H, fps = canvas.width, canvas.height, prep.fps
-    n = len(placement.frames)
+    inputs.validate()
+    W, H = _out_size(inputs, options)
+    fps = _fps(inputs, options)
+    n = len(inputs.trajectory.frames)
     keys = set(keyframe_indices(n)) if options.sheet else set()
     keyframes: dict[int, np.ndarray] = {}
-    meter = QualityMeter(inputs, canvas, layers, placement) if options.quality else None
-    report = RenderReport(width=W, height=H, video_width=W + W % 2, video_height=H + H % 2, fps=fps,
-                          frame_count=n, duration_s=n / fps, backend=options.backend, device=options.device,
-                          relight=options.relight, shadows=options.shadows,
-                          objects=[l.id for l in layers if l.kind != "static" and not l.removed],
-                          moving=[layers[i].id for i in placement.moving],
-                          outputs=RenderOutputs(gif="preview.gif" if options.gif else None,
-                                                sheet="sheet.png" if options.sheet else None,
-                                                frames="frames" if options.frames_png else None))
     frames_tmp = Path(tempfile.mkdtemp(prefix=".frames.", dir=run.path)) if options.frames_png else None
-    t_comp = 0.0
+    t_comp = t_pipe = t_meas = 0.0
     try:
         with contextlib.ExitStack() as stack:
             mp4_path = stack.enter_context(run.writing("video.mp4", stage="render"))
             gif_path = stack.enter_context(run.writing("preview.gif", stage="render")) if options.gif else None
-            writers = [Mp4Writer(mp4_path, W, H, fps, crf=options.crf, preset=options.preset)]
-            if gif_path is not None:
-                writers.append(GifWriter(gif_path, W, H, fps, options.gif_size, options.gif_fps))
+            # The encoders start first: ffmpeg loads and initialises while the layers are built.
+            writers = [Background(Mp4Writer(mp4_path, W, H, fps, crf=options.crf, preset=options.preset))]
             try:
+                if gif_path is not None:
+                    writers.append(Background(GifWriter(gif_path, W, H, fps, options.gif_size, options.gif_fps)))
+                t = time.perf_counter()
+                prep = prepare(inputs, options)
+                timings["prepare"] = (time.perf_counter() - t) * 1e3
+                canvas, layers, placement = prep.canvas, prep.layers, prep.placement
+                meter = QualityMeter(inputs, canvas, layers, placement) if options.quality else None
+                report = RenderReport(
+                    width=W, height=H, video_width=W + W % 2, video_height=H + H % 2, fps=fps, frame_count=n,
+                    duration_s=n / fps, backend=options.backend, device=options.device, relight=options.relight,
+                    shadows=options.shadows, objects=[l.id for l in layers if l.kind != "static" and not l.removed],
+                    moving=[layers[i].id for i in placement.moving],
+                    outputs=RenderOutputs(gif="preview.gif" if options.gif else None,
+                                          sheet="sheet.png" if options.sheet else None,
+                                          frames="frames" if options.frames_png else None))
                 t = time.perf_counter()
                 for k, c in enumerate(compose_frames(prep)):
-                    t_comp += time.perf_counter() - t
+                    t1 = time.perf_counter()
+                    t_comp += t1 - t
                     for wr in writers:
                         wr.write(c.image)
+                    t2 = time.perf_counter()
+                    t_pipe += t2 - t1
                     if meter is not None:
                         meter.add(c, k)
+                        t_meas += time.perf_counter() - t2
                     if k in keys:
                         keyframes[k] = c.image
                     if frames_tmp is not None:
@@ -217,6 +230,8 @@ def render(inputs: RenderInputs, run: RunDir, options: RenderOptions | None = No
                 g = writers[1]
                 report.gif_fps, report.gif_frames, report.gif_width, report.gif_height = g.fps, g.frames, g.gw, g.gh
         timings["compose"] = t_comp * 1e3
+        timings["pipe_write"] = t_pipe * 1e3  # frames handed to the encoders (blocks while they catch up)
+        timings["measure"] = t_meas * 1e3
         if frames_tmp is not None:
             _swap_dir(frames_tmp, run.path / "frames")
             frames_tmp = None

@@ -111,12 +111,26 @@ def _split(src: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return cv2.cvtColor(1.0 - src[..., 3], cv2.COLOR_GRAY2RGB), cv2.cvtColor(src, cv2.COLOR_RGBA2RGB)
 
 
-def _union(ops: FrameOps, layers: list[Layer]) -> tuple[int, int, int, int] | None:
-    rects = [layers[i].hole_rect for i in ops.holes] + [s.rect for s in ops.shadows] + [d.rect for d in ops.draws]
-    if not rects:
-        return None
-    r = np.array(rects)
-    return int(r[:, 0].min()), int(r[:, 1].min()), int(r[:, 2].max()), int(r[:, 3].max())
+def _clusters(rects: list[tuple[int, int, int, int]]) -> list[list[int]]:
+    """Groups of overlapping rectangles (indices, in order). Ops in different groups touch
+    different pixels, so each group is composed in its own small working region."""
+    parent = list(range(len(rects)))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i, (ax0, ay0, ax1, ay1) in enumerate(rects):
+        for j in range(i):
+            bx0, by0, bx1, by1 = rects[j]
+            if ax0 < bx1 and bx0 < ax1 and ay0 < by1 and by0 < ay1:
+                parent[find(i)] = find(j)
+    groups: dict[int, list[int]] = {}
+    for i in range(len(rects)):
+        groups.setdefault(find(i), []).append(i)
+    return list(groups.values())
 
 
 def _compose_one(canvas: Canvas, layers: list[Layer], placement: Placement, ops: FrameOps, cache: _Cache) -> Composed:
@@ -124,37 +138,40 @@ def _compose_one(canvas: Canvas, layers: list[Layer], placement: Placement, ops:
 
     frame = canvas.photo.copy()
     centroids: dict[int, np.ndarray] = {}
-    box = _union(ops, layers)
-    if box is None:  # nothing changed: the photo itself
+    # Every op in drawing order: holes, then shadows, then objects far to near.
+    seq = [("hole", layers[i].hole_rect, i) for i in ops.holes] + [("shadow", s.rect, s) for s in ops.shadows] \
+        + [("draw", d.rect, d) for d in ops.draws]
+    if not seq:  # nothing changed: the photo itself
         return Composed(ops.index, frame, centroids)
-    # One float working region for the whole frame: convert in once, round out once. The
-    # per-op arithmetic runs in cv2 on views of it (in place), not in numpy broadcasts.
-    X0, Y0, X1, Y1 = box
-    work = frame[Y0:Y1, X0:X1].astype(np.float32)
-    for li in ops.holes:
-        x0, y0, x1, y1 = layers[li].hole_rect
-        keep, fill = cache.hole(li)
-        roi = work[y0 - Y0:y1 - Y0, x0 - X0:x1 - X0]
-        cv2.multiply(roi, keep, dst=roi)
-        cv2.add(roi, fill, dst=roi)
-    for sh in ops.shadows:
-        x0, y0, x1, y1 = sh.rect
-        roi = work[y0 - Y0:y1 - Y0, x0 - X0:x1 - X0]
-        cv2.multiply(roi, cv2.cvtColor(1.0 - sh.alpha, cv2.COLOR_GRAY2RGB), dst=roi)
-    for d in ops.draws:
-        lay = layers[d.layer]
-        x0, y0, x1, y1 = d.rect
-        if d.identity:
-            keep, rgb = cache.identity(d.layer)
-        else:
-            src = warp_crop(relit_crop(lay, d, cache.s_old, placement, cache.planes), d.M, x1 - x0, y1 - y0)
-            if d.inside:
-                c = _centroid(cv2.extractChannel(src, 3), x0, y0)
-                if c is not None:
-                    centroids[d.layer] = c
-            keep, rgb = _split(src)
-        roi = work[y0 - Y0:y1 - Y0, x0 - X0:x1 - X0]
-        cv2.multiply(roi, keep, dst=roi)
-        cv2.add(roi, rgb, dst=roi)
-    frame[Y0:Y1, X0:X1] = cv2.convertScaleAbs(work)  # rounds and saturates to 0..255
+    for group in _clusters([r for _, r, _ in seq]):
+        # One float working region per group: convert in once, round out once; the per-op
+        # arithmetic runs in cv2 on views of it (in place), not in numpy broadcasts.
+        r = np.array([seq[i][1] for i in group])
+        X0, Y0, X1, Y1 = int(r[:, 0].min()), int(r[:, 1].min()), int(r[:, 2].max()), int(r[:, 3].max())
+        work = frame[Y0:Y1, X0:X1].astype(np.float32)
+        for i in group:
+            kind, (x0, y0, x1, y1), item = seq[i]
+            roi = work[y0 - Y0:y1 - Y0, x0 - X0:x1 - X0]
+            if kind == "hole":
+                keep, fill = cache.hole(item)
+                cv2.multiply(roi, keep, dst=roi)
+                cv2.add(roi, fill, dst=roi)
+                continue
+            if kind == "shadow":
+                cv2.multiply(roi, cv2.cvtColor(1.0 - item.alpha, cv2.COLOR_GRAY2RGB), dst=roi)
+                continue
+            d = item
+            if d.identity:
+                keep, rgb = cache.identity(d.layer)
+            else:
+                src = warp_crop(relit_crop(layers[d.layer], d, cache.s_old, placement, cache.planes), d.M,
+                                x1 - x0, y1 - y0)
+                if d.inside:
+                    c = _centroid(cv2.extractChannel(src, 3), x0, y0)
+                    if c is not None:
+                        centroids[d.layer] = c
+                keep, rgb = _split(src)
+            cv2.multiply(roi, keep, dst=roi)
+            cv2.add(roi, rgb, dst=roi)
+        frame[Y0:Y1, X0:X1] = cv2.convertScaleAbs(work)  # rounds and saturates to 0..255
     return Composed(ops.index, frame, centroids)

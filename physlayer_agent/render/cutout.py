@@ -185,11 +185,15 @@ def build_layers(inputs: RenderInputs, canvas: Canvas) -> list[Layer]:
         lay = _photo_layer(canvas, tr.id, len(layers), "scene", inputs.masks[tr.id], origin, tr.z0, tr.removed)
         if lay is not None:
             layers.append(lay)
+    plan = inputs.plan
+    removed = set(plan.remove.object_ids) if plan is not None and plan.remove is not None else set()
     for obj in inputs.scene.objects:
         if obj.id in tracked or obj.id not in inputs.masks:
             continue
         c = canvas.to_out(obj.centroid.x, obj.centroid.y)
-        lay = _photo_layer(canvas, obj.id, len(layers), "static", inputs.masks[obj.id], c, obj.depth, False)
+        gone = obj.id in removed  # removed by the plan but not tracked: still erased from every frame
+        lay = _photo_layer(canvas, obj.id, len(layers), "scene" if gone else "static", inputs.masks[obj.id], c,
+                           obj.depth, gone)
         if lay is not None:
             layers.append(lay)
     return layers

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import PhysLayerError, UserError
 
-__all__ = ["FfmpegPipe", "Mp4Writer", "GifWriter", "gif_plan", "probe_video", "probe_gif", "ffmpeg_exe"]
+__all__ = ["FfmpegPipe", "Mp4Writer", "GifWriter", "Background", "gif_plan", "probe_video", "probe_gif", "ffmpeg_exe"]
 
 
 def ffmpeg_exe() -> str:
@@ -43,7 +43,7 @@ class FfmpegPipe:
         except OSError as e:
             raise PhysLayerError(f"cannot start ffmpeg for {what}: {e}") from e
 
-    def write(self, data: bytes) -> None:
+    def write(self, data) -> None:
         try:
             self.proc.stdin.write(data)
         except (BrokenPipeError, OSError):
@@ -70,7 +70,7 @@ class FfmpegPipe:
 
 
 class Mp4Writer:
-    def __init__(self, path: Path, width: int, height: int, fps: float, crf: int = 18, preset: str = "veryfast"):
+    def __init__(self, path: Path, width: int, height: int, fps: float, crf: int = 18, preset: str = "ultrafast"):
         self.width, self.height = width, height
         self.vw, self.vh = width + width % 2, height + height % 2
         self.pipe = FfmpegPipe(["-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}",
@@ -83,13 +83,61 @@ class Mp4Writer:
                                 "-movflags", "+faststart", "-f", "mp4", str(path)], "video.mp4")
 
     def write(self, frame: np.ndarray) -> None:
-        self.pipe.write(np.ascontiguousarray(frame).tobytes())
+        self.pipe.write(memoryview(np.ascontiguousarray(frame)))  # no copy into bytes
 
     def close(self) -> None:
         self.pipe.close()
 
     def abort(self) -> None:
         self.pipe.abort()
+
+
+class Background:
+    """Feeds a writer from its own thread, so composing the next frame does not wait while
+    a pipe is full (the write blocks in the OS, without the GIL). Errors surface on the
+    next ``write`` or on ``close``."""
+
+    def __init__(self, writer, depth: int = 8):
+        import queue
+        import threading
+
+        self.writer = writer
+        self._q: queue.Queue = queue.Queue(maxsize=depth)
+        self._error: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="physlayer-encode", daemon=True)
+        self._thread.start()
+
+    def __getattr__(self, name):  # gw, gh, fps, frames of the wrapped writer
+        return getattr(self.writer, name)
+
+    def _run(self) -> None:
+        while True:
+            frame = self._q.get()
+            if frame is None:
+                return
+            if self._error is None:
+                try:
+                    self.writer.write(frame)
+                except BaseException as e:  # kept for the caller's thread
+                    self._error = e
+
+    def write(self, frame: np.ndarray) -> None:
+        if self._error is not None:
+            raise self._error
+        self._q.put(frame)
+
+    def close(self) -> None:
+        self._q.put(None)
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
+        self.writer.close()
+
+    def abort(self) -> None:
+        self._error = self._error or PhysLayerError("aborted")
+        self.writer.abort()  # unblocks a write stuck on a full pipe
+        self._q.put(None)
+        self._thread.join(timeout=5)
 
 
 def gif_plan(width: int, height: int, fps: float, gif_size: int, gif_fps: float) -> tuple[int, int, int, float]:
@@ -106,7 +154,7 @@ class GifWriter:
         self._i = 0
         self._scale = (self.gw, self.gh) != (width, height)
         graph = ("split[a][b];[a]palettegen=max_colors=256:stats_mode=full[p];"
-                 "[b][p]paletteuse=dither=bayer:bayer_scale=3")
+                 "[b][p]paletteuse=dither=bayer:bayer_scale=3:diff_mode=rectangle")
         self.pipe = FfmpegPipe(["-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{self.gw}x{self.gh}",
                                 "-r", _rate(self.fps), "-i", "-", "-filter_complex", graph, "-loop", "0",
                                 "-f", "gif", str(path)], "preview.gif")
@@ -117,7 +165,7 @@ class GifWriter:
                 import cv2
 
                 frame = cv2.resize(frame, (self.gw, self.gh), interpolation=cv2.INTER_AREA)
-            self.pipe.write(np.ascontiguousarray(frame).tobytes())
+            self.pipe.write(memoryview(np.ascontiguousarray(frame)))
             self.frames += 1
         self._i += 1
 

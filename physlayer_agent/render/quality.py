@@ -102,9 +102,12 @@ class QualityMeter:
         per = []
         all_errs: list[float] = []
         for li, errs in self.errors.items():
-            per.append(ObjectFidelity(id=self.layers[li].id, frames=len(errs),
+            lay = self.layers[li]
+            off = self.canvas.to_photo(*lay.alpha_centroid) - self.canvas.to_photo(*lay.origin)
+            per.append(ObjectFidelity(id=lay.id, frames=len(errs),
                                       mean_px=float(np.mean(errs)) if errs else None,
-                                      max_px=float(np.max(errs)) if errs else None))
+                                      max_px=float(np.max(errs)) if errs else None,
+                                      origin_offset_px=float(np.hypot(*off))))
             all_errs += errs
         k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (7, 7))
         static = (cv2.dilate(self.swept, k) == 0).astype(np.uint8)
@@ -122,11 +125,11 @@ class QualityMeter:
         dis = cv2.DISOpticalFlow_create(cv2.DISOPTICAL_FLOW_PRESET_ULTRAFAST)
         prev_small = None
         for i, f in enumerate(source):
-            if n_static:
-                d = cv2.absdiff(f, photo).astype(np.float32)
-                sse += float(np.sum(cv2.mean(d * d, static)[:3]))
+            if n_static:  # one C pass each: sums over the static pixels, all channels
+                f = np.ascontiguousarray(f)
+                sse += cv2.norm(f, photo, cv2.NORM_L2SQR, static) / (3 * n_static)
                 if prev is not None:
-                    diffs.append(float(np.mean(cv2.mean(cv2.absdiff(f, prev), static)[:3])))
+                    diffs.append(cv2.norm(f, prev, cv2.NORM_L1, static) / (3 * n_static))
             small = cv2.resize(f, fsize, interpolation=cv2.INTER_AREA) if sw < 1 else f
             if prev_small is not None and (i - 1) in pairs:
                 e = flow_warping_error(prev_small, small, dis)
@@ -136,7 +139,7 @@ class QualityMeter:
             nf += 1
         psnr = None
         if n_static and nf:
-            mse = sse / (3 * nf)
+            mse = sse / nf
             psnr = PSNR_CAP if mse <= 0 else min(PSNR_CAP, 10 * math.log10(255.0 ** 2 / mse))
         return QualityFigures(
             measured_on="video" if video is not None else "frames",

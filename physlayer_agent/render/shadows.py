@@ -74,11 +74,6 @@ def _clip_patch(patch: np.ndarray, x0: int, y0: int, fw: int, fh: int) -> Shadow
     return Shadow((cx0, cy0, cx1, cy1), np.ascontiguousarray(patch[cy0 - y0:cy1 - y0, cx0 - x0:cx1 - x0]))
 
 
-def _quantize(a: np.ndarray) -> np.ndarray:
-    """Opacity in 1/255 steps: both compositing backends then darken by the same factors."""
-    return np.rint(a * 255.0).astype(np.float32) * np.float32(1 / 255.0)
-
-
 def contact_shadow(cx: float, left: float, right: float, bottom: float, support_y: float, l: np.ndarray,
                    strength: float, frame_w: int, frame_h: int) -> Shadow | None:
     """Side-view shadow of an object spanning ``left..right`` with lowest row ``bottom``."""
@@ -113,7 +108,7 @@ def contact_shadow(cx: float, left: float, right: float, bottom: float, support_
     soft = cv2.GaussianBlur(patch.astype(np.float32) * np.float32(opacity / 255.0), (0, 0), sigma / f)
     if f > 1.0:
         soft = cv2.resize(soft, (w, h), interpolation=cv2.INTER_LINEAR)
-    return _clip_patch(_quantize(soft), x0, y0, frame_w, frame_h)
+    return _clip_patch(soft, x0, y0, frame_w, frame_h)
 
 
 def silhouette_shadow(points: np.ndarray, l: np.ndarray, size: float, strength: float, frame_w: int,
@@ -134,4 +129,4 @@ def silhouette_shadow(points: np.ndarray, l: np.ndarray, size: float, strength: 
     poly = np.round((pts - [x0, y0]) * (1 << sh)).astype(np.int32)
     cv2.fillPoly(patch, [poly], 255, cv2.LINE_AA, sh)
     soft = cv2.GaussianBlur(patch.astype(np.float32) * np.float32(strength * 0.8 / 255.0), (0, 0), sigma)
-    return _clip_patch(_quantize(soft), x0, y0, frame_w, frame_h)
+    return _clip_patch(soft, x0, y0, frame_w, frame_h)

@@ -23,7 +23,10 @@ __all__ = ["compose_torch", "torch_device"]
 
 
 def torch_device(device: str):
-    import torch
+    try:
+        import torch
+    except ImportError:
+        raise UserError("render backend='torch' needs PyTorch (pip install torch); or use --backend opencv") from None
 
     if device == "cuda" and not torch.cuda.is_available():
         raise UserError("render device='cuda': torch sees no CUDA device here; use --device cpu")

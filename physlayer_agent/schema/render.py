@@ -26,6 +26,9 @@ class ObjectFidelity(Model):
     frames: int = Field(ge=0, description="Frames where the object was wholly inside the picture and measured.")
     mean_px: float | None = Field(default=None, ge=0, description="Mean centroid error, photo px.")
     max_px: float | None = Field(default=None, ge=0)
+    origin_offset_px: float | None = Field(default=None, ge=0, description="Distance of the cut-out's alpha centroid "
+                                           "from the track's origin at t=0 (photo px): a constant part of the error "
+                                           "when physics' centre of mass is not the mask's centroid.")
 
 
 class QualityFigures(Model):

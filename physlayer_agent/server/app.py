@@ -50,6 +50,7 @@ class ServerState:
     runs: RunRegistry
     limits: Limits
     heavy: Any = None  # anyio.CapacityLimiter, made lazily inside the event loop
+    heavy_loop: Any = None  # the event loop it belongs to (tests run many loops)
 
     @classmethod
     def from_config(cls, config: ServerConfig) -> ServerState:
@@ -59,9 +60,12 @@ class ServerState:
 
     def limiter(self):
         import anyio
+        import anyio.lowlevel
 
-        if self.heavy is None:
+        loop = anyio.lowlevel.current_token()
+        if self.heavy is None or self.heavy_loop != loop:
             self.heavy = anyio.CapacityLimiter(max(1, self.config.heavy_concurrency))
+            self.heavy_loop = loop
         return self.heavy
 
 

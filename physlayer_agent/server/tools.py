@@ -15,7 +15,6 @@ import hashlib
 import json
 import logging
 import threading
-from pathlib import Path
 from typing import Annotated, Any, Literal
 
 from pydantic import Field, ValidationError
@@ -78,7 +77,7 @@ def _guard(fn):
         except PhysLayerError as e:
             raise ToolError(str(e)) from None
         except MemoryError:
-            raise ToolError(f"ran out of memory; use a smaller image or fewer steps/frames") from None
+            raise ToolError("ran out of memory; use a smaller image or fewer steps/frames") from None
         except Exception as e:  # a bug: keep the traceback in the server log, tell the client what failed
             log.exception("tool %s failed", name)
             raise ToolError(f"internal error ({type(e).__name__}: {e}); the server is still running. "
@@ -124,17 +123,6 @@ def _stage(module: str, attr: str):
     if fn is None:
         raise PhysLayerError(f"the {module} stage has no {attr}() in this installation")
     return fn
-
-
-def _options(cls_path: tuple[str, str], **wanted: Any):
-    """Build a stage's options model from the fields it has (others are ignored)."""
-    try:
-        cls = _stage(*cls_path)
-    except PhysLayerError:
-        return None
-    fields = getattr(cls, "model_fields", None) or getattr(cls, "__dataclass_fields__", {})
-    kw = {k: v for k, v in wanted.items() if v is not None and k in fields}
-    return cls(**kw)
 
 
 # -- summaries ------------------------------------------------------------------------------
@@ -519,7 +507,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
     # -- render ---------------------------------------------------------------------------------
     async def do_render(ctx, run, size, gif, frames, span):
         render_run = _stage("render", "render_run")
-        opts = _options(("render", "RenderOptions"), size=size, gif=gif, frames_png=frames)
+        opts = _stage("render", "RenderOptions")(size=size, gif=gif, frames_png=frames)
         rep = await run_stage(ctx, state.limiter(), render_run, run, opts, span=span)
         res = {}
         for key, rel in (("video", "video.mp4"), ("gif", "preview.gif"), ("sheet", "sheet.png"), ("report", "render.json")):

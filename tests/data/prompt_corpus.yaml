@@ -74,6 +74,16 @@ scenes:
     supports: [{id: floor, kind: ground, from: [0, 299], to: [451, 299]}]
     objects:
       - {id: cat_0, label: orange tabby cat, box: [40, 20, 400, 300], depth: 0.8, layer: 0, material: fabric, color: orange}
+  coffee_auto:  # what automatic proposals on skimage coffee() look like: labels by colour and shape only
+    size: [600, 400]
+    view: top
+    focal_px: 650
+    horizon_row: -1500
+    supports: []
+    objects:
+      - {id: brown_irregular_object, label: brown irregular object, box: [318, 186, 406, 325], depth: 0.6, layer: 0, color: brown, shape: irregular}
+      - {id: orange_round_object, label: orange round object, box: [174, 18, 408, 208], depth: 0.6, layer: 0, color: orange, shape: round}
+      - {id: orange_tall_object, label: orange tall object, box: [396, 67, 424, 124], depth: 0.6, layer: 0, color: orange, shape: tall}
 
 entries:
   # tabletop (synthetic side view)
@@ -154,6 +164,13 @@ entries:
   - {scene: china, text: place a wooden crate beside the temple, task: insert, targets: [$new, temple_0], props: {$new: {friction: [0.3, 0.7]}}}
   - {scene: motorcycle, text: tip over the motorcycle, task: control, targets: [motorcycle_0]}
   - {scene: chelsea, text: make the cat jump, task: control, targets: [cat_0], direction: [0, -1, 0]}
+  # automatic labels (no nouns but 'object'): colour, shape and position do the picking
+  - {scene: coffee_auto, text: push the orange round object to the left, task: control, targets: [orange_round_object], direction: [-1, 0, 0]}
+  - {scene: coffee_auto, text: remove the brown object, task: remove, targets: [brown_irregular_object]}
+  - {scene: coffee_auto, text: roll a marble at the tall object, task: insert, targets: [$new, orange_tall_object], direction: toward:orange_tall_object}
+  - {scene: coffee_auto, text: push the brown one up, task: control, targets: [brown_irregular_object], direction: [0, -1, 0]}
+  - {scene: coffee_auto, text: spin the round object counterclockwise, task: control, targets: [orange_round_object], direction: spin:ccw}
+  - {scene: coffee_auto, text: slide the rightmost object to the right, task: control, targets: [orange_tall_object], direction: [1, 0, 0]}
   # out of scope or unclear: a reason, never a guess or a crash
   - {scene: coffee, text: make the cup melt, task: unsupported}
   - {scene: coffee, text: paint the saucer blue, task: unsupported}
@@ -168,3 +185,5 @@ entries:
   - {scene: motorcycle, text: shake the motorcycle, task: unsupported}
   - {scene: rocket, text: push the tower, task: unsupported}
   - {scene: china, text: push the temple to the left, task: unsupported}
+  - {scene: coffee_auto, text: spin the orange object, task: unsupported}
+  - {scene: coffee_auto, text: push the cup to the left, task: unsupported}
