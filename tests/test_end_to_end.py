@@ -77,14 +77,14 @@ def test_demo_scene_each_task(tmp_path, demo_photo, task):
         assert b.x - a.x > 20
 
 
-@pytest.mark.parametrize("instruction,check", [
-    ("push the cup to the left", "cup_left"),
-    ("remove the spoon", "spoon_gone"),
-    ("drop a red rubber ball on the saucer", "ball_on_saucer"),
+@pytest.mark.parametrize("instruction,check,view", [
+    ("push the cup to the left", "cup_left", "top"),
+    ("remove the spoon", "spoon_gone", "top"),
+    ("drop a red rubber ball on the saucer", "ball_hits_saucer", "side"),  # a drop needs gravity
 ])
-def test_real_photo_each_task(tmp_path, coffee_photo, instruction, check):
+def test_real_photo_each_task(tmp_path, coffee_photo, instruction, check, view):
     out = tmp_path / "run"
-    assert animate(coffee_photo, instruction, out, COFFEE_BOXES, "--view", "top") == 0
+    assert animate(coffee_photo, instruction, out, COFFEE_BOXES, "--view", view) == 0
     traj, summary = outputs(out)
     if check == "cup_left":
         a, b = start_end(traj, "cup")
@@ -93,10 +93,11 @@ def test_real_photo_each_task(tmp_path, coffee_photo, instruction, check):
         assert summary["task_type"] == "remove" and traj.track("spoon").removed and not traj.path("spoon")
         a, b = start_end(traj, "cup")
         assert abs(a.x - b.x) < 1 and abs(a.y - b.y) < 1  # nothing else was touched
-    else:
+    else:  # it falls in from above and strikes the saucer
         (ball,) = [t for t in traj.tracks if t.source == "inserted"]
         a, b = start_end(traj, ball.id)
-        assert 95 <= b.x <= 535 and 15 <= b.y <= 390  # ends over the saucer
+        assert b.y - a.y > 100
+        assert any({e.a, e.b} == {ball.id, "saucer"} for e in traj.events)
 
 
 def test_unsupported_instruction_exits_2_and_says_why(tmp_path, demo_photo, capsys):

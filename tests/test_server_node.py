@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -159,7 +160,8 @@ def _conformance(cmd: list[str], baseline: str, tmp_path: Path) -> set[str]:
     passed = set()
     for checks in out.glob("*/checks.json"):
         if all(c.get("status") in ("SUCCESS", "INFO") for c in json.loads(checks.read_text())):
-            passed.add(checks.parent.name.removeprefix("server-").rsplit("-20", 1)[0])
+            # folder names end in a timestamp: server-<scenario>-2026-12-13T12-47-20-123Z
+            passed.add(re.sub(r"-\d{4}-\d{2}-\d{2}T.*$", "", checks.parent.name.removeprefix("server-")))
     return passed
 
 

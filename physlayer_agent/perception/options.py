@@ -102,7 +102,7 @@ class AnalyzeOptions:
     view: str = "side"
     max_pixels: int = DEFAULT_MAX_PIXELS
     max_proposals: int = 3
-    work_side: int = 160
+    work_side: int = 192
     grabcut_iters: int = 3
     supports: list[Support] | None = None
     sheet: bool = True

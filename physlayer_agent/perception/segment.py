@@ -124,6 +124,9 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
     bgd = np.zeros((1, 65), np.float64)
     fgd = np.zeros((1, 65), np.float64)
     try:
+        # GrabCut seeds its colour models' k-means from OpenCV's per-thread RNG: reseed it so
+        # the same photo and box give the same mask whatever ran before on this thread.
+        cv2.setRNGSeed(0x5EED)
         cv2.grabCut(small, gc, None, bgd, fgd, iters, cv2.GC_INIT_WITH_MASK)
         fg_small = (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
     except cv2.error:
@@ -161,7 +164,7 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
     return out
 
 
-def segment_box(rgb: np.ndarray, box, work_side: int = 160, iters: int = 3) -> Segmentation:
+def segment_box(rgb: np.ndarray, box, work_side: int = 192, iters: int = 3) -> Segmentation:
     """Segment the object inside ``box`` = (x0, y0, x1, y1) in image pixels."""
     h, w = rgb.shape[:2]
     b = _clip_box(box, w, h)
@@ -198,7 +201,7 @@ def _region_at(rgb_small: np.ndarray, px: int, py: int) -> np.ndarray:
     return region
 
 
-def segment_point(rgb: np.ndarray, point, work_side: int = 160, iters: int = 3) -> Segmentation:
+def segment_point(rgb: np.ndarray, point, work_side: int = 192, iters: int = 3) -> Segmentation:
     """Segment the object under ``point`` = (x, y): a region guess, then GrabCut from its box."""
     import cv2
 
@@ -231,7 +234,7 @@ def segment_point(rgb: np.ndarray, point, work_side: int = 160, iters: int = 3) 
     return Segmentation(mask=mask, score=mask_score(rgb, mask, box), box=box)
 
 
-def propose_objects(rgb: np.ndarray, max_objects: int = 3, work_side: int = 160) -> list[Segmentation]:
+def propose_objects(rgb: np.ndarray, max_objects: int = 3, work_side: int = 192) -> list[Segmentation]:
     """Automatic object proposals: salient, compact graph-segmentation regions -> GrabCut.
 
     Regions touching two image borders or covering over a third of the picture are taken
