@@ -372,7 +372,7 @@ def _draw_cup(img, labels, cam: _Camera, rng, oid: int, cup):
     half = light + np.array([0, 0, -1.0])
     half /= np.linalg.norm(half)
     spec = np.clip(nx * half[0] + nz * half[2], 0, 1) ** 60
-    vt, vb = p_top[:, 1].min(), p_bot[:, 1].max()
+    vb = p_bot[:, 1].max()
     ao = 1 - 0.25 * np.clip((vv - (vb - 10 * cam.k)) / (10 * cam.k), 0, 1)  # darker near the foot
     glaze = 1 + 0.02 * _smooth_noise(rng, (res, res), 1.0 * cam.k)[vv, np.round(uu).astype(int)]
     col = _shade(teal, lam, ambient=0.34, k=0.85) * (ao * glaze)[:, None] + 235 * spec[:, None]

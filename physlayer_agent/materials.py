@@ -11,7 +11,8 @@ from dataclasses import dataclass
 
 from .schema.plan import ELASTICITY_RANGE, FRICTION_RANGE, MASS_RANGE
 
-__all__ = ["Material", "MATERIALS", "OBJECT_MATERIAL", "guess_material", "material", "clamp_mass"]
+__all__ = ["Material", "MATERIALS", "OBJECT_MATERIAL", "TYPICAL_HEIGHT_M", "guess_material", "material", "clamp_mass",
+           "typical_height"]
 
 
 @dataclass(frozen=True)
@@ -56,6 +57,33 @@ OBJECT_MATERIAL: dict[str, str] = {
     "apple": "fruit", "orange": "fruit", "banana": "fruit", "lemon": "fruit", "pear": "fruit", "egg": "fruit",
     "cat": "fabric", "dog": "fabric", "sponge": "foam", "cube": "plastic", "phone": "plastic", "remote": "plastic",
 }
+
+
+# Typical upright height (m) of objects whose size varies little: the metric scale of a photo
+# comes from these when nothing else gives it (see perception/scale.py). Objects whose size
+# varies a lot (box, ball, toy, rock) are left out on purpose.
+TYPICAL_HEIGHT_M: dict[str, float] = {
+    "cup": 0.09, "mug": 0.10, "glass": 0.12, "bottle": 0.25, "can": 0.12, "jar": 0.14, "vase": 0.25,
+    "apple": 0.08, "orange": 0.08, "lemon": 0.07, "pear": 0.10, "egg": 0.06,
+    "chair": 0.9, "person": 1.7, "man": 1.75, "woman": 1.65, "astronaut": 1.75, "child": 1.2,
+    "cat": 0.3, "dog": 0.55, "motorcycle": 1.1, "bike": 1.0, "bicycle": 1.0, "car": 1.5, "helmet": 0.25,
+    "lamp": 0.45, "laptop": 0.25, "phone": 0.15, "remote": 0.18, "teapot": 0.15, "pot": 0.15,
+}
+
+
+def _object_words(text: str) -> list[str]:
+    words = [w.strip(".,;:!?'\"").lower() for w in text.replace("-", " ").split()]
+    return [w[:-1] if w.endswith("s") and (w[:-1] in OBJECT_MATERIAL or w[:-1] in TYPICAL_HEIGHT_M) else w for w in words]
+
+
+def typical_height(text: str | None) -> float | None:
+    """The typical height in metres of the object a label names, when it is a standard size."""
+    if not text:
+        return None
+    for w in _object_words(text):
+        if w in TYPICAL_HEIGHT_M:
+            return TYPICAL_HEIGHT_M[w]
+    return None
 
 
 def clamp(value: float, lo_hi: tuple[float, float]) -> float:

@@ -62,7 +62,6 @@ Everything is read and checked before the first byte is written; a bad or missin
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -434,23 +433,11 @@ def read_scene(folder: str | Path) -> PhysGenScene:
 
 
 # -- conversion -----------------------------------------------------------------------------
-def _slug(label: str) -> str:
-    s = re.sub(r"[^a-z0-9]+", "_", label.lower()).strip("_")
-    return (s or "object")[:48]
-
-
 def _unique_ids(labels: list[str]) -> list[str]:
-    out: list[str] = []
-    seen: set[str] = set()
-    for label in labels:
-        base = _slug(label)
-        oid, n = base, 1
-        while oid in seen:
-            n += 1
-            oid = f"{base}_{n}"
-        seen.add(oid)
-        out.append(oid)
-    return out
+    from .perception.describe import unique_id
+
+    taken: set[str] = set()
+    return [unique_id(label, taken) for label in labels]
 
 
 def hull_area(mask: np.ndarray) -> float:

@@ -38,7 +38,8 @@ def add_perception_arguments(p) -> None:
     p.add_argument("--horizon", type=float, metavar="ROW", help="horizon row (default: estimated)")
     p.add_argument("--fov", type=float, default=60.0, metavar="DEG", help="horizontal field of view (default 60)")
     p.add_argument("--focal", type=float, metavar="PX", help="focal length in pixels (overrides --fov)")
-    p.add_argument("--camera-height", type=float, default=1.0, metavar="M", help="camera height above the floor, m (default 1)")
+    p.add_argument("--camera-height", type=float, metavar="M", help="camera height above the supporting plane, m "
+                   "(default: from objects of a standard size such as a mug or a person, else 1)")
     p.add_argument("--view", choices=["side", "top"], default="side", help="side (gravity down the image) or top")
     p.add_argument("--supports", metavar="FILE.json", help="support geometry to use instead of the estimate "
                    "(a JSON list of {id, kind, segment: {a: {x, y}, b: {x, y}}, layers})")

@@ -78,7 +78,8 @@ class AnalyzeOptions:
     """Choices for :func:`physlayer_agent.perception.analyze`; every field has a default.
 
     Camera: ``focal_px`` wins over ``fov_deg`` (horizontal field of view, default 60).
-    ``horizon_row`` given skips the estimate. ``camera_height_m`` scales ground-plane depth.
+    ``horizon_row`` given skips the estimate. ``camera_height_m`` scales ground-plane depth
+    (None: estimated from objects of a standard size -- a mug, a bottle, a person -- else 1 m).
     Backends: ``depth_file`` or ``depth_model`` (not both), else the ground plane; SAM when both
     ``sam_encoder`` and ``sam_decoder`` are given, else GrabCut; ``inpaint_model`` (LaMa)
     over ``inpaint`` (telea | ns | fsr). ``supports`` replaces the estimated supports.
@@ -97,7 +98,7 @@ class AnalyzeOptions:
     horizon_row: float | None = None
     fov_deg: float = 60.0
     focal_px: float | None = None
-    camera_height_m: float = 1.0
+    camera_height_m: float | None = None  # None: from objects of a standard size, else 1 m
     z_max: float = 100.0
     view: str = "side"
     max_pixels: int = DEFAULT_MAX_PIXELS
@@ -114,7 +115,7 @@ class AnalyzeOptions:
             raise UserError(f"focal_px {self.focal_px!r}: must be a finite number > 0")
         if self.horizon_row is not None and not math.isfinite(self.horizon_row):
             raise UserError(f"--horizon {self.horizon_row!r}: must be a finite row number")
-        if not (self.camera_height_m > 0 and math.isfinite(self.camera_height_m)):
+        if self.camera_height_m is not None and not (self.camera_height_m > 0 and math.isfinite(self.camera_height_m)):
             raise UserError(f"camera height {self.camera_height_m!r} m: must be > 0")
         if self.view not in ("side", "top"):
             raise UserError(f"--view {self.view!r}: allowed side, top")

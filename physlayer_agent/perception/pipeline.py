@@ -98,6 +98,7 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     from .segment import propose_objects, segment_box, segment_point
     from .sheet import scene_sheet
     from .occlusion import exclusive_masks
+    from .scale import camera_height_from_sizes
     from .stacking import rests_on
     from .supports import ObjectFootprint, estimate_supports
 
@@ -205,22 +206,34 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
         if est is None:
             est = prior_horizon(h, [float(c) for c in contacts])
         horizon, horizon_source = est.row, est.source
+    by_id = {o["id"]: o for o in objs}
+    stacked = rests_on({o["id"]: o["mask"] for o in objs})
+    cam_h = options.camera_height_m if options.camera_height_m is not None else 1.0
+    cam_h_source = "given" if options.camera_height_m is not None else "default"
     if depth_map is None:
         if options.view == "top":
-            depth_map = np.full((h, w), options.camera_height_m, np.float32)
+            depth_map = np.full((h, w), cam_h, np.float32)
             for o in objs:
-                o["depth"], o["depth_source"] = 0.97 * options.camera_height_m, "contact"
+                o["depth"], o["depth_source"] = 0.97 * cam_h, "contact"
         else:
-            depth_map = depth_mod.ground_plane_depth(h, w, focal, horizon, options.camera_height_m, options.z_max)
+            # a stacked object stands where its support touches the ground
+            ground_row = {o["id"]: by_id[stacked.get(o["id"], o["id"])]["contact"] for o in objs}
             for o in objs:
-                o["depth"] = depth_mod.ground_depth_at(o["contact"], focal, horizon, options.camera_height_m, options.z_max)
+                o["depth"] = depth_mod.ground_depth_at(ground_row[o["id"]], focal, horizon, cam_h, options.z_max)
                 o["depth_source"] = "contact"
+            if options.camera_height_m is None:  # the scale from objects of a standard size
+                est = camera_height_from_sizes([(o["label"], o["box"][3] - o["box"][1], o["depth"]) for o in objs],
+                                               focal, cam_h)
+                if est is not None:
+                    cam_h, cam_h_source = est[0], f"size_prior:{est[1]}"
+                    for o in objs:
+                        o["depth"] = depth_mod.ground_depth_at(ground_row[o["id"]], focal, horizon, cam_h, options.z_max)
+            depth_map = depth_mod.ground_plane_depth(h, w, focal, horizon, cam_h, options.z_max)
     else:
         for o in objs:
             o["depth"], o["depth_source"] = _object_depth(depth_map, o["mask"], o["contact"], o["box"][0], o["box"][2])
     # An object standing on another takes its support's depth (and so its layer).
-    by_id = {o["id"]: o for o in objs}
-    for top, base in rests_on({o["id"]: o["mask"] for o in objs}).items():
+    for top, base in stacked.items():
         by_id[top]["rests_on"] = base
         by_id[top]["depth"], by_id[top]["depth_source"] = by_id[base]["depth"], f"rests_on:{base}"
     if depth_source == "ground_plane":
@@ -274,7 +287,7 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
         image=ImageInfo(path="image.png", width=w, height=h, source=source),
         view=View(options.view),
         camera=Camera(focal_px=focal, focal_source=focal_source, fov_deg=fov, horizon_row=float(horizon),
-                      horizon_source=horizon_source, height_m=options.camera_height_m),
+                      horizon_source=horizon_source, height_m=cam_h, height_source=cam_h_source),
         depth_units=units, depth_source=depth_source, objects=scene_objects, supports=supports, layers=layers,
         light=light, files=SceneFiles(sheet="scene_sheet.png" if options.sheet else None),
     )

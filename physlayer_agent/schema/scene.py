@@ -63,6 +63,7 @@ class Camera(Model):
     horizon_row: float = Field(description="Image row of the horizon (may lie outside the image).")
     horizon_source: str = Field(default="estimated", description="given | vanishing_lines | ground_fit | default | imported")
     height_m: float = Field(default=1.0, gt=0, description="Camera height above the ground plane, m.")
+    height_source: str = Field(default="default", description="given | size_prior:<n objects> | default | imported")
 
 
 class SceneObject(Model):

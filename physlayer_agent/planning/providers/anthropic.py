@@ -12,7 +12,7 @@ from typing import ClassVar, Sequence
 
 from ...schema.wire import WireSchema
 from ..prompt import Message
-from .base import ProviderError, Reply, Settings, TransportError, Usage, env_first, split_system
+from .base import ProviderError, Reply, Settings, TransportError, Usage, credentials, split_system
 
 __all__ = ["AnthropicProvider"]
 
@@ -32,12 +32,8 @@ class AnthropicProvider:
             import anthropic
         except ImportError:
             raise ProviderError("--provider anthropic needs the anthropic package: pip install 'physlayer-agent[anthropic]'") from None
-        key = settings.api_key or env_first("ANTHROPIC_API_KEY")
-        base_url = settings.base_url or env_first("ANTHROPIC_BASE_URL")
-        if not key:
-            if not base_url:
-                raise ProviderError("--provider anthropic needs ANTHROPIC_API_KEY (or --base-url for a compatible server)")
-            key = "not-needed"
+        key, base_url = credentials(settings, ["ANTHROPIC_API_KEY"], "ANTHROPIC_BASE_URL",
+                                    "--provider anthropic needs ANTHROPIC_API_KEY (or --base-url for a compatible server)")
         self._client = anthropic.Anthropic(api_key=key, base_url=base_url, max_retries=0, timeout=settings.timeout_s)
         return self._client
 

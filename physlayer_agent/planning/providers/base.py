@@ -16,7 +16,7 @@ from ...errors import PhysLayerError, UserError
 from ...schema.wire import WireSchema
 from ..prompt import Message
 
-__all__ = ["Usage", "Reply", "Settings", "Provider", "TransportError", "ProviderError", "env_first"]
+__all__ = ["Usage", "Reply", "Settings", "Provider", "TransportError", "ProviderError", "env_first", "credentials"]
 
 
 @dataclass
@@ -81,6 +81,21 @@ def env_first(*names: str) -> str | None:
         if v:
             return v
     return None
+
+
+def credentials(settings: "Settings", key_envs: Sequence[str], base_env: str, missing: str) -> tuple[str, str | None]:
+    """(api key, base url) for an SDK client: flags first, then the environment.
+
+    A compatible local server (``base_url``) needs no key, but the SDKs refuse ``None``, so it
+    gets a placeholder; with neither a key nor a server, ``missing`` says what to set.
+    """
+    base_url = settings.base_url or env_first(base_env)
+    key = settings.api_key or env_first(*key_envs)
+    if not key:
+        if not base_url:
+            raise ProviderError(missing)
+        key = "not-needed"
+    return key, base_url
 
 
 def split_system(messages: Sequence[Message]) -> tuple[str, list[Message]]:

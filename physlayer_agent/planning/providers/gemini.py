@@ -11,7 +11,7 @@ from typing import ClassVar, Sequence
 
 from ...schema.wire import WireSchema
 from ..prompt import Message
-from .base import ProviderError, Reply, Settings, TransportError, Usage, env_first, split_system
+from .base import ProviderError, Reply, Settings, TransportError, Usage, credentials, split_system
 
 __all__ = ["GeminiProvider"]
 
@@ -32,12 +32,8 @@ class GeminiProvider:
             from google.genai import types
         except ImportError:
             raise ProviderError("--provider gemini needs google-genai: pip install 'physlayer-agent[gemini]'") from None
-        key = settings.api_key or env_first("GEMINI_API_KEY", "GOOGLE_API_KEY")
-        base_url = settings.base_url or env_first("GEMINI_BASE_URL")
-        if not key:
-            if not base_url:
-                raise ProviderError("--provider gemini needs GEMINI_API_KEY (or GOOGLE_API_KEY)")
-            key = "not-needed"
+        key, base_url = credentials(settings, ["GEMINI_API_KEY", "GOOGLE_API_KEY"], "GEMINI_BASE_URL",
+                                    "--provider gemini needs GEMINI_API_KEY (or GOOGLE_API_KEY)")
         opts = types.HttpOptions(base_url=base_url, timeout=int(settings.timeout_s * 1000)) if base_url else types.HttpOptions(timeout=int(settings.timeout_s * 1000))
         self._client = genai.Client(api_key=key, http_options=opts)
         return self._client

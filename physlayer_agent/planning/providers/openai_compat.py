@@ -12,7 +12,7 @@ from typing import ClassVar, Sequence
 
 from ...schema.wire import WireSchema
 from ..prompt import Message
-from .base import ProviderError, Reply, Settings, TransportError, Usage, env_first
+from .base import ProviderError, Reply, Settings, TransportError, Usage, credentials, env_first
 
 __all__ = ["OpenAIProvider"]
 
@@ -32,12 +32,9 @@ class OpenAIProvider:
             import openai
         except ImportError:
             raise ProviderError("--provider openai needs the openai package: pip install 'physlayer-agent[openai]'") from None
-        base_url = settings.base_url or env_first("OPENAI_BASE_URL")
-        key = settings.api_key or env_first("OPENAI_API_KEY")
-        if not key:
-            if not base_url:
-                raise ProviderError("--provider openai needs OPENAI_API_KEY, or --base-url for a local server (vLLM, llama.cpp, Ollama, LM Studio)")
-            key = "not-needed"  # local servers ignore it; the SDK refuses None
+        key, base_url = credentials(settings, ["OPENAI_API_KEY"], "OPENAI_BASE_URL",
+                                    "--provider openai needs OPENAI_API_KEY, or --base-url for a local server "
+                                    "(vLLM, llama.cpp, Ollama, LM Studio)")
         self._client = openai.OpenAI(api_key=key, base_url=base_url, max_retries=0, timeout=settings.timeout_s)
         return self._client
 
