@@ -9,7 +9,10 @@ import numpy as np
 import pytest
 
 from physlayer_agent.errors import UserError
-from physlayer_agent.physics.shapes import polygon_area, shape_from_mask
+from physlayer_agent.physics import simulate
+from physlayer_agent.physics.shapes import flat_base, polygon_area, shape_from_mask
+
+from _physics_scenes import SceneBuilder, control_plan, phys
 
 
 def convex(poly) -> bool:
@@ -144,3 +147,32 @@ def test_pymunk_mass_and_centre_of_gravity_from_the_pieces():
     ys, xs = np.nonzero(m)
     assert body.mass == pytest.approx(2.0)
     assert (body.center_of_gravity.x, body.center_of_gravity.y) == pytest.approx((xs.mean(), ys.mean()), abs=0.6)
+
+
+def _mug_mask(h=480, w=640, cx=300, top=300, bottom=400, half=40, sag=10):
+    """A mug seen from slightly above: straight sides, an elliptical bottom, a handle."""
+    yy, xx = np.mgrid[0:h, 0:w]
+    body = (np.abs(xx - cx) <= half) & (yy >= top)
+    arc = bottom - sag + sag * np.sqrt(np.clip(1 - ((xx - cx) / half) ** 2, 0, 1))
+    body &= yy <= arc
+    ring = ((xx - (cx - half)) ** 2 + (yy - (top + 40)) ** 2 <= 22 ** 2) & ((xx - (cx - half)) ** 2 + (yy - (top + 40)) ** 2 >= 12 ** 2)
+    return body | (ring & (xx < cx - half))
+
+
+def test_flat_base_squares_off_a_curved_bottom_and_leaves_flat_ones_alone():
+    mug = _mug_mask()[290:401, 240:350]
+    flat = flat_base(mug)
+    assert flat[-1].sum() >= 0.5 * 81  # the contact row is now a base half the body wide or more
+    assert mug[-1].sum() < 0.3 * flat[-1].sum()
+    assert (flat | mug).sum() == flat.sum()  # only adds pixels
+    box = np.zeros((50, 40), bool)
+    box[5:45, 5:35] = True
+    assert (flat_base(box) == box).all()
+
+
+def test_a_mug_with_a_round_bottom_and_a_handle_stands_still():
+    """Objects in a photo are at rest: the traced base must not make them rock or tip."""
+    b = SceneBuilder().mask("mug", _mug_mask()).ground(y=400.5)
+    traj, rep = simulate(b.scene(), control_plan(["mug"], [phys("mug", mass=0.35, friction=0.5)]), b.masks)
+    end = traj.path("mug")[-1]
+    assert abs(end.angle) < 0.01 and abs(end.x - traj.path("mug")[0].x) < 1.0

@@ -38,7 +38,7 @@ import numpy as np
 
 from ..errors import UserError
 
-__all__ = ["Geometry", "shape_from_mask", "circle_geometry", "box_geometry", "polygon_area", "GRID"]
+__all__ = ["Geometry", "shape_from_mask", "circle_geometry", "box_geometry", "polygon_area", "flat_base", "GRID"]
 
 GRID = 48  # outline segments across an object (FACTS: a ~48-cell grid covers 97-101 % of the area)
 ROUND = 0.86  # area / enclosing-circle area above which a mask is a circle (a square is 0.64)
@@ -163,7 +163,7 @@ def shape_from_mask(mask: np.ndarray, offset: tuple[float, float] = (0.0, 0.0), 
         g = box_geometry(ox - 0.5, oy - 0.5, ox + crop.shape[1] - 0.5, oy + crop.shape[0] - 0.5)
         g.area, g.centroid = area, (cx, cy)
         return g
-    outlines, tol = _trace(crop)
+    outlines, tol = _trace(flat_base(crop))
     # Normalise the winding: positive signed area (clockwise on screen in y-down coordinates).
     outers = [p if polygon_area(p) > 0 else p[::-1] for p in outlines if abs(polygon_area(p)) > 0]
     total = sum(polygon_area(p) for p in outers)
@@ -175,6 +175,37 @@ def shape_from_mask(mask: np.ndarray, offset: tuple[float, float] = (0.0, 0.0), 
     if not pieces:
         return box_geometry(ox - 0.5, oy - 0.5, ox + crop.shape[1] - 0.5, oy + crop.shape[0] - 0.5)
     return Geometry("polygon", polygons=pieces, area=area, centroid=(cx, cy), bottom=bottom, radius=radius, skin=0.5)
+
+
+def flat_base(crop: np.ndarray, wide: float = 0.5, depth: float = 0.15) -> np.ndarray:
+    """The mask with its base squared off, for tracing the collision outline.
+
+    A photo shows objects at rest, so they stand on a stable base; but the outline of a mug's
+    bottom is an ellipse seen from above, and a box's is a V at its nearest corner -- traced
+    as they are, the mug rocks and the box tips over on its own. The lowest row at least
+    ``wide`` of the bottom quarter's width across (within ``depth`` of the height from the
+    bottom) is extended straight down to the contact row. Only the collision shape changes:
+    mass and centroid still come from the mask's pixels, and the cut-out is drawn as it is.
+    """
+    present = crop.any(axis=1)
+    rows = np.flatnonzero(present)
+    if len(rows) < 8:
+        return crop
+    top, bottom = int(rows[0]), int(rows[-1])
+    h = bottom - top + 1
+    first = np.where(present, crop.argmax(axis=1), 0)
+    last = np.where(present, crop.shape[1] - 1 - crop[:, ::-1].argmax(axis=1), -1)
+    width = np.where(present, last - first + 1, 0)
+    quarter = max(2, h // 4)
+    target = wide * width[bottom + 1 - quarter:bottom + 1].max()
+    for r in range(bottom, bottom - int(h * depth) - 1, -1):
+        if width[r] >= target:
+            if r == bottom:
+                return crop  # already flat
+            out = crop.copy()
+            out[r:bottom + 1, first[r]:last[r] + 1] = True
+            return out
+    return crop
 
 
 def _hull(outline) -> list[tuple[float, float]]:
