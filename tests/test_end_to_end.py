@@ -114,8 +114,10 @@ def test_bad_inputs_exit_2_and_keep_earlier_results(tmp_path, demo_photo, capsys
     assert animate(tmp_path / "missing.png", "push the cup", out, demo.hints) == 2
     assert animate(photo, "push the cup", out, ["cup=0,0,9000,10"]) == 2
     assert animate(photo, "push the cup", out, demo.hints, "--frames", "1") == 2
+    assert animate(photo, "push the cup", out, demo.hints, "--frames", "300", "--steps", "100") == 2
     err = capsys.readouterr().err
     assert "missing.png" in err and "outside the image" in err and "frames" in err
+    assert "frames=300 is more than steps + 1 = 101" in err
     assert (out / "video.mp4").read_bytes() == before
 
 

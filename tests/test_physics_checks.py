@@ -160,3 +160,24 @@ def test_a_hard_hit_is_not_an_explosion():
     traj, rep = simulate(b.scene(), plan, b.masks)
     assert max(s.vx for s in traj.path("box")) / traj.px_per_m > 14  # faster than the ball was
     assert "explosion" not in names(rep) and "penetration" not in names(rep), rep.violations
+
+
+def test_moves_must_end_on_the_commanded_side():
+    """Far enough at some frame is not enough: a push that rocks back behind its start fails."""
+    b = table_scene()
+    plan = control_plan(["box"], [phys("box", 1.0, 0.3, 0.2)],
+                        expectations=[{"kind": "moves", "object_id": "box", "direction": {"x": 1, "y": 0, "z": 0},
+                                       "min_distance_px": 20}])
+    traj, _ = simulate(b.scene(), plan, b.masks)  # nothing pushes: it stays put
+    frames = traj.model_dump()
+    for i, f in enumerate(frames["frames"]):  # doctor the path: out to +40 px and back to -5 px
+        x0 = frames["frames"][0]["objects"][0]["x"]
+        f["objects"][0]["x"] = x0 + (40 * i / 10 if i <= 10 else max(-5.0, 40 - 5 * (i - 10)))
+    from physlayer_agent.schema import Trajectory
+
+    rocked = check(b.scene(), plan, Trajectory.model_validate(frames))
+    (v,) = [v for v in rocked.violations if v.check == "direction"]
+    assert v.observed < 0 and "ending on that side" in v.allowed
+    for f in frames["frames"][11:]:
+        f["objects"][0]["x"] = frames["frames"][0]["objects"][0]["x"] + 25  # stops 25 px along: fine
+    assert "direction" not in names(check(b.scene(), plan, Trajectory.model_validate(frames)))

@@ -28,9 +28,10 @@ def plans(draw):
         "angular_velocity": draw(finite(-100, 100)),
     }
     targets = draw(st.lists(st.sampled_from(ids), min_size=1, max_size=3, unique=True))
+    steps = draw(st.integers(1, 400))
     plan = {"task_type": task, "targets": targets, "objects": [props(t) for t in targets],
-            "simulation": {"steps": draw(st.integers(1, 400)), "dt": draw(finite(0.005, 0.1)),
-                           "frames": draw(st.one_of(st.none(), st.integers(2, 64)))}}
+            "simulation": {"steps": steps, "dt": draw(finite(0.005, 0.1)),
+                           "frames": draw(st.one_of(st.none(), st.integers(2, min(64, steps + 1)))) if steps >= 1 else None}}
     if task == "insert":
         plan["insert"] = {"object_id": "new_ball", "label": "red ball", "size_px": draw(finite(4, 200)),
                           "position": {"x": draw(finite(0, 511)), "y": draw(finite(-100, 383))}}
@@ -116,6 +117,13 @@ def test_non_finite_numbers_are_rejected(data, path, value):
     assert plan is None
     pointer = "/" + "/".join(map(str, path))
     assert any(p.loc == pointer and "finite" in p.message for p in problems), _locs(problems)
+
+
+def test_more_frames_than_states_is_rejected():
+    data = json.loads(good_plan().model_dump_json())
+    data["simulation"].update(steps=10, frames=16)
+    plan, problems = validate_plan(data)
+    assert plan is None and any("frames=16 is more than steps + 1 = 11" in p.message for p in problems)
 
 
 def test_all_errors_are_reported_at_once():

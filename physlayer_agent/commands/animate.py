@@ -103,7 +103,8 @@ def print_summary(summary, as_json: bool) -> None:
     print(f"task: {summary.task_type} {', '.join(summary.targets)} -- {summary.instruction!r}")
     print(f"attempts: {summary.attempts}; physics checks {checks}")
     for v in summary.violations[:5]:
-        print(f"  - {v['loc']}: {v['msg']} (observed {v['observed']}, allowed {v['allowed']})")
+        seen = f" (observed {v['observed']}, allowed {v.get('allowed', '')})" if v.get("observed") is not None else ""
+        print(f"  - {v.get('loc', '/')}: {v.get('msg', '')}{seen}")
     print("time: " + ", ".join(f"{k} {v:.2f} s" for k, v in summary.timings_s.items()))
     q = summary.quality
     if q:

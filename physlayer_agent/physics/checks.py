@@ -25,7 +25,8 @@ Plausibility (bounds are in SI unless stated):
 * ``insert_overlap`` -- the inserted body still overlaps something at t0 by more than 0.5 px.
 
 The instruction (``plan.expectations``): ``moves`` -> ``direction`` (travelled at least
-``min_distance_px`` along the direction at some frame; depth counts at ``px_per_m``),
+``min_distance_px`` along the direction at some frame, and still on that side of its start
+at the end; depth counts at ``px_per_m``),
 ``gone`` -> ``removed``, ``collides`` -> ``collision`` (the two touched at some step),
 ``stays`` (never farther than ``min_distance_px`` from the start), ``falls`` (went down by at
 least ``min_distance_px``).
@@ -277,8 +278,11 @@ def _expectations(traj, plan, d, paths, removed, run, units_per_m) -> list[Viola
             if u is not None and u.norm() > 0:
                 n = u.norm()
                 ux, uy, uz = u.x / n, u.y / n, u.z / n
-                best = max((dx * ux + dy * uy + dz * uz for dx, dy, dz in map(disp, path)), default=0.0)
-                allowed = f">= {e.min_distance_px:g} px along ({ux:.2f}, {uy:.2f}, {uz:.2f})"
+                along = [dx * ux + dy * uy + dz * uz for dx, dy, dz in map(disp, path)]
+                # far enough at some frame, and still on the commanded side at the end: a pushed
+                # pagoda that tips forward and rocks back behind its start did not move that way
+                best = max(along, default=0.0) if along and along[-1] > 0 else min(along[-1] if along else 0.0, 0.0)
+                allowed = f">= {e.min_distance_px:g} px along ({ux:.2f}, {uy:.2f}, {uz:.2f}), ending on that side"
             else:
                 best = max((math.hypot(dx, dy) for dx, dy, _ in map(disp, path)), default=0.0)
                 allowed = f">= {e.min_distance_px:g} px in any direction"

@@ -92,11 +92,17 @@ def _check_overrides(overrides: dict[str, Any]) -> None:
     unknown = sorted(set(overrides) - set(SimSettings.model_fields))
     if unknown:
         raise UserError(f"simulation setting(s) {unknown} unknown; known: {', '.join(SimSettings.model_fields)}")
-    try:
-        SimSettings.model_validate(overrides)
+    try:  # as the loop will apply them: more frames than the default steps raise the steps
+        from .loop import apply_overrides
+
+        apply_overrides(SimSettings(), overrides)
     except ValidationError as e:
         err = e.errors()[0]
-        raise UserError(f"simulation.{err['loc'][0]}={err.get('input')!r}: {err['msg']}") from None
+        if err["loc"] and err["loc"][0] == "steps" and "steps" not in overrides:  # raised for the frames
+            raise UserError(f"simulation.frames={overrides.get('frames')!r}: needs as many steps, and steps are "
+                            f"at most {SimSettings.model_fields['steps'].metadata[-1].le}") from None
+        where = f"simulation.{err['loc'][0]}={err.get('input')!r}" if err["loc"] else "simulation"
+        raise UserError(f"{where}: {err['msg'].removeprefix('Value error, ')}") from None
 
 
 def _provider(provider: str | Provider) -> Provider:

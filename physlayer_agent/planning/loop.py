@@ -19,7 +19,7 @@ from typing import Any, Callable
 
 from ..errors import InputFileError, PhysLayerError
 from ..schema.checks import CheckReport
-from ..schema.plan import AnimationPlan
+from ..schema.plan import AnimationPlan, SimSettings
 from ..schema.scene import Scene
 from ..schema.validate import validate_plan
 from ..schema.wire import normalize_reply, wire_schema
@@ -135,7 +135,7 @@ def run_loop(
         attempts.append(att)
         problems, stage, plan = _check(reply.text, scene)
         if plan is not None and sim_overrides:
-            plan = plan.model_copy(update={"simulation": plan.simulation.model_copy(update=sim_overrides)})
+            plan = plan.model_copy(update={"simulation": apply_overrides(plan.simulation, sim_overrides)})
         why = None
         if stage != "parse":
             why = _unsupported(_safe_json(reply.text), plan)
@@ -186,6 +186,15 @@ def run_loop(
         last_report.attempt = n_best
     return outcome("failed", plan=plan,
                    reason=f"no plan passed after {budget.max_attempts} attempt(s); attempt {n_best} came closest")
+
+
+def apply_overrides(sim: SimSettings, overrides: dict[str, Any]) -> SimSettings:
+    """The planner's simulation settings with the user's on top; more frames than the
+    planner's steps can show raise the steps (one state a frame)."""
+    merged = {**sim.model_dump(), **overrides}
+    if "steps" not in overrides and merged.get("frames") and merged["frames"] > merged["steps"] + 1:
+        merged["steps"] = merged["frames"] - 1
+    return SimSettings.model_validate(merged)
 
 
 def _safe_json(text: str) -> Any:

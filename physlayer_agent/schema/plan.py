@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from enum import StrEnum
 
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationInfo, field_validator, model_validator
 
 from .common import SCHEMA_VERSION, Model, Vec2, Vec3
 
@@ -163,6 +163,15 @@ class SimSettings(Model):
     px_per_m: float | None = Field(default=None, gt=0, le=1e6, description="Scale at the objects' depth; null = from the camera.")
     bounds: bool = Field(default=False, description="Close the frame with walls.")
     allow_leave_frame: bool = Field(default=False, description="True when the instruction wants objects to leave the picture.")
+
+    @field_validator("frames")
+    @classmethod
+    def _frames_fit(cls, frames: int | None, info: ValidationInfo) -> int | None:
+        steps = info.data.get("steps")
+        if frames is not None and steps is not None and frames > steps + 1:
+            raise ValueError(f"frames={frames} is more than steps + 1 = {steps + 1} (the states there are); "
+                             "lower frames or raise steps")
+        return frames
 
 
 class AnimationPlan(Model):

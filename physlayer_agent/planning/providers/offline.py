@@ -45,6 +45,19 @@ def repair(previous: dict[str, Any], problems: list[dict[str, Any]]) -> dict[str
     object named has no input of its own (it was hit), the objects that do are turned down.
     None when nothing here can help (then the planner starts over)."""
     factors: dict[str, float] = {}
+    sim = previous.get("simulation") or {}
+    actions = (previous.get("control") or {}).get("actions") or []
+    driven = {a["object_id"] for a in actions} | {o["object_id"] for o in previous.get("objects", [])
+                                                  if any((o.get("initial_velocity") or {}).get(k) for k in "xyz")}
+    falls_out = [p for p in problems if _fell_out_of_the_bottom(p) and sim.get("gravity") is not False
+                 and re.sub(r"^objects\[(.+)\]$", r"\1", str(p.get("loc", ""))) not in driven]
+    if falls_out and not sim.get("allow_leave_frame"):
+        # dropped (no push of its own), it bounces off and falls out under the picture: that
+        # is what gravity does, not an overshoot to turn down
+        plan = json.loads(json.dumps(previous))
+        plan.setdefault("simulation", {})["allow_leave_frame"] = True
+        plan["rationale"] = (plan.get("rationale", "") + " [repair: falls out of the picture; allowed]")[:4000]
+        return plan
     for p in problems:
         m = re.match(r"objects\[(.+)\]$", str(p.get("loc", "")))
         check = str(p.get("msg", "")).split(" ")[0].rstrip(":")
@@ -59,12 +72,10 @@ def repair(previous: dict[str, Any], problems: list[dict[str, Any]]) -> dict[str
     if not factors and not sinks:
         return None
     plan = json.loads(json.dumps(previous))
+    actions = (plan.get("control") or {}).get("actions") or []
     if sinks:  # the checks' own advice: finer sub-steps stop fast bodies sinking into each other
         sim = plan.setdefault("simulation", {})
         sim["substeps"] = min(64, int(sim.get("substeps") or 8) * 2)
-    actions = (plan.get("control") or {}).get("actions") or []
-    driven = {a["object_id"] for a in actions} | {o["object_id"] for o in plan.get("objects", [])
-                                                  if any((o.get("initial_velocity") or {}).get(k) for k in "xyz")}
     for oid, f in list(factors.items()):
         if oid not in driven:
             del factors[oid]
@@ -89,6 +100,15 @@ def repair(previous: dict[str, Any], problems: list[dict[str, Any]]) -> dict[str
     note = ", ".join([f"{k} x{v:g}" for k, v in sorted(factors.items())] + ([f"substeps {plan['simulation']['substeps']}"] if sinks else []))
     plan["rationale"] = (plan.get("rationale", "") + f" [repair: {note}]")[:4000]
     return plan
+
+
+def _fell_out_of_the_bottom(problem: dict[str, Any]) -> bool:
+    """A left_frame violation whose exit point lies below the picture."""
+    if not str(problem.get("msg", "")).startswith("left_frame"):
+        return False
+    m = re.match(r"\(\s*(-?[\d.]+),\s*(-?[\d.]+)\)", str(problem.get("observed", "")))
+    h = re.search(r"x 0\.\.(\d+(?:\.\d+)?) px", str(problem.get("allowed", "")))
+    return bool(m and h and float(m.group(2)) > float(h.group(1)))
 
 
 class OfflineProvider:
