@@ -12,31 +12,23 @@ from typing import ClassVar, Sequence
 
 from ...schema.wire import WireSchema
 from ..prompt import Message
-from .base import ProviderError, Reply, Settings, TransportError, Usage, credentials, split_system
+from .base import ProviderError, Reply, SDKProvider, Settings, TransportError, Usage, credentials, split_system
 
 __all__ = ["AnthropicProvider"]
 
 
-class AnthropicProvider:
+class AnthropicProvider(SDKProvider):
     name: ClassVar[str] = "anthropic"
     wire_provider: ClassVar[str] = "anthropic"
     default_model: ClassVar[str] = "claude-sonnet-4-5"
+    extra: ClassVar[str] = "anthropic"
 
-    def __init__(self, client=None):
-        self._client = client
+    def connect(self, settings: Settings):
+        import anthropic
 
-    def client(self, settings: Settings):
-        if self._client is not None:
-            return self._client
-        try:
-            import anthropic
-        except ImportError:
-            raise ProviderError("--provider anthropic needs the anthropic package: pip install 'physlayer-agent[anthropic]'") from None
         key, base_url = credentials(settings, ["ANTHROPIC_API_KEY"], "ANTHROPIC_BASE_URL",
                                     "--provider anthropic needs ANTHROPIC_API_KEY (or --base-url for a compatible server)")
-        self._client = anthropic.Anthropic(api_key=key, base_url=base_url, max_retries=0, timeout=settings.timeout_s)
-        return self._client
-
+        return anthropic.Anthropic(api_key=key, base_url=base_url, max_retries=0, timeout=settings.timeout_s)
     def complete(self, messages: Sequence[Message], wire: WireSchema, settings: Settings) -> Reply:
         import anthropic
 

@@ -16,7 +16,7 @@ from ...errors import PhysLayerError, UserError
 from ...schema.wire import WireSchema
 from ..prompt import Message
 
-__all__ = ["Usage", "Reply", "Settings", "Provider", "TransportError", "ProviderError", "env_first", "credentials"]
+__all__ = ["Usage", "Reply", "Settings", "Provider", "TransportError", "ProviderError", "env_first", "credentials", "SDKProvider"]
 
 
 @dataclass
@@ -96,6 +96,30 @@ def credentials(settings: "Settings", key_envs: Sequence[str], base_env: str, mi
             raise ProviderError(missing)
         key = "not-needed"
     return key, base_url
+
+
+class SDKProvider:
+    """A provider that wraps an official SDK: one client, made on first use (or injected)."""
+
+    name: ClassVar[str]
+    wire_provider: ClassVar[str]
+    default_model: ClassVar[str]
+    extra: ClassVar[str]  # the pip extra that brings the SDK
+
+    def __init__(self, client=None):
+        self._client = client
+
+    def client(self, settings: "Settings"):
+        if self._client is None:
+            try:
+                self._client = self.connect(settings)
+            except ImportError:
+                raise ProviderError(f"--provider {self.name} needs its SDK: pip install 'physlayer-agent[{self.extra}]'") from None
+        return self._client
+
+    def connect(self, settings: "Settings"):
+        """Import the SDK and build its client (ImportError when it is not installed)."""
+        raise NotImplementedError
 
 
 def split_system(messages: Sequence[Message]) -> tuple[str, list[Message]]:

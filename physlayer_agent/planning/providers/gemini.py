@@ -11,33 +11,26 @@ from typing import ClassVar, Sequence
 
 from ...schema.wire import WireSchema
 from ..prompt import Message
-from .base import ProviderError, Reply, Settings, TransportError, Usage, credentials, split_system
+from .base import ProviderError, Reply, SDKProvider, Settings, TransportError, Usage, credentials, split_system
 
 __all__ = ["GeminiProvider"]
 
 
-class GeminiProvider:
+class GeminiProvider(SDKProvider):
     name: ClassVar[str] = "gemini"
     wire_provider: ClassVar[str] = "gemini"
     default_model: ClassVar[str] = "gemini-2.5-flash"
+    extra: ClassVar[str] = "gemini"
 
-    def __init__(self, client=None):
-        self._client = client
+    def connect(self, settings: Settings):
+        from google import genai
+        from google.genai import types
 
-    def client(self, settings: Settings):
-        if self._client is not None:
-            return self._client
-        try:
-            from google import genai
-            from google.genai import types
-        except ImportError:
-            raise ProviderError("--provider gemini needs google-genai: pip install 'physlayer-agent[gemini]'") from None
         key, base_url = credentials(settings, ["GEMINI_API_KEY", "GOOGLE_API_KEY"], "GEMINI_BASE_URL",
                                     "--provider gemini needs GEMINI_API_KEY (or GOOGLE_API_KEY)")
-        opts = types.HttpOptions(base_url=base_url, timeout=int(settings.timeout_s * 1000)) if base_url else types.HttpOptions(timeout=int(settings.timeout_s * 1000))
-        self._client = genai.Client(api_key=key, http_options=opts)
-        return self._client
-
+        timeout_ms = int(settings.timeout_s * 1000)
+        opts = types.HttpOptions(base_url=base_url, timeout=timeout_ms) if base_url else types.HttpOptions(timeout=timeout_ms)
+        return genai.Client(api_key=key, http_options=opts)
     def complete(self, messages: Sequence[Message], wire: WireSchema, settings: Settings) -> Reply:
         import httpx
         from google.genai import errors, types

@@ -12,32 +12,24 @@ from typing import ClassVar, Sequence
 
 from ...schema.wire import WireSchema
 from ..prompt import Message
-from .base import ProviderError, Reply, Settings, TransportError, Usage, credentials, env_first
+from .base import ProviderError, Reply, SDKProvider, Settings, TransportError, Usage, credentials, env_first
 
 __all__ = ["OpenAIProvider"]
 
 
-class OpenAIProvider:
+class OpenAIProvider(SDKProvider):
     name: ClassVar[str] = "openai"
     wire_provider: ClassVar[str] = "openai"
     default_model: ClassVar[str] = "gpt-4.1-mini"
+    extra: ClassVar[str] = "openai"
 
-    def __init__(self, client=None):
-        self._client = client
+    def connect(self, settings: Settings):
+        import openai
 
-    def client(self, settings: Settings):
-        if self._client is not None:
-            return self._client
-        try:
-            import openai
-        except ImportError:
-            raise ProviderError("--provider openai needs the openai package: pip install 'physlayer-agent[openai]'") from None
         key, base_url = credentials(settings, ["OPENAI_API_KEY"], "OPENAI_BASE_URL",
                                     "--provider openai needs OPENAI_API_KEY, or --base-url for a local server "
                                     "(vLLM, llama.cpp, Ollama, LM Studio)")
-        self._client = openai.OpenAI(api_key=key, base_url=base_url, max_retries=0, timeout=settings.timeout_s)
-        return self._client
-
+        return openai.OpenAI(api_key=key, base_url=base_url, max_retries=0, timeout=settings.timeout_s)
     def complete(self, messages: Sequence[Message], wire: WireSchema, settings: Settings) -> Reply:
         import openai
 
