@@ -20,6 +20,8 @@ from pathlib import Path
 
 import pytest
 
+from conftest import save_rgb
+
 pytestmark = pytest.mark.node
 
 REPO = Path(__file__).resolve().parents[1]
@@ -46,12 +48,9 @@ def _env() -> dict[str, str]:
 
 
 @pytest.fixture(scope="module")
-def coffee_root(tmp_path_factory):
-    import cv2
-
-    data = pytest.importorskip("skimage.data")
+def coffee_root(tmp_path_factory, coffee):
     root = tmp_path_factory.mktemp("photos")
-    assert cv2.imwrite(str(root / "coffee.png"), cv2.cvtColor(data.coffee(), cv2.COLOR_RGB2BGR))
+    save_rgb(root / "coffee.png", coffee)
     return root
 
 

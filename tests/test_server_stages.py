@@ -15,6 +15,8 @@ import json
 import anyio
 import pytest
 
+from conftest import save_rgb
+
 mcp = pytest.importorskip("mcp")
 
 from physlayer_agent.server import ServerConfig, build_server  # noqa: E402
@@ -35,13 +37,10 @@ def _need(mod: str, fn: str) -> None:
 
 
 @pytest.fixture(scope="module")
-def root(tmp_path_factory):
-    import cv2
-
-    data = pytest.importorskip("skimage.data")
-    r = tmp_path_factory.mktemp("root")
-    assert cv2.imwrite(str(r / "coffee.png"), cv2.cvtColor(data.coffee(), cv2.COLOR_RGB2BGR))
-    return r
+def root(tmp_path_factory, coffee):
+    root = tmp_path_factory.mktemp("root")
+    save_rgb(root / "coffee.png", coffee)
+    return root
 
 
 @pytest.fixture(scope="module")
