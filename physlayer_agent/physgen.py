@@ -62,9 +62,10 @@ Everything is read and checked before the first byte is written; a bad or missin
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 

@@ -7,8 +7,9 @@ The CLI's ``animate``/``demo`` and the MCP ``animate`` tool are thin shells over
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from pydantic import Field
 

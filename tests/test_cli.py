@@ -7,10 +7,9 @@ import subprocess
 import sys
 
 import pytest
+from builders import good_plan, scene_with
 
 from physlayer_agent.cli import COMMANDS, build_parser, main
-
-from builders import good_plan, scene_with
 
 HEAVY = ("cv2", "onnxruntime", "torch", "pymunk", "mcp", "imageio", "numpy")
 

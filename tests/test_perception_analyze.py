@@ -6,7 +6,6 @@ import json
 
 import numpy as np
 import pytest
-
 from _perception_photos import box_of, iou, shapes_photo, textured_background
 
 cv2 = pytest.importorskip("cv2")
@@ -94,7 +93,7 @@ def test_background_removes_the_objects_and_intrinsics_are_sane(shapes_run):
     floor = n[-5, 5]  # the floor faces up (-y)
     assert floor[1] < -0.9
     s = np.load(out / "shading.npy")
-    assert 0 < s.min() and s.max() <= 1.0
+    assert s.min() > 0 and s.max() <= 1.0
     assert scene.light.direction.norm() == pytest.approx(1.0, abs=1e-6) and scene.light.residual is not None
 
 
@@ -322,7 +321,7 @@ def test_layers_and_supports_are_sensible_on_real_photos(tmp_path, name, boxes):
     for o in scene.objects:  # something holds every object up at (or just below) its contact row
         under = [s for s in scene.supports if s.kind in ("ground", "table") and o.layer in s.layers
                  and min(s.segment.a.x, s.segment.b.x) <= o.centroid.x <= max(s.segment.a.x, s.segment.b.x)]
-        assert under and any(-4 <= max(s.segment.a.y, s.segment.b.y) - o.contact_row for s in under)
+        assert under and any(max(s.segment.a.y, s.segment.b.y) - o.contact_row >= -4 for s in under)
     assert scene.light.intensity >= 0 and 0 <= scene.light.ambient <= 1
 
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from _perception_photos import checker_floor
 
 cv2 = pytest.importorskip("cv2")

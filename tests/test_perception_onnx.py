@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from _perception_photos import iou
 
 onnx = pytest.importorskip("onnx")

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from _perception_photos import box_of, iou, shapes_photo
 
 cv2 = pytest.importorskip("cv2")

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
-
 from _physics_scenes import SceneBuilder, control_plan, phys
+
 from physlayer_agent.physics import check, simulate
 
 

@@ -4,8 +4,8 @@ depth feels ground friction, and crossing a layer boundary changes the collision
 from __future__ import annotations
 
 import pytest
-
 from _physics_scenes import SceneBuilder, control_plan, phys
+
 from physlayer_agent.physics import simulate
 from physlayer_agent.physics.depth import RESCALE_EPS, DepthState, contact_row, horizon_offset, scale_at
 

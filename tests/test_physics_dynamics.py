@@ -15,8 +15,8 @@ import json
 import math
 
 import pytest
-
 from _physics_scenes import SceneBuilder, control_plan, phys
+
 from physlayer_agent.physics import simulate
 
 G = 9.81

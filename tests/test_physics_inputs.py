@@ -8,8 +8,8 @@ import math
 
 import numpy as np
 import pytest
-
 from _physics_scenes import SceneBuilder, phys, plan_dict
+
 from physlayer_agent.cli import main
 from physlayer_agent.errors import UserError
 from physlayer_agent.physics import simulate, simulate_run

@@ -7,12 +7,11 @@ import math
 
 import numpy as np
 import pytest
+from _physics_scenes import SceneBuilder, control_plan, phys
 
 from physlayer_agent.errors import UserError
 from physlayer_agent.physics import simulate
 from physlayer_agent.physics.shapes import flat_base, polygon_area, shape_from_mask
-
-from _physics_scenes import SceneBuilder, control_plan, phys
 
 
 def convex(poly) -> bool:

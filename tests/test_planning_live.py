@@ -10,9 +10,9 @@ from __future__ import annotations
 import os
 
 import pytest
+from test_planning_corpus import load_corpus
 
 from physlayer_agent.planning import Settings, plan_scene
-from test_planning_corpus import load_corpus
 
 pytestmark = pytest.mark.live
 

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_planning_corpus import load_corpus
+from test_planning_providers import INSTRUCTION, script, speed_checks, turns
 
 from physlayer_agent import cli
 from physlayer_agent.planning import Settings, plan_run, plan_scene
@@ -22,8 +24,6 @@ from physlayer_agent.planning.providers.replay import ReplayMiss, ReplayProvider
 from physlayer_agent.rundir import RunDir
 from physlayer_agent.schema import AnimationPlan
 from physlayer_agent.schema.validate import validate_plan
-from test_planning_corpus import load_corpus
-from test_planning_providers import INSTRUCTION, script, speed_checks, turns
 
 CASSETTES = Path(__file__).parent / "cassettes"
 NOTE = ("Recorded from the loopback fake server (physlayer_agent.planning.fakes) through the real SDK: scripted "

@@ -7,11 +7,11 @@ import os
 from pathlib import Path
 
 import pytest
+from test_planning_corpus import load_corpus
 
 from physlayer_agent.planning.prompt import PROMPT_VERSION, messages_hash, render_messages, render_repair, scene_summary
 from physlayer_agent.schema import Violation
 from physlayer_agent.schema.wire import wire_schema
-from test_planning_corpus import load_corpus
 
 SNAP = Path(__file__).parent / "__snapshots__" / "planning"
 

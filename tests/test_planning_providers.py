@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from test_planning_corpus import load_corpus
 
 from physlayer_agent.errors import UserError
 from physlayer_agent.planning import Budget, Settings, plan_scene
@@ -20,7 +21,6 @@ from physlayer_agent.planning.offline import plan_instruction
 from physlayer_agent.planning.providers import TransportError
 from physlayer_agent.schema import CheckReport, Violation
 from physlayer_agent.schema.wire import wire_schema
-from test_planning_corpus import load_corpus
 
 SHAPES = ["openai", "anthropic", "gemini"]
 INSTRUCTION = "push the red ball to the right"

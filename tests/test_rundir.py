@@ -7,12 +7,11 @@ import os
 
 import numpy as np
 import pytest
+from builders import scene_with
 
 from physlayer_agent.errors import InputFileError
 from physlayer_agent.rundir import MANIFEST, RunDir, atomic_path
 from physlayer_agent.schema import Scene
-
-from builders import scene_with
 
 
 def test_writes_are_recorded_in_the_manifest(run):
@@ -28,10 +27,9 @@ def test_writes_are_recorded_in_the_manifest(run):
 
 def test_a_failed_write_keeps_the_previous_artifact(run):
     run.write_text("plan.json", '{"good": true}')
-    with pytest.raises(RuntimeError):
-        with run.writing("plan.json") as tmp:
-            tmp.write_text('{"half": ')
-            raise RuntimeError("crash mid-write")
+    with pytest.raises(RuntimeError), run.writing("plan.json") as tmp:
+        tmp.write_text('{"half": ')
+        raise RuntimeError("crash mid-write")
     assert json.loads(run.file("plan.json").read_text()) == {"good": True}
     leftovers = [p.name for p in run.path.iterdir() if p.name.startswith(".")]
     assert leftovers == []
@@ -42,10 +40,9 @@ def test_atomic_path_replaces_only_on_success(tmp_path):
     with atomic_path(target) as tmp:
         tmp.write_bytes(b"one")
     assert target.read_bytes() == b"one"
-    with pytest.raises(ValueError):
-        with atomic_path(target) as tmp:
-            tmp.write_bytes(b"tw")
-            raise ValueError
+    with pytest.raises(ValueError), atomic_path(target) as tmp:
+        tmp.write_bytes(b"tw")
+        raise ValueError
     assert target.read_bytes() == b"one"
 
 

@@ -5,12 +5,11 @@ from __future__ import annotations
 import json
 
 import pytest
+from builders import good_plan, scene_with
 from jsonschema import Draft202012Validator
 
 from physlayer_agent.schema import AnimationPlan, CheckReport, Scene, Trajectory
 from physlayer_agent.schema.registry import DIALECT, MODELS, committed_schema, json_schema, schema_names
-
-from builders import good_plan, scene_with
 
 
 @pytest.mark.parametrize("name", schema_names())

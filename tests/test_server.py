@@ -13,7 +13,6 @@ import os
 
 import anyio
 import pytest
-
 from builders import good_plan, scene_with
 
 mcp = pytest.importorskip("mcp")
@@ -64,7 +63,7 @@ def test_lists_every_tool_with_input_and_output_schemas(app, mode):
             return (await c.list_tools()).tools
 
     tools = {t.name: t for t in anyio.run(go)}
-    assert TOOLS <= set(tools)
+    assert set(tools) >= TOOLS
     for t in tools.values():
         assert t.input_schema["type"] == "object"
         assert t.output_schema and t.output_schema["type"] == "object", t.name

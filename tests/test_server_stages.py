@@ -14,7 +14,6 @@ import json
 
 import anyio
 import pytest
-
 from conftest import save_rgb
 
 mcp = pytest.importorskip("mcp")

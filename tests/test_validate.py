@@ -6,12 +6,11 @@ import copy
 import json
 import math
 
+from builders import good_plan, scene_with
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from physlayer_agent.schema.validate import validate_plan
-
-from builders import good_plan, scene_with
 
 finite = lambda lo, hi: st.floats(lo, hi, allow_nan=False, allow_infinity=False)  # noqa: E731
 vec = st.fixed_dictionaries({"x": finite(-5, 5), "y": finite(-5, 5), "z": finite(-2, 2)})

@@ -5,14 +5,13 @@ from __future__ import annotations
 import json
 
 import pytest
+from builders import good_plan
 from jsonschema import Draft202012Validator
 
 from physlayer_agent.errors import UserError
 from physlayer_agent.schema import AnimationPlan
 from physlayer_agent.schema.registry import json_schema
 from physlayer_agent.schema.wire import WIRE_PROVIDERS, normalize_reply, wire_schema
-
-from builders import good_plan
 
 PROVIDERS = sorted(WIRE_PROVIDERS)
 FORBIDDEN_LOGIC = {"allOf", "not", "if", "then", "else"}

@@ -31,7 +31,7 @@ import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -242,8 +242,8 @@ def objects_scaling(counts, repeat: int) -> list[dict]:
     """Synthetic scene of N polygon objects (tools/bench_physics.build, 1024x768, one layer):
     simulate 160 steps sampled to 16 frames, then render at the animate default (512 long side)."""
     import numpy as np
-
     from bench_physics import build  # noqa: E402  (tools/ is on sys.path when run as a script)
+
     from physlayer_agent.physics import simulate
     from physlayer_agent.render import RenderInputs, RenderOptions, render
     from physlayer_agent.render.synthetic import backdrop
@@ -552,7 +552,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.repeat < 1:
         ap.error(f"--repeat {args.repeat}: allowed >= 1")
     repeat = 1 if args.quick else args.repeat
-    res: dict = {"repeat": repeat, "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+    res: dict = {"repeat": repeat, "date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
                  "command": "python tools/bench.py " + " ".join(sys.argv[1:] if argv is None else argv),
                  "machine": machine()}
     res["command"] = res["command"].rstrip()

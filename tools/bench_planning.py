@@ -26,6 +26,7 @@ def main() -> int:
     args = ap.parse_args()
 
     from test_planning_corpus import grade, load_corpus  # the corpus and its grader live with the tests
+
     from physlayer_agent.planning import physics_simulate_run, plan_run
     from physlayer_agent.planning.offline import plan_instruction
 

@@ -34,8 +34,16 @@ def add_fixtures(app) -> None:
     from mcp.server.mcpserver import Context, Resolve, Sample
     from mcp.server.mcpserver.exceptions import ToolError
     from mcp.server.mcpserver.prompts.base import UserMessage
-    from mcp_types import (AudioContent, CallToolResult, CreateMessageResult, EmbeddedResource, ImageContent,
-                           SamplingMessage, TextContent, TextResourceContents)
+    from mcp_types import (
+        AudioContent,
+        CallToolResult,
+        CreateMessageResult,
+        EmbeddedResource,
+        ImageContent,
+        SamplingMessage,
+        TextContent,
+        TextResourceContents,
+    )
 
     png = base64.b64encode(RED_PNG).decode()
 

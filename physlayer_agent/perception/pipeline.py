@@ -94,11 +94,11 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     from .intrinsics import fit_light, normals_from_depth, shading_albedo
     from .io import as_rgb, load_depth_file, load_image
     from .lines import line_segments
+    from .occlusion import exclusive_masks
     from .sam import SamModel
+    from .scale import camera_height_from_sizes
     from .segment import propose_objects, segment_box, segment_point
     from .sheet import scene_sheet
-    from .occlusion import exclusive_masks
-    from .scale import camera_height_from_sizes
     from .stacking import rests_on
     from .supports import ObjectFootprint, estimate_supports
 

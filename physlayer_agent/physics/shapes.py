@@ -62,7 +62,7 @@ class Geometry:
     # edge; the pieces carry that half pixel as a rounded skin (pymunk's Poly radius).
     skin: float = 0.0
 
-    def scaled(self, s: float, about: tuple[float, float]) -> "Geometry":
+    def scaled(self, s: float, about: tuple[float, float]) -> Geometry:
         """The same geometry scaled by ``s`` about a point (perspective rescale)."""
         ax, ay = about
         g = Geometry(self.kind, area=self.area * s * s, centroid=(ax + s * (self.centroid[0] - ax), ay + s * (self.centroid[1] - ay)),

@@ -13,9 +13,10 @@ from __future__ import annotations
 import json
 import threading
 import time
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
-from typing import Any, Callable, Iterable
+from typing import Any
 
 __all__ = ["FakeLLMServer", "Scripted", "RecordedRequest", "SHAPES"]
 
@@ -109,7 +110,7 @@ class FakeLLMServer:
                 item = Scripted("", status=500)
         return item if isinstance(item, Scripted) else Scripted(str(item))
 
-    def __enter__(self) -> "FakeLLMServer":
+    def __enter__(self) -> FakeLLMServer:
         outer = self
 
         class Handler(BaseHTTPRequestHandler):

@@ -14,8 +14,9 @@ from __future__ import annotations
 import json
 import re
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 from ..errors import InputFileError, PhysLayerError
 from ..schema.checks import CheckReport

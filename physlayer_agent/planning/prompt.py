@@ -13,11 +13,12 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass
-from functools import lru_cache
+from functools import cache
 from importlib import resources
 from string import Template
-from typing import Any, Iterable
+from typing import Any
 
 from ..schema.plan import ELASTICITY_RANGE, FRICTION_RANGE, MASS_RANGE, SimSettings
 from ..schema.scene import Scene
@@ -35,6 +36,7 @@ __all__ = [
 ]
 
 from ..prompts import PROMPT_VERSION  # noqa: E402  (prompts/ ships as physlayer_agent.prompts)
+
 MAX_FEEDBACK = 12  # problems fed back per attempt; more only drown the useful ones
 # Providers whose API enforces the schema natively; the rest get it in the prompt text.
 NATIVE_SCHEMA = {"openai", "anthropic", "gemini"}
@@ -49,7 +51,7 @@ class Message:
         return asdict(self)
 
 
-@lru_cache(maxsize=None)
+@cache
 def template(name: str, version: str = PROMPT_VERSION) -> Template:
     text = resources.files("physlayer_agent.prompts").joinpath(f"{name}_{version}.txt").read_text(encoding="utf-8")
     return Template(text)

@@ -8,7 +8,7 @@ rectangle only. Premultiplied colour keeps the soft edges free of dark fringes.
 
 from __future__ import annotations
 
-from typing import Iterator
+from collections.abc import Iterator
 
 import numpy as np
 

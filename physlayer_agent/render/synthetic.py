@@ -7,8 +7,8 @@ No perception or physics is involved, so what a render should look like is known
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 

@@ -9,7 +9,7 @@ here, only when asked for.
 
 from __future__ import annotations
 
-from typing import Iterator
+from collections.abc import Iterator
 
 import numpy as np
 

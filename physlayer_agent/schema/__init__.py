@@ -22,7 +22,19 @@ from .plan import (
     SpriteKind,
     TaskType,
 )
-from .scene import Camera, ImageInfo, Layer, Light, ObjectSource, Scene, SceneFiles, SceneObject, Support, SupportKind, View
+from .scene import (
+    Camera,
+    ImageInfo,
+    Layer,
+    Light,
+    ObjectSource,
+    Scene,
+    SceneFiles,
+    SceneObject,
+    Support,
+    SupportKind,
+    View,
+)
 from .trajectory import CollisionEvent, Frame, ObjectState, Track, Trajectory
 
 __all__ = [

@@ -53,7 +53,7 @@ class Box(Model):
     y1: float
 
     @model_validator(mode="after")
-    def _ordered(self) -> "Box":
+    def _ordered(self) -> Box:
         if not (self.x1 > self.x0 and self.y1 > self.y0):
             raise ValueError(
                 f"box must have x1 > x0 and y1 > y0, got ({self.x0}, {self.y0}, {self.x1}, {self.y1})"

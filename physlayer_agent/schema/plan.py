@@ -61,7 +61,7 @@ class ObjectPhysics(Model):
     static: bool = Field(default=False, description="True: the object stays fixed (acts as a support).")
 
     @model_validator(mode="after")
-    def _speed(self) -> "ObjectPhysics":
+    def _speed(self) -> ObjectPhysics:
         v = self.initial_velocity
         for axis in ("x", "y", "z"):
             if abs(getattr(v, axis)) > MAX_SPEED:
@@ -88,7 +88,7 @@ class Action(Model):
     duration_s: float = Field(default=0.0, ge=0, le=600, description="Duration in seconds (0 = a single step), 0 to 600.")
 
     @model_validator(mode="after")
-    def _bounded(self) -> "Action":
+    def _bounded(self) -> Action:
         limit = {"force": 10000.0, "impulse": 1000.0, "velocity": MAX_SPEED}.get(self.kind)
         if limit is not None:
             for axis in ("x", "y", "z"):
@@ -188,7 +188,7 @@ class AnimationPlan(Model):
     rationale: str = Field(default="", max_length=4000, description="One or two sentences: why these choices.")
 
     @model_validator(mode="after")
-    def _task_matches(self) -> "AnimationPlan":
+    def _task_matches(self) -> AnimationPlan:
         chosen = {"insert": self.insert, "remove": self.remove, "control": self.control}
         if chosen[self.task_type] is None:
             raise ValueError(f"task_type is {self.task_type!r} but '{self.task_type}' is null; it is required")

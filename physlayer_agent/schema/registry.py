@@ -7,7 +7,7 @@ The committed files under ``schema/json/`` are generated from here
 from __future__ import annotations
 
 import json
-from functools import lru_cache
+from functools import cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -57,7 +57,7 @@ def model_for(name: str) -> type[BaseModel]:
         raise UserError(f"unknown schema {name!r}; known: {', '.join(MODELS)}") from None
 
 
-@lru_cache(maxsize=None)
+@cache
 def _schema(name: str) -> str:
     model = model_for(name)
     body = model.model_json_schema(mode="validation")

@@ -138,7 +138,7 @@ class Scene(Model):
     timings_ms: dict[str, float] = Field(default_factory=dict, description="Per-stage wall time of analyze.")
 
     @model_validator(mode="after")
-    def _unique_ids(self) -> "Scene":
+    def _unique_ids(self) -> Scene:
         seen: set[str] = set()
         for o in self.objects:
             if o.id in seen:

@@ -53,7 +53,7 @@ class ObjectHint(BaseModel):
     movable: bool | None = Field(default=None, description="False for things that stay put (a table); null = movable.")
 
     @model_validator(mode="after")
-    def _one_locator(self) -> "ObjectHint":
+    def _one_locator(self) -> ObjectHint:
         if (self.box is None) == (self.point is None):
             raise ValueError(f"object {self.label!r}: give exactly one of box or point")
         return self

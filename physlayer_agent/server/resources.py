@@ -29,8 +29,9 @@ def schema_uri(name: str, provider: str | None = None) -> str:
 
 
 def _bytes(state: ServerState, run_id: str, rel: str) -> bytes:
-    from ..errors import UserError
     from mcp.server.mcpserver.exceptions import ResourceError
+
+    from ..errors import UserError
 
     try:
         return state.runs.artifact(run_id, rel).read_bytes()

@@ -8,7 +8,8 @@ sampling temperature (current models fix it), so none is sent.
 
 from __future__ import annotations
 
-from typing import ClassVar, Sequence
+from collections.abc import Sequence
+from typing import ClassVar
 
 from ...schema.wire import WireSchema
 from ..prompt import Message

@@ -9,8 +9,9 @@ the model) and :class:`ProviderError` (bad key, unknown model, missing SDK: stop
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Protocol, Sequence, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 from ...errors import PhysLayerError, UserError
 from ...schema.wire import WireSchema
@@ -28,7 +29,7 @@ class Usage:
     def total(self) -> int:
         return self.input_tokens + self.output_tokens
 
-    def __add__(self, other: "Usage") -> "Usage":
+    def __add__(self, other: Usage) -> Usage:
         return Usage(self.input_tokens + other.input_tokens, self.output_tokens + other.output_tokens)
 
     def to_dict(self) -> dict[str, int]:
@@ -83,7 +84,7 @@ def env_first(*names: str) -> str | None:
     return None
 
 
-def credentials(settings: "Settings", key_envs: Sequence[str], base_env: str, missing: str) -> tuple[str, str | None]:
+def credentials(settings: Settings, key_envs: Sequence[str], base_env: str, missing: str) -> tuple[str, str | None]:
     """(api key, base url) for an SDK client: flags first, then the environment.
 
     A compatible local server (``base_url``) needs no key, but the SDKs refuse ``None``, so it
@@ -109,7 +110,7 @@ class SDKProvider:
     def __init__(self, client=None):
         self._client = client
 
-    def client(self, settings: "Settings"):
+    def client(self, settings: Settings):
         if self._client is None:
             try:
                 self._client = self.connect(settings)
@@ -117,7 +118,7 @@ class SDKProvider:
                 raise ProviderError(f"--provider {self.name} needs its SDK: pip install 'physlayer-agent[{self.extra}]'") from None
         return self._client
 
-    def connect(self, settings: "Settings"):
+    def connect(self, settings: Settings):
         """Import the SDK and build its client (ImportError when it is not installed)."""
         raise NotImplementedError
 

@@ -8,7 +8,8 @@ schema travels in the prompt (wire flavour ``json``).
 
 from __future__ import annotations
 
-from typing import Any, Callable, ClassVar, Sequence
+from collections.abc import Callable, Sequence
+from typing import Any, ClassVar
 
 from ...schema.wire import WireSchema
 from ..prompt import Message

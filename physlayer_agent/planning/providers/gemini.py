@@ -7,7 +7,8 @@ system prompt is ``system_instruction``.
 
 from __future__ import annotations
 
-from typing import ClassVar, Sequence
+from collections.abc import Sequence
+from typing import ClassVar
 
 from ...schema.wire import WireSchema
 from ..prompt import Message

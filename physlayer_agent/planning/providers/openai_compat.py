@@ -8,7 +8,8 @@ are off: the agent loop owns back-off, so a test or a user sees one policy, not 
 
 from __future__ import annotations
 
-from typing import ClassVar, Sequence
+from collections.abc import Sequence
+from typing import ClassVar
 
 from ...schema.wire import WireSchema
 from ..prompt import Message
