@@ -54,7 +54,7 @@ def scene_from_spec(spec: dict) -> Scene:
 
 def load_corpus() -> tuple[dict[str, Scene], list[dict]]:
     data = yaml.safe_load(CORPUS.read_text())
-    return {k: scene_from_spec(v) for k, v in data["scenes"].items()}, data["entries"]
+    return {k: scene_from_spec(v) for k, v in data["scenes"].items()}, [c for c in data["cases"] if c["split"] == "dev"]
 
 
 def plan_direction(plan: AnimationPlan, target: str):
