@@ -263,37 +263,3 @@ def test_cli_exit_3_when_physics_keeps_failing(tmp_path, scenes, capsys, monkeyp
     att = [e for e in events(run) if e["event"] == "attempt"]
     # the offline provider repaired attempt 1 as the checks advised: finer sub-steps
     assert json.loads(att[1]["reply"])["simulation"]["substeps"] == 16 and att[1]["feedback_sent"] == 1
-
-
-def test_offline_repair_turns_inputs_down_or_up(scenes):
-    from physlayer_agent.planning.providers.offline import repair
-
-    plan = plan_instruction(scenes["tabletop"], "throw the ball at the right cup").plan.model_dump(mode="json")
-    vx = plan["control"]["actions"][0]["vector"]["x"]
-    # the cup was hit too hard: it has no input of its own, so the thrower is slowed
-    down = repair(plan, [{"loc": "objects[cup_1]", "msg": "explosion at frame 9: too fast"}])
-    assert down["control"]["actions"][0]["vector"]["x"] == pytest.approx(vx * 0.5, abs=1e-3)
-    up = repair(plan, [{"loc": "objects[ball_0]", "msg": "direction: push harder"}])
-    assert up["control"]["actions"][0]["vector"]["x"] == pytest.approx(vx * 1.6, abs=1e-3)
-    assert "[repair: ball_0 x1.6]" in up["rationale"]
-    assert repair(plan, [{"loc": "/objects/0/mass_kg", "msg": "too big"}]) is None  # schema problems: plan afresh
-    assert validate_plan(down, scenes["tabletop"])[0] is not None
-
-
-def test_offline_repair_lets_a_dropped_thing_fall_out_but_turns_a_push_down():
-    from physlayer_agent.planning.providers.offline import repair
-
-    out_below = {"loc": "objects[ball]", "msg": "left_frame at frame 40: 'ball' leaves the picture",
-                 "observed": "(250.0, 530.2) px", "allowed": "0..512 x 0..512 px"}
-    dropped = {"task_type": "insert", "objects": [{"object_id": "ball", "initial_velocity": {"x": 0, "y": 0, "z": 0}}],
-               "simulation": {"allow_leave_frame": False}}
-    fixed = repair(dropped, [out_below])
-    assert fixed["simulation"]["allow_leave_frame"] is True  # gravity took it there: allowed
-    pushed = {"task_type": "control", "objects": [],
-              "control": {"actions": [{"object_id": "ball", "kind": "velocity", "vector": {"x": 2.0, "y": 0, "z": 0}}]},
-              "simulation": {"allow_leave_frame": False}}
-    fixed = repair(pushed, [out_below])
-    assert fixed["simulation"]["allow_leave_frame"] is False
-    assert fixed["control"]["actions"][0]["vector"]["x"] == 1.0  # an overshoot: half the push
-    out_side = {**out_below, "observed": "(-20.0, 300.0) px"}
-    assert repair(dropped, [out_side]) is None  # out of the side with no push to turn down: start over

@@ -25,7 +25,7 @@ from ..schema.scene import Scene
 from ..schema.validate import validate_plan
 from ..schema.wire import normalize_reply, wire_schema
 from .prompt import PROMPT_VERSION, Message, messages_hash, render_messages, render_repair
-from .providers.base import Provider, Settings, TransportError, Usage
+from .providers.base import Provider, Settings, TransportError, Tried, Turn, Usage
 
 __all__ = ["Budget", "Attempt", "LoopOutcome", "run_loop", "parse_reply", "Simulate"]
 
@@ -121,6 +121,7 @@ def run_loop(
     sent = 0
     best: tuple[int, int, AnimationPlan, CheckReport] | None = None  # fewest violations, then latest
     last_simulated = 0
+    history: list[Tried] = []
 
     def outcome(status: str, plan=None, why=None, reason="") -> LoopOutcome:
         return LoopOutcome(status, plan, why, attempts, last_report, last_problems, usage, simulate is not None, reason)
@@ -129,7 +130,8 @@ def run_loop(
         if budget.max_wall_s is not None and clock() - t0 > budget.max_wall_s:
             return outcome("budget", reason=f"wall-time budget of {budget.max_wall_s:g} s used up before attempt {n}")
         started = clock()
-        reply, tries = _call(provider, messages, wire, settings, budget, n, record, sleep, clock, t0)
+        turn = Turn(scene, instruction, n, list(history))
+        reply, tries = _call(provider, messages, wire, settings, budget, n, record, sleep, clock, t0, turn)
         usage = usage + reply.usage
         att = Attempt(n, messages_hash(messages), "parse", reply.text, usage=reply.usage.to_dict(), feedback_sent=sent,
                       transport_retries=tries)
@@ -138,6 +140,7 @@ def run_loop(
         if plan is not None and sim_overrides:
             plan = plan.model_copy(update={"simulation": apply_overrides(plan.simulation, sim_overrides)})
         why = None
+        violations: list[Any] = []
         if stage != "parse":
             why = _unsupported(_safe_json(reply.text), plan)
         if why:
@@ -154,7 +157,6 @@ def run_loop(
             except InputFileError:
                 raise  # the run folder is broken (a missing mask): no plan can fix that
             except PhysLayerError as e:  # the plan asked for something physics cannot build
-                report = None
                 problems, stage = [{"loc": "/", "msg": f"simulation failed: {e}"}], "physics"
             else:
                 report.attempt = n
@@ -165,6 +167,7 @@ def run_loop(
                 att.checks = report.model_dump(mode="json")
                 if not report.passed:
                     problems, stage = [v.feedback() for v in report.violations], "physics"
+                    violations = list(report.violations)
         elif plan is not None and not plan.instruction:
             plan.instruction = instruction
         att.stage, att.problems = (stage if problems else "ok"), problems
@@ -173,6 +176,7 @@ def run_loop(
         last_problems = problems
         if not problems:
             return outcome("ok", plan=plan)
+        history.append(Tried(plan, violations, problems, reply.raw))
         if budget.max_tokens is not None and usage.total > budget.max_tokens:
             return outcome("budget", reason=f"token budget of {budget.max_tokens} used up ({usage.total}) after attempt {n}")
         messages = render_repair(base, reply.text, problems, n, budget.max_attempts, stage)
@@ -219,11 +223,13 @@ def _check(text: str, scene: Scene) -> tuple[list[dict[str, Any]], str, Animatio
     return [p.to_dict() for p in probs], "schema", plan
 
 
-def _call(provider, messages, wire, settings, budget, n, record, sleep, clock, t0):
+def _call(provider, messages, wire, settings, budget, n, record, sleep, clock, t0, turn):
     delay = budget.backoff_s
+    # a provider that plans from the Scene itself (offline) gets it typed; LLMs read messages
+    kw = {"turn": turn} if getattr(provider, "reads_scene", False) else {}
     for k in range(budget.transport_retries + 1):
         try:
-            return provider.complete(messages, wire, settings), k
+            return provider.complete(messages, wire, settings, **kw), k
         except TransportError as e:
             out_of_time = budget.max_wall_s is not None and clock() - t0 + delay > budget.max_wall_s
             last = k == budget.transport_retries or out_of_time

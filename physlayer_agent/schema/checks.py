@@ -45,7 +45,7 @@ class Violation(Model):
         msg = f"{self.check}" + (f" at frame {self.frame}" if self.frame is not None else "")
         if self.hint:
             msg += f": {self.hint}"
-        return {"loc": loc, "msg": msg, "observed": self.observed, "allowed": self.allowed}
+        return {"loc": loc, "msg": msg, "observed": self.observed, "allowed": self.allowed, "check": str(self.check)}
 
 
 class CheckReport(Model):

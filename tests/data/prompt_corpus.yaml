@@ -438,3 +438,49 @@ cases:
   - {id: d-china-07, scene: china, split: dev, kind: plan, text: push the temple to the left, task: unsupported}
   - {id: d-coffee_auto-07, scene: coffee_auto, split: dev, kind: plan, text: spin the orange object, task: unsupported}
   - {id: d-coffee_auto-08, scene: coffee_auto, split: dev, kind: plan, text: push the cup to the left, task: unsupported}
+  # dev cases on the PhysGen-style scenes (written after the test part; tuned on)
+  - {id: d-pool-01, scene: pool, split: dev, kind: plan, text: remove the 9 ball, task: remove, targets: [ball_9]}
+  - {id: d-pool-02, scene: pool, split: dev, kind: plan, text: push the cue ball toward the 8 ball, task: control, targets: [cue], direction: toward:ball_8, outcome: {cue: {moved: right, min_px: 100}}}
+  - {id: d-pool-03, scene: pool, split: dev, kind: plan, text: take away the green 6 ball, task: remove, targets: [ball_6]}
+  - {id: d-pool-04, scene: pool, split: dev, kind: plan, text: remove all the solid balls, task: remove, targets: [ball_1, ball_2, ball_3, ball_4, ball_5, ball_6, ball_7, ball_8]}
+  - {id: d-pool-05, scene: pool, split: dev, kind: plan, text: slide the cue ball down, task: control, targets: [cue], direction: [0, 1, 0], outcome: {cue: {moved: down, min_px: 20}}}
+  - {id: d-pool-06, scene: pool, split: dev, kind: plan, text: remove the fifteen ball, task: remove, targets: [ball_15]}
+  - {id: d-pool-07, scene: pool, split: dev, kind: plan, text: drop a golf ball next to the cue ball, task: insert, targets: [$new, cue]}
+  - {id: d-pool-08, scene: pool, split: dev, kind: plan, text: remove the white ball, task: remove, targets: [cue]}
+  - {id: d-bshelf-01, scene: ball_shelf, split: dev, kind: plan, text: push the 8 ball to the left, task: control, targets: [ball_8], direction: [-1, 0, 0], outcome: {ball_8: {moved: left, min_px: 10}}}
+  - {id: d-bshelf-02, scene: ball_shelf, split: dev, kind: plan, text: roll the cue ball off the shelf, task: control, targets: [cue], direction: [1, 0, 0], outcome: {cue: {moved: right, min_px: 60, may_leave: true}}}
+  - {id: d-bshelf-03, scene: ball_shelf, split: dev, kind: plan, text: remove the rightmost ball, task: remove, targets: [ball_5]}
+  - {id: d-bshelf-04, scene: ball_shelf, split: dev, kind: plan, text: remove the first two balls, task: remove, targets: [ball_3, ball_8]}
+  - {id: d-bshelf-05, scene: ball_shelf, split: dev, kind: plan, text: gently push the orange ball to the left, task: control, targets: [ball_5], direction: [-1, 0, 0], outcome: {ball_5: {moved: left, min_px: 8}}}
+  - {id: d-dom-01, scene: dominoes, split: dev, kind: plan, text: remove the fourth domino, task: remove, targets: [domino_4]}
+  - {id: d-dom-02, scene: dominoes, split: dev, kind: plan, text: knock over domino 2, task: control, targets: [domino_2]}
+  - {id: d-dom-03, scene: dominoes, split: dev, kind: plan, text: remove the second to last domino, task: remove, targets: [domino_5]}
+  - {id: d-dom-04, scene: dominoes, split: dev, kind: plan, text: push the ball into domino 1, task: control, targets: [ball_0], direction: toward:domino_1, outcome: {ball_0: {moved: right, min_px: 60}}}
+  - {id: d-dom-05, scene: dominoes, split: dev, kind: plan, text: remove the rightmost domino, task: remove, targets: [domino_6]}
+  - {id: d-dom-06, scene: dominoes, split: dev, kind: plan, text: get rid of the dominoes, task: remove, targets: [domino_1, domino_2, domino_3, domino_4, domino_5, domino_6]}
+  - {id: d-ute-01, scene: utensils, split: dev, kind: plan, text: remove the small spoon, task: remove, targets: [spoon_1]}
+  - {id: d-ute-02, scene: utensils, split: dev, kind: plan, text: push the big spoon to the right, task: control, targets: [spoon_0], direction: [1, 0, 0], outcome: {spoon_0: {moved: right, min_px: 15}}}
+  - {id: d-ute-03, scene: utensils, split: dev, kind: plan, text: remove the cutlery, task: remove, targets: [spoon_0, spoon_1, fork_0, knife_0]}
+  - {id: d-ute-04, scene: utensils, split: dev, kind: plan, text: slide the knife to the left, task: control, targets: [knife_0], direction: [-1, 0, 0], outcome: {knife_0: {moved: left, min_px: 15}}}
+  - {id: d-ute-05, scene: utensils, split: dev, kind: plan, text: remove the bottom left thing, task: remove, targets: [napkin_0]}
+  - {id: d-ute-06, scene: utensils, split: dev, kind: plan, text: drop an orange on the plate, task: insert, targets: [$new, plate_0]}
+  - {id: d-books-01, scene: books, split: dev, kind: plan, text: remove the blue book, task: remove, targets: [book_1]}
+  - {id: d-books-02, scene: books, split: dev, kind: plan, text: remove the last book, task: remove, targets: [book_4]}
+  - {id: d-books-03, scene: books, split: dev, kind: plan, text: remove the widest book, task: remove, targets: [book_4]}
+  - {id: d-books-04, scene: books, split: dev, kind: plan, text: push the candle to the left, task: control, targets: [candle_0], direction: [-1, 0, 0]}
+  - {id: d-books-05, scene: books, split: dev, kind: plan, text: remove all of the books, task: remove, targets: [book_0, book_1, book_2, book_3, book_4]}
+  - {id: d-books-06, scene: books, split: dev, kind: plan, text: drop a tennis ball on the candle, task: insert, targets: [$new, candle_0], direction: [0, 1, 0], props: {$new: {mass_kg: [0.1, 0.1]}}}
+  - {id: d-mugs-01, scene: mugs, split: dev, kind: plan, text: push the cup to the left, task: control, targets: [cup_0], direction: [-1, 0, 0], outcome: {cup_0: {moved: left, min_px: 10}}}
+  - {id: d-mugs-02, scene: mugs, split: dev, kind: plan, text: remove the mug, task: remove, targets: [mug_0]}
+  - {id: d-mugs-03, scene: mugs, split: dev, kind: plan, text: slide the glass to the right, task: control, targets: [glass_0], direction: [1, 0, 0], outcome: {glass_0: {moved: right, min_px: 10}}}
+  - {id: d-mugs-04, scene: mugs, split: dev, kind: plan, text: drop a marble into the mug, task: insert, targets: [$new, mug_0], direction: [0, 1, 0]}
+  - {id: d-pig-01, scene: pig_ball, split: dev, kind: plan, text: push the green ball to the right, task: control, targets: [ball_0], direction: [1, 0, 0], outcome: {ball_0: {moved: right, min_px: 15, may_leave: true}}}
+  - {id: d-pig-02, scene: pig_ball, split: dev, kind: plan, text: remove the pig, task: remove, targets: [pig_0]}
+  - {id: d-pig-03, scene: pig_ball, split: dev, kind: plan, text: push the pink pig to the left, task: control, targets: [pig_0], direction: [-1, 0, 0], outcome: {pig_0: {moved: left, min_px: 10, may_leave: true}}}
+  - {id: d-stone-01, scene: stones, split: dev, kind: plan, text: remove the top stone, task: remove, targets: [stone_2]}
+  - {id: d-stone-02, scene: stones, split: dev, kind: plan, text: push the wooden block to the right, task: control, targets: [cube_0], direction: [1, 0, 0], outcome: {cube_0: {moved: right, min_px: 10}}}
+  - {id: d-stone-03, scene: stones, split: dev, kind: plan, text: remove the wood, task: remove, targets: [cube_0]}
+  - {id: d-stone-04, scene: stones, split: dev, kind: plan, text: remove the smallest stone, task: remove, targets: [stone_2]}
+  - {id: d-car-01, scene: toy_car, split: dev, kind: plan, text: push the car to the right, task: control, targets: [car_0], direction: [1, 0, 0], outcome: {car_0: {moved: right, min_px: 15}}}
+  - {id: d-car-02, scene: toy_car, split: dev, kind: plan, text: drop a brick on the box, task: insert, targets: [$new, box_0], direction: [0, 1, 0], props: {$new: {mass_kg: [1.5, 4]}}}
+  - {id: d-car-03, scene: toy_car, split: dev, kind: plan, text: remove the toy, task: remove, targets: [car_0]}

@@ -17,7 +17,8 @@ from ...errors import PhysLayerError, UserError
 from ...schema.wire import WireSchema
 from ..prompt import Message
 
-__all__ = ["Usage", "Reply", "Settings", "Provider", "TransportError", "ProviderError", "env_first", "credentials", "SDKProvider"]
+__all__ = ["Usage", "Reply", "Settings", "Provider", "TransportError", "ProviderError", "env_first", "credentials", "SDKProvider",
+           "Turn", "Tried"]
 
 
 @dataclass
@@ -57,6 +58,30 @@ class Settings:
 
     def sampling(self) -> dict[str, Any]:
         return {"temperature": self.temperature, "max_tokens": self.max_tokens, "seed": self.seed}
+
+
+@dataclass
+class Tried:
+    """One earlier attempt as the loop saw it: the plan (None when it did not parse or
+    validate), the physics violations (typed, with their numbers), the problem dicts the
+    model was shown, and the provider's own ``Reply.raw``."""
+
+    plan: Any
+    violations: list[Any] = field(default_factory=list)
+    problems: list[dict[str, Any]] = field(default_factory=list)
+    raw: Any = None
+
+
+@dataclass
+class Turn:
+    """What a provider that plans from structured input (``reads_scene = True``, the offline
+    planner) gets beside the rendered messages: the Scene object itself, the instruction and
+    the earlier attempts. LLM providers read the messages only."""
+
+    scene: Any
+    instruction: str
+    attempt: int
+    history: list[Tried] = field(default_factory=list)
 
 
 class TransportError(PhysLayerError):

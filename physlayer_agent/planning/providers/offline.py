@@ -1,10 +1,13 @@
 """The offline planner behind the provider interface.
 
-It reads what any model would read -- the rendered messages -- so the agent loop runs the
-same way for it as for an LLM: the scene summary and the instruction come out of the first
-user message, and on a repair turn it reads the problems and turns the strength of the
-previous plan's inputs down for the objects that overshot (left the frame, exploded, gained
-energy, sank in) or up for those whose commanded motion fell short (``repair``).
+The agent loop hands it the Scene object and the earlier attempts (a :class:`Turn`), so it
+never parses its own prompt back. A first attempt plans the sentence; a repair reads the
+typed violations of the earlier attempts -- ``Violation.check`` and its numbers -- and
+re-plans with a speed factor solved from them (``repair``): bisection between the largest
+factor that fell short (``direction``, ``falls``, ``collision``) and the smallest that
+overshot (``left_frame``, ``explosion``, ...), a step sized from the shortfall when only one
+side is known. Sinking in (``penetration``) doubles the sub-steps; a dropped thing that
+bounces out under the picture is allowed to.
 """
 
 from __future__ import annotations
@@ -12,143 +15,158 @@ from __future__ import annotations
 import json
 import re
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
+from ...schema.checks import CheckName, Violation
+from ...schema.plan import AnimationPlan
 from ...schema.wire import WireSchema
 from ..prompt import Message
-from .base import ProviderError, Reply, Settings, Usage
+from ..solver import solve_speed
+from .base import ProviderError, Reply, Settings, Tried, Turn, Usage
 
-__all__ = ["OfflineProvider", "read_prompt", "repair"]
+__all__ = ["OfflineProvider", "Repair", "repair", "OVERSHOOT", "SHORTFALL"]
 
-_SCENE = re.compile(r"```json\s*\n(.*?)\n```", re.S)
-_INSTR = re.compile(r"^Instruction: (.*)$", re.M)
-TOO_MUCH = ("left_frame", "explosion", "energy_gain", "penetration", "depth_range", "scale_range", "non_finite", "insert_overlap")
-TOO_LITTLE = ("direction", "falls", "collision", "removed")
-
-
-def read_prompt(messages: Sequence[Message]) -> tuple[dict[str, Any], str]:
-    users = [m for m in messages if m.role == "user"]
-    if not users:
-        raise ProviderError("offline: no user message to read")
-    first = users[0].content
-    ms, mi = _SCENE.search(first), _INSTR.search(first)
-    if not ms or not mi:
-        raise ProviderError("offline: the prompt has no scene summary / instruction (was it rendered by planning.prompt?)")
-    return json.loads(ms.group(1)), json.loads(mi.group(1))
+OVERSHOOT = {
+    CheckName.left_frame,
+    CheckName.explosion,
+    CheckName.energy_gain,
+    CheckName.depth_range,
+    CheckName.scale_range,
+    CheckName.non_finite,
+}
+SHORTFALL = {CheckName.direction, CheckName.falls, CheckName.collision}
+MAX_GROW = 3.0
 
 
-LIMITS = {"velocity": 50.0, "impulse": 1000.0, "force": 10000.0}
+@dataclass
+class Repair:
+    """How an attempt was made: the speed factor and the settings a repair changed."""
+
+    strength: float = 1.0
+    substeps: int | None = None
+    allow_leave_frame: bool = False
 
 
-def repair(previous: dict[str, Any], problems: list[dict[str, Any]]) -> dict[str, Any] | None:
-    """The previous plan with the inputs of the objects the problems name turned down
-    (overshoot: left the frame, too fast, sank in) or up (the motion fell short). When the
-    object named has no input of its own (it was hit), the objects that do are turned down.
-    None when nothing here can help (then the planner starts over)."""
-    factors: dict[str, float] = {}
-    sim = previous.get("simulation") or {}
-    actions = (previous.get("control") or {}).get("actions") or []
-    driven = {a["object_id"] for a in actions} | {o["object_id"] for o in previous.get("objects", [])
-                                                  if any((o.get("initial_velocity") or {}).get(k) for k in "xyz")}
-    falls_out = [p for p in problems if _fell_out_of_the_bottom(p) and sim.get("gravity") is not False
-                 and re.sub(r"^objects\[(.+)\]$", r"\1", str(p.get("loc", ""))) not in driven]
-    if falls_out and not sim.get("allow_leave_frame"):
-        # dropped (no push of its own), it bounces off and falls out under the picture: that
-        # is what gravity does, not an overshoot to turn down
-        plan = json.loads(json.dumps(previous))
-        plan.setdefault("simulation", {})["allow_leave_frame"] = True
-        plan["rationale"] = (plan.get("rationale", "") + " [repair: falls out of the picture; allowed]")[:4000]
-        return plan
-    for p in problems:
-        m = re.match(r"objects\[(.+)\]$", str(p.get("loc", "")))
-        check = str(p.get("msg", "")).split(" ")[0].rstrip(":")
-        if not m:
-            continue
-        oid = m.group(1)
-        if check in TOO_MUCH:
-            factors[oid] = min(factors.get(oid, 1.0), 0.5)
-        elif check in TOO_LITTLE and factors.get(oid, 1.0) >= 1.0:
-            factors[oid] = 1.6
-    sinks = any(str(p.get("msg", "")).startswith("penetration") for p in problems)
-    if not factors and not sinks:
+def _point(observed: Any) -> tuple[float, float] | None:
+    m = re.match(r"\(\s*(-?[\d.]+),\s*(-?[\d.]+)\)", str(observed or ""))
+    return (float(m.group(1)), float(m.group(2))) if m else None
+
+
+def _wanted(v: Violation) -> float | None:
+    m = re.match(r"\s*>=\s*(-?[\d.]+)", v.allowed or "")
+    return float(m.group(1)) if m else None
+
+
+def _driven(plan: AnimationPlan) -> set[str]:
+    ids = {a.object_id for a in (plan.control.actions if plan.control else [])}
+    return ids | {o.object_id for o in plan.objects if o.initial_velocity.norm() > 0}
+
+
+def _falls_out_below(v: Violation, plan: AnimationPlan, height: int) -> bool:
+    """Dropped (no push of its own), it bounces off and falls out under the picture: that is
+    what gravity does, not an overshoot to turn down."""
+    p = _point(v.observed)
+    return (
+        v.check == CheckName.left_frame
+        and p is not None
+        and p[1] > height
+        and v.object_id is not None
+        and v.object_id not in _driven(plan)
+        and plan.simulation.gravity is not False
+    )
+
+
+def _verdict(tried: Tried, height: int) -> tuple[str | None, float]:
+    """('over' | 'under' | None, suggested growth) of one attempt from its violations."""
+    over = [v for v in tried.violations if v.check in OVERSHOOT and not _falls_out_below(v, tried.plan, height)]
+    if over:
+        return "over", 1.0
+    under = [v for v in tried.violations if v.check in SHORTFALL]
+    if not under:
+        return None, 1.0
+    grow = 1.8
+    for v in under:
+        want, got = _wanted(v), v.observed
+        if want is not None and isinstance(got, (int, float)) and got > 0.5:
+            # a slide covers d ~ v^2: the speed factor for the missing distance, with a margin
+            grow = max(min(MAX_GROW, 1.2 * (want / got) ** 0.5), 1.2)
+    return "under", grow
+
+
+def repair(turn: Turn) -> Repair | None:
+    """The next attempt's settings from the earlier attempts' typed violations; None when
+    nothing here can help (parse or schema problems: the planner starts over)."""
+    tried = [t for t in turn.history if isinstance(t.raw, Repair) and t.plan is not None]
+    if not tried or not tried[-1].violations:
         return None
-    plan = json.loads(json.dumps(previous))
-    actions = (plan.get("control") or {}).get("actions") or []
-    if sinks:  # the checks' own advice: finer sub-steps stop fast bodies sinking into each other
-        sim = plan.setdefault("simulation", {})
-        sim["substeps"] = min(64, int(sim.get("substeps") or 8) * 2)
-    for oid, f in list(factors.items()):
-        if oid not in driven:
-            del factors[oid]
-            if f < 1.0:
-                for d in driven:
-                    factors[d] = min(factors.get(d, 1.0), f)
-    if not factors and not sinks:
+    height = turn.scene.image.height
+    last, cur = tried[-1], tried[-1].raw
+    nxt = Repair(cur.strength, cur.substeps, cur.allow_leave_frame)
+    if (
+        any(_falls_out_below(v, last.plan, height) for v in last.violations)
+        and not last.plan.simulation.allow_leave_frame
+    ):
+        nxt.allow_leave_frame = True
+    if any(v.check == CheckName.penetration for v in last.violations):
+        nxt.substeps = min(64, (cur.substeps or last.plan.simulation.substeps) * 2)
+    lo = hi = None
+    grow = 1.8
+    for t in tried:
+        verdict, g = _verdict(t, height)
+        if verdict == "over":
+            hi = t.raw.strength if hi is None else min(hi, t.raw.strength)
+        elif verdict == "under":
+            lo = t.raw.strength if lo is None else max(lo, t.raw.strength)
+            if t is last:
+                grow = g
+    if lo is not None and hi is not None and lo >= hi:
+        lo = None  # contradictory (a bystander overshot at a weaker push): trust the overshoot
+    verdict, _ = _verdict(last, height)
+    if verdict is not None:
+        nxt.strength = solve_speed(lo, hi, cur.strength, grow=grow)
+    if (nxt.strength, nxt.substeps, nxt.allow_leave_frame) == (cur.strength, cur.substeps, cur.allow_leave_frame):
         return None
-    for a in actions:
-        f = factors.get(a["object_id"])
-        if f is None:
-            continue
-        lim = LIMITS.get(a.get("kind"), 1000.0)
-        if a.get("vector"):
-            a["vector"] = {k: round(max(-lim, min(lim, v * f)), 4) for k, v in a["vector"].items()}
-        if a.get("amount"):
-            a["amount"] = round(max(-100.0, min(100.0, a["amount"] * f)), 4)
-    for o in plan.get("objects", []):
-        f = factors.get(o["object_id"])
-        if f is not None and o.get("initial_velocity"):
-            o["initial_velocity"] = {k: round(max(-50.0, min(50.0, v * f)), 4) for k, v in o["initial_velocity"].items()}
-    note = ", ".join([f"{k} x{v:g}" for k, v in sorted(factors.items())] + ([f"substeps {plan['simulation']['substeps']}"] if sinks else []))
-    plan["rationale"] = (plan.get("rationale", "") + f" [repair: {note}]")[:4000]
-    return plan
+    return nxt
 
 
-def _fell_out_of_the_bottom(problem: dict[str, Any]) -> bool:
-    """A left_frame violation whose exit point lies below the picture."""
-    if not str(problem.get("msg", "")).startswith("left_frame"):
-        return False
-    m = re.match(r"\(\s*(-?[\d.]+),\s*(-?[\d.]+)\)", str(problem.get("observed", "")))
-    h = re.search(r"x 0\.\.(\d+(?:\.\d+)?) px", str(problem.get("allowed", "")))
-    return bool(m and h and float(m.group(2)) > float(h.group(1)))
+def _apply(plan: AnimationPlan, how: Repair) -> AnimationPlan:
+    sim = plan.simulation.model_copy(update={k: v for k, v in (("substeps", how.substeps),) if v is not None})
+    if how.allow_leave_frame:
+        sim = sim.model_copy(update={"allow_leave_frame": True})
+    note = (
+        f" [repair: strength x{how.strength:.3g}"
+        + (f", substeps {how.substeps}" if how.substeps else "")
+        + (", may leave the picture" if how.allow_leave_frame else "")
+        + "]"
+    )
+    return plan.model_copy(update={"simulation": sim, "rationale": (plan.rationale + note)[:4000]})
 
 
 class OfflineProvider:
     name: ClassVar[str] = "offline"
     wire_provider: ClassVar[str] = "json"
-    default_model: ClassVar[str] = "offline-lexicon-v1"
+    default_model: ClassVar[str] = "offline-lexicon-v2"
+    reads_scene: ClassVar[bool] = True  # the loop passes the Scene object (a Turn)
 
-    def __init__(self, **_: Any):
-        pass
+    def __init__(self, start_strength: float = 1.0, **_: Any):
+        # start_strength != 1 seeds a first attempt that is too strong or too weak on purpose
+        # (the repair benchmark, tools/bench_repair.py)
+        self.start_strength = float(start_strength)
 
-    def complete(self, messages: Sequence[Message], wire: WireSchema, settings: Settings) -> Reply:
+    def complete(
+        self, messages: Sequence[Message], wire: WireSchema, settings: Settings, turn: Turn | None = None
+    ) -> Reply:
         from ..offline import plan_instruction
 
-        summary, instruction = read_prompt(messages)
-        if len([m for m in messages if m.role == "user"]) > 1:
-            fixed = self._repair(messages)
-            if fixed is not None:
-                return Reply(json.dumps(fixed), Usage(0, 0), raw=fixed)
-        res = plan_instruction(summary, instruction)
+        if turn is None:
+            raise ProviderError(
+                "offline: plans from the Scene object; run it through the agent loop (planning.plan_scene)"
+            )
+        how = repair(turn) if turn.history else None
+        how = how or Repair(self.start_strength)
+        res = plan_instruction(turn.scene, turn.instruction, strength=how.strength)
         if res.plan is None:
-            text = json.dumps({"unsupported": res.unsupported})
-        else:
-            text = res.plan.model_dump_json()
-        return Reply(text, Usage(0, 0), raw=res)
-
-    @staticmethod
-    def _repair(messages: Sequence[Message]) -> dict[str, Any] | None:
-        last = [m for m in messages if m.role == "assistant"]
-        try:
-            previous = json.loads(last[-1].content) if last else None
-        except json.JSONDecodeError:
-            return None
-        if not isinstance(previous, dict) or "task_type" not in previous:
-            return None
-        problems = []
-        for line in messages[-1].content.splitlines():
-            if line.startswith("{"):
-                try:
-                    problems.append(json.loads(line))
-                except json.JSONDecodeError:
-                    pass
-        return repair(previous, problems)
+            return Reply(json.dumps({"unsupported": res.unsupported}), Usage(0, 0), raw=how)
+        plan = _apply(res.plan, how) if turn.history else res.plan
+        return Reply(plan.model_dump_json(), Usage(0, 0), raw=how)

@@ -1,0 +1,420 @@
+"""Insert plans: a new object from its name, where the sentence puts it.
+
+The object comes from the table of everyday things (``materials.THINGS``: a tennis ball is
+6.7 cm and 58 g of felt, a brick 21.5 cm and 2.3 kg of clay), sized in pixels by the scene's
+scale at its anchor; an unknown name falls back to its shape and material words. A copy of
+a scene object ("add another cup") is a cut-out of it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from .. import materials
+from ..schema.common import Vec2, Vec3
+from ..schema.plan import (
+    AnimationPlan,
+    Expectation,
+    ExpectKind,
+    InsertSpec,
+    ObjectPhysics,
+    Primitive,
+    SimSettings,
+    SpriteKind,
+    TaskType,
+)
+from . import lexicon as L
+from .resolver import Obj
+from .sentence import NP, Unsupported
+
+if TYPE_CHECKING:
+    from .offline import OfflineResult, Planner
+
+__all__ = ["build_insert", "ray_box"]
+
+G = 9.81
+_ON = ("on", "onto", "on top of", "at", "toward", "towards", "into", "against", "to", "over", "above", "in")
+_BESIDE = (
+    "next to",
+    "beside",
+    "near",
+    "by",
+    "left of",
+    "right of",
+    "to the left of",
+    "to the right of",
+    "in front of",
+    "behind",
+)
+_THROWN = ("roll", "throw", "toss", "shoot", "fire", "launch")
+
+
+def ray_box(x: float, y: float, ux: float, uy: float, box) -> float:
+    """Distance along (ux, uy) from (x, y) to where the ray enters ``box`` (0 if inside)."""
+    t0, t1 = 0.0, math.inf
+    for o, u, lo, hi in ((x, ux, box[0], box[2]), (y, uy, box[1], box[3])):
+        if abs(u) < 1e-12:
+            if not lo <= o <= hi:
+                return math.inf
+            continue
+        a, b = (lo - o) / u, (hi - o) / u
+        t0, t1 = max(t0, min(a, b)), min(t1, max(a, b))
+    return t0 if t0 <= t1 else math.inf
+
+
+def _hex(rgb: tuple[int, int, int]) -> str:
+    return "#{:02x}{:02x}{:02x}".format(*rgb)
+
+
+def build_insert(pl: Planner, stem: str, sense: L.VerbSense, np_: NP, refs: list[NP]) -> OfflineResult:
+    return Insertion(pl, stem, sense, np_, refs).plan()
+
+
+class Insertion:
+    def __init__(self, pl: Planner, stem: str, sense: L.VerbSense, np_: NP, refs: list[NP]):
+        self.pl, self.sv, self.stem, self.sense, self.np = pl, pl.sv, stem, sense, np_
+        target = pl.ref_object(refs, _ON)
+        beside = pl.ref_object(refs, _BESIDE)
+        self.target = target[1] if target else None
+        self.beside = beside
+        self.anchor = self.target or (beside[1] if beside else None)
+        self.refs = refs
+        self.throwing = sense.mode in ("throw", "push", "roll", "bounce") or stem in _THROWN
+        self.ppm = pl.ppm(self.anchor)
+        self.cutout: Obj | None = None
+        self.thing = self._thing()
+        self.size = self._size()
+        self.new_id = self._new_id(self.thing.name.split()[-1] if self.cutout is None else np_.noun)
+        self.exps: list[Expectation] = []
+        self.vel = (0.0, 0.0, 0.0)
+        self.from_above = False
+
+    # -- what --------------------------------------------------------------------------
+    def _thing(self) -> materials.Thing:
+        np_, mods = self.np, [m for m in self.np.mods if m not in L.DETERMINERS]
+        colour = next((m for m in mods if m in L.COLOURS), None)
+        mat = next((L.MATERIAL_ADJ[m] for m in mods if m in L.MATERIAL_ADJ), None)
+        found = materials.thing(mods, np_.noun)
+        if found is None and np_.noun not in L.INSERTABLE:
+            src = [o for t in self.pl.resolver.tiers(np_.noun, self.sv.objects)[:1] for o in t]
+            if not src:
+                raise Unsupported(
+                    f"unsupported: I cannot make a {np_.word!r}; things I can add: "
+                    f"{', '.join(sorted(n for n in materials.THINGS))}"
+                )
+            self.cutout = src[0]
+            m = materials.material(src[0].material or materials.guess_material(src[0].label))
+            return materials.Thing(np_.noun, "box", src[0].w / self.ppm, m.typical_mass, m.name, (128, 128, 128))
+        if found is None:
+            prim, mat_default, _ = L.INSERTABLE[np_.noun]
+            found = materials.fallback_thing(
+                np_.noun if prim != "sphere" else "ball", mat or mat_default, (205, 40, 40)
+            )
+        if mat is not None and mat != found.material:  # "a steel ball": the table's ball, of steel
+            m = materials.material(mat)
+            volume = found.width_m**3 * (0.52 if found.primitive == "sphere" else found.aspect)
+            found = materials.Thing(
+                found.name,
+                found.primitive,
+                found.width_m,
+                m.density * volume * (0.4 if m.name == "rubber" else 1.0),
+                m.name,
+                found.color,
+                found.look,
+                found.aspect,
+            )
+        if colour is not None:
+            from ..sprites import COLORS
+
+            found = materials.Thing(
+                found.name,
+                found.primitive,
+                found.width_m,
+                found.mass_kg,
+                found.material,
+                COLORS.get(colour, found.color),
+                found.look,
+                found.aspect,
+                found.elasticity,
+            )
+        return found
+
+    def _size(self) -> float:
+        if self.cutout is not None:
+            return self.cutout.w
+        size_f = math.prod(L.SIZES.get(m, 1.0) for m in self.np.mods)
+        short = min(self.sv.W, self.sv.H)
+        return max(6.0, min(0.6 * short, self.thing.width_m * self.ppm * size_f))
+
+    # -- where -------------------------------------------------------------------------
+    def plan(self) -> OfflineResult:
+        from .offline import OfflineResult
+
+        sv, anchor = self.sv, self.anchor
+        x, y = sv.W / 2, (0.15 * sv.H if sv.side else sv.H / 2)
+        depth = anchor.depth if anchor is not None else None
+        targets = [self.new_id]
+        if anchor is not None and self.target is anchor and self.throwing:
+            (x, y), how = self._thrown_at(anchor)
+        elif anchor is not None and self.target is anchor:
+            (x, y), how = self._dropped_on(anchor)
+        elif anchor is not None:
+            (x, y), depth, how = self._beside(anchor)
+        else:
+            how = self._free(x, y)
+        if anchor is not None:
+            targets.append(anchor.id)
+        return OfflineResult(plan=self._assemble(x, y, depth, targets, how), notes=self.pl.notes)
+
+    def _thrown_at(self, anchor: Obj) -> tuple[tuple[float, float], str]:
+        sv, size = self.sv, self.size
+        y = anchor.cy - (0.1 * sv.H if sv.side else 0.0)
+        x, y = self._free_start(anchor, y, size)
+        dx, dy = anchor.cx - x, anchor.cy - y
+        dist = math.hypot(dx, dy)
+        # side view: a quick throw; top view: nothing slows it, so it arrives mid-animation
+        flight = (0.6 if sv.side else 0.5 * SimSettings().steps * SimSettings().dt) / self.pl.adverb()
+        v = dist / self.ppm / flight * self.pl.strength
+        vx, vy = v * dx / dist, v * dy / dist
+        if sv.side:  # aim high enough that gravity brings it onto the target
+            vy -= 0.5 * G * flight
+        self.vel = (round(vx, 4), round(vy, 4), 0.0)
+        gap = max(0.0, ray_box(x, y, dx / dist, dy / dist, anchor.box) - size / 2)
+        self.exps.append(
+            Expectation(
+                kind=ExpectKind.moves,
+                object_id=self.new_id,
+                direction=Vec3(x=round(dx / dist, 4), y=round(dy / dist, 4), z=0.0),
+                min_distance_px=round(max(3.0, 0.5 * gap), 1),
+            )
+        )
+        self.exps.append(Expectation(kind=ExpectKind.collides, object_id=self.new_id, other_id=anchor.id))
+        return (x, y), f"thrown from x={x:.0f} at {anchor.id}"
+
+    def _dropped_on(self, anchor: Obj) -> tuple[tuple[float, float], str]:
+        sv, size = self.sv, self.size
+        x = self._clear_column(anchor, size)
+        # side view: a visible drop -- at least 1.5 sizes, or 40% of the room above the target
+        y = (anchor.box[1] - max(1.5 * size, 0.4 * anchor.box[1])) if sv.side else anchor.cy
+        if sv.side and y < size / 2:
+            # no room above the target inside the picture: it drops in from above the frame,
+            # and a bounce may carry it out again the same way
+            y = max(y, -sv.H + size)
+            self.from_above = True
+        if sv.side:
+            drop = anchor.box[1] - (y + size / 2)
+            if drop >= 4:
+                self.exps.append(
+                    Expectation(
+                        kind=ExpectKind.falls,
+                        object_id=self.new_id,
+                        min_distance_px=round(min(0.5 * size, 0.5 * drop), 1),
+                    )
+                )
+            self.exps.append(Expectation(kind=ExpectKind.collides, object_id=self.new_id, other_id=anchor.id))
+        return (x, y), (f"dropped onto {anchor.id}" if sv.side else f"placed on {anchor.id}")
+
+    def _beside(self, anchor: Obj) -> tuple[tuple[float, float], float, str]:
+        sv, size = self.sv, self.size
+        prep = self.beside[0].prep if self.beside else "next to"
+        gap = 0.6 * (anchor.w + size) + 2
+        right_full = anchor.cx + gap + size / 2 > sv.W
+        x = (
+            anchor.cx - gap
+            if prep in ("left of", "to the left of") or (prep not in ("right of", "to the right of") and right_full)
+            else anchor.cx + gap
+        )
+        depth = anchor.depth
+        if prep in ("in front of", "behind"):
+            x = anchor.cx
+            depth = anchor.depth * (0.85 if prep == "in front of" else 1.15)
+        y = (self._floor_at(x, anchor.box[3]) - size * self._aspect() / 2 - 1) if sv.side else anchor.cy
+        if sv.side:
+            self.exps.append(
+                Expectation(
+                    kind=ExpectKind.stays, object_id=self.new_id, min_distance_px=round(max(5.0, 0.5 * size), 1)
+                )
+            )
+        return (x, y), depth, f"{prep} {anchor.id}"
+
+    def _free(self, x: float, y: float) -> str:
+        sv, new_id = self.sv, self.new_id
+        how = (
+            "placed at the centre"
+            if not sv.side and self.sense.mode not in ("throw", "push", "roll")
+            else "dropped from the top of the picture"
+        )
+        if sv.side:
+            self.exps.append(
+                Expectation(kind=ExpectKind.falls, object_id=new_id, min_distance_px=round(0.5 * self.size, 1))
+            )
+        probe = Obj(new_id, self.thing.name, (x - 1, y - 1, x + 1, y + 1), 1.0, 0, True, None, None, None)
+        d, dh, _ = self.pl.direction(probe, self.refs, (0, 0, 0))
+        if any(d) and self.throwing:
+            short = min(sv.W, sv.H)
+            n = math.hypot(*d) or 1.0
+            v = 0.3 * self.pl.adverb() * short / self.ppm * self.pl.strength
+            self.vel = (round(v * d[0] / n, 4), round(v * d[1] / n, 4), round(v * d[2] / n, 4))
+            self.exps = [
+                Expectation(
+                    kind=ExpectKind.moves,
+                    object_id=new_id,
+                    direction=Vec3(x=d[0], y=d[1], z=d[2]),
+                    min_distance_px=round(0.1 * short, 1),
+                )
+            ]
+            how = f"thrown {dh}"
+        return how
+
+    def _aspect(self) -> float:
+        if self.cutout is not None:
+            return self.cutout.h / self.cutout.w
+        return 1.0 if self.thing.primitive == "sphere" else self.thing.aspect
+
+    def _assemble(self, x: float, y: float, depth: float | None, targets: list[str], how: str) -> AnimationPlan:
+        sv, th, pl = self.sv, self.thing, self.pl
+        x = min(max(x, 1.0), sv.W - 1.0)
+        mods = [m for m in self.np.mods if m not in L.DETERMINERS]
+        label = (
+            " ".join([*(m for m in mods if m not in L.SIZES), th.name]).strip()
+            if self.cutout is None
+            else " ".join([*mods, self.np.noun])
+        )
+        m = materials.material(th.material)
+        mass = th.mass_kg * math.prod(L.SIZES.get(w, 1.0) ** 3 for w in mods)
+        for w in mods:
+            mass *= L.WEIGHT_ADJ.get(w, 1.0)
+        elasticity = 0.85 if "bouncy" in mods else (th.elasticity if th.elasticity is not None else m.elasticity)
+        cut = self.cutout
+        spec = InsertSpec(
+            object_id=self.new_id,
+            label=label,
+            sprite=SpriteKind.cutout if cut else SpriteKind.primitive,
+            primitive=None if cut else Primitive(th.primitive),
+            color=None if cut else _hex(th.color),
+            size_px=round(self.size, 1),
+            aspect=round(self._aspect(), 3),
+            source_object_id=cut.id if cut else None,
+            position=Vec2(x=round(x, 1), y=round(y, 1)),
+            depth=round(depth, 4) if depth else None,
+        )
+        phys = ObjectPhysics(
+            object_id=self.new_id,
+            mass_kg=round(materials.clamp_mass(mass), 3),
+            friction=m.friction,
+            elasticity=round(min(0.9, max(0.1, elasticity)), 3),
+            material=m.name,
+            initial_velocity=Vec3(x=self.vel[0], y=self.vel[1], z=self.vel[2]),
+        )
+        leave = (self.sense.leaves_frame and self.anchor is None) or self.from_above
+        return AnimationPlan(
+            instruction=pl.text,
+            task_type=TaskType.insert,
+            targets=targets,
+            insert=spec,
+            objects=[phys, *pl.all_physics()],
+            expectations=self.exps,
+            simulation=SimSettings(px_per_m=round(self.ppm, 3), allow_leave_frame=leave),
+            rationale=f"offline: insert {label} ({m.name}, {phys.mass_kg} kg, {th.width_m * 100:.1f} cm = "
+            f"{self.size:.0f} px), {how}",
+        )
+
+    # -- placement helpers -------------------------------------------------------------
+    def _clear_column(self, anchor: Obj, size: float) -> float:
+        """An x over ``anchor`` with nothing else on top of it there (a ball dropped 'on the
+        book' should land on the book, not on the block lying on it)."""
+        above = [
+            o
+            for o in self.sv.objects
+            if o is not anchor
+            and o.cy < anchor.cy
+            and o.box[3] <= anchor.box[1] + 0.3 * anchor.h
+            and o.box[2] > anchor.box[0]
+            and o.box[0] < anchor.box[2]
+        ]
+        if not above:
+            return anchor.cx
+        half = size / 2
+        cands = (
+            [anchor.cx] + [anchor.box[0] + half + k * (anchor.w - size) / 8 for k in range(9)]
+            if anchor.w > size
+            else [anchor.cx]
+        )
+
+        def clearance(x: float) -> float:
+            return min(
+                min(abs(x - o.box[0]), abs(x - o.box[2])) if o.box[0] - half < x < o.box[2] + half else 1e9
+                for o in above
+            )
+
+        free = [x for x in cands if all(not (o.box[0] - half < x < o.box[2] + half) for o in above)]
+        if free:
+            return min(free, key=lambda x: abs(x - anchor.cx))
+        return max(cands, key=clearance)
+
+    def _free_start(self, anchor: Obj, y: float, size: float) -> tuple[float, float]:
+        """Where to throw from: the far side of the picture from ``anchor``, moved inward
+        until the thrown thing does not start inside another object."""
+        W, H, half = self.sv.W, self.sv.H, size / 2 + 1
+        far_left = anchor.cx > W / 2
+        cands: list[tuple[float, float]] = []
+        for left in (far_left, not far_left):
+            cands += (
+                [(half + k * (anchor.box[0] - half) / 10, y) for k in range(10)]
+                if left
+                else [(W - half - k * (W - half - anchor.box[2]) / 10, y) for k in range(10)]
+            )
+        cands.append((anchor.cx, half))  # from the top
+        if not self.sv.side:
+            cands.append((anchor.cx, H - half))  # from the bottom edge of a table seen from above
+        free = [c for c in cands if self._is_free(anchor, c[0], c[1], half)]
+        for c in free:
+            if self._clear_path(anchor, c[0], c[1], half):
+                return c
+        if free:
+            return free[0]
+        return min(max(0.08 * W if far_left else 0.92 * W, half), W - half), y
+
+    def _clear_path(self, anchor: Obj, x: float, y: float, half: float) -> bool:
+        """Nothing of the anchor's layer lies between (x, y) and the anchor."""
+        dx, dy = anchor.cx - x, anchor.cy - y
+        n = math.hypot(dx, dy) or 1.0
+        hit = ray_box(x, y, dx / n, dy / n, anchor.box)
+        return not any(
+            o is not anchor
+            and o.layer == anchor.layer
+            and ray_box(x, y, dx / n, dy / n, (o.box[0] - half, o.box[1] - half, o.box[2] + half, o.box[3] + half))
+            < hit
+            for o in self.sv.objects
+        )
+
+    def _is_free(self, anchor: Obj, x: float, y: float, half: float) -> bool:
+        # only bodies of the anchor's layer can collide with the thrown thing
+        return not any(
+            o is not anchor
+            and o.layer == anchor.layer
+            and o.box[0] - half < x < o.box[2] + half
+            and o.box[1] - half < y < o.box[3] + half
+            for o in self.sv.objects
+        ) and not (anchor.box[0] - half < x < anchor.box[2] + half and anchor.box[1] - half < y < anchor.box[3] + half)
+
+    def _floor_at(self, x: float, default: float) -> float:
+        """Row of the support under column x (ground/table/shelf), else ``default``."""
+        rows = []
+        for s in self.sv.scene.supports if self.sv.scene is not None else []:
+            a, b = s.segment.a, s.segment.b
+            if s.kind != "wall" and min(a.x, b.x) <= x <= max(a.x, b.x) and a.x != b.x:
+                rows.append(a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x))
+        below = [r for r in rows if r >= default - 2]
+        return min(below) if below else default
+
+    def _new_id(self, noun: str) -> str:
+        ids = {o.id for o in self.sv.objects}
+        base = "new_" + "".join(c if c.isalnum() else "_" for c in noun)
+        if base not in ids:
+            return base
+        k = 2
+        while f"{base}_{k}" in ids:
+            k += 1
+        return f"{base}_{k}"

@@ -1,0 +1,342 @@
+"""Control plans: what to do to each named object so that it moves the way the sentence says.
+
+The distance comes from the verb and adverbs (fractions of the picture, see lexicon.py),
+limited by the room ahead so the object stops in the frame (and on its support) unless the
+sentence sends it off or out; the speeds and forces come from ``solver.py``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+from ..schema.common import Vec3 as V3
+from ..schema.plan import (
+    Action,
+    ActionKind,
+    AnimationPlan,
+    ControlSpec,
+    Expectation,
+    ExpectKind,
+    ObjectPhysics,
+    SimSettings,
+    TaskType,
+)
+from . import lexicon as L
+from . import solver as S
+from .resolver import Obj
+from .sentence import NP, Unsupported
+
+if TYPE_CHECKING:
+    from .offline import OfflineResult, Planner
+
+__all__ = ["build_control"]
+
+THROW_S = 0.2  # a throw is a push held for a fifth of a second
+LAUNCH_S = 2.0  # a launch burns for two seconds
+Vec3 = tuple[float, float, float]
+_LEAVE_WORDS = (
+    "out of the picture",
+    "out of the frame",
+    "out of the image",
+    "off the screen",
+    "out of view",
+    "off screen",
+)
+
+
+def _mode(pl: Planner, stem: str, sense: L.VerbSense, patients: list[Obj]) -> str:
+    fixed = [o for o in patients if not o.movable]
+    if fixed:
+        raise Unsupported(
+            f"unsupported: {fixed[0].id} ({fixed[0].label}) is fixed in place (movable=false); "
+            "it can be removed, or something can be thrown at it"
+        )
+    mode = sense.mode
+    if (stem == "knock" and pl.has("knock over", "knock down")) or pl.has(
+        "tip over", "push over", "fall over", "topple"
+    ):
+        mode = "topple"
+    if mode == "drop" and stem in ("place", "put", "add", "insert", "spawn", "dump"):
+        raise Unsupported(
+            f"unsupported: '{stem} the {patients[0].id}' moves an object somewhere without a physical cause; "
+            "push, throw or drop it instead"
+        )
+    if mode == "drop" and not pl.sv.side:
+        raise Unsupported(
+            "unsupported: the photo is a top view (gravity points into the picture), so nothing can fall "
+            "across it; push or slide the object instead"
+        )
+    return mode
+
+
+def build_control(pl: Planner, stem: str, sense: L.VerbSense, patients: list[Obj], refs: list[NP]) -> OfflineResult:
+    from .offline import OfflineResult
+
+    mode = _mode(pl, stem, sense, patients)
+    phys = pl.all_physics()
+    by_id = {p.object_id: p for p in phys}
+    leave = sense.leaves_frame or pl.has(*_LEAVE_WORDS)
+    moves = [Motion(pl, o, by_id[o.id], mode, stem, sense, refs, leave) for o in patients]
+    actions = [a for m in moves for a in m.actions]
+    exps = [e for m in moves for e in m.expectations]
+    leave = leave or any(m.leaves for m in moves)
+    sim = SimSettings(px_per_m=round(pl.ppm(patients[0]), 3), allow_leave_frame=leave)
+    plan = AnimationPlan(
+        instruction=pl.text,
+        task_type=TaskType.control,
+        targets=[o.id for o in patients],
+        objects=phys,
+        control=ControlSpec(actions=actions),
+        expectations=exps,
+        simulation=sim,
+        rationale=f"offline: {stem} -> "
+        + "; ".join(m.summary for m in moves)
+        + f" (adverb x{pl.adverb():.2f}, strength x{pl.strength:.2f})",
+    )
+    return OfflineResult(plan=plan, notes=pl.notes)
+
+
+def rolls(o: Obj) -> bool:
+    """A named thing is what its noun says; only an unnamed one ('red round object') is
+    judged by its outline."""
+    return (
+        o.head in ("ball", "marble", "sphere", "orb")
+        or "ball" in o.words
+        or (o.shape == "round" and o.head in L.GENERIC)
+    )
+
+
+@dataclass
+class Motion:
+    pl: Planner
+    o: Obj
+    p: ObjectPhysics
+    mode: str
+    stem: str
+    sense: L.VerbSense
+    refs: list[NP]
+    leave_asked: bool
+    actions: list[Action] = field(default_factory=list)
+    expectations: list[Expectation] = field(default_factory=list)
+    leaves: bool = False
+    summary: str = ""
+
+    def __post_init__(self) -> None:
+        pl, o, mode = self.pl, self.o, self.mode
+        self.side = pl.sv.side
+        self.ppm = pl.ppm(o)
+        self.f = pl.adverb()
+        self.short = min(pl.sv.W, pl.sv.H)
+        d, how, aim = pl.direction(o, self.refs, self._default())
+        self.d, self.aim = d, aim
+        self.sup = S.support_of(pl.sv, o)
+        travel = self._travel(d, how, aim)
+        if mode == "bounce":
+            self.p.elasticity = max(self.p.elasticity, 0.8)
+        v = self._push(d, travel, aim) if mode not in ("spin", "drop") else (0.0, 0.0, 0.0)
+        spin = self._spin(v)
+        if spin:
+            self.actions.append(
+                Action(object_id=o.id, kind=ActionKind.spin, amount=round(max(-100.0, min(100.0, spin)), 4))
+            )
+        self._expect(d, travel, aim)
+        speed = math.hypot(*v[:2])
+        self.summary = (
+            f"{o.id} {mode} {how}"
+            + (f", {travel:.0f} px at {speed:.2f} m/s" if speed else "")
+            + (f", spin {spin:.1f} rad/s" if spin else "")
+        )
+
+    def _default(self) -> Vec3:
+        side, mode = self.side, self.mode
+        up = (0.0, -1.0, 0.0) if side else (0.0, 0.0, -1.0)
+        if mode in ("bounce", "flip", "lift"):
+            return up
+        if mode == "pull":
+            return (0.0, 0.0, -1.0)
+        if mode in ("push", "roll", "topple", "throw"):
+            return self.pl.to_centre(self.o)
+        return (0.0, 0.0, 0.0)
+
+    # -- how far ---------------------------------------------------------------------------
+    def _travel(self, d: Vec3, how: str, aim: Obj | None) -> float:
+        o, sv = self.o, self.pl.sv
+        vis = self.sense.frac * self.f * self.short
+        if self.mode == "topple":
+            return 0.05 * self.short * self.f
+        planar = math.hypot(d[0], d[1])
+        if planar < 1e-9:
+            return vis
+        ux, uy = d[0] / planar, d[1] / planar
+        if "off" in how:
+            need = S.edge_clearance(o, self.sup, 1.0 if ux > 0 else -1.0) if self.side and self.sup else None
+            self.leaves = True  # it falls off its support: wherever it lands is fine
+            return max(vis, 1.25 * need) if need is not None else max(vis, 1.2 * max(o.w, o.h))
+        if aim is not None:
+            return self._gap(aim) + max(0.06 * self.short, 0.4 * vis)
+        if self.leave_asked:
+            return vis
+        room = S.room_ahead(sv, o, ux, uy, self.sup if self.side and abs(uy) < 0.5 else None, stay_on=True)
+        return max(min(vis, 0.8 * room), min(vis, 4.0))
+
+    def _gap(self, aim: Obj) -> float:
+        """Pixels from the object's surface to the aimed one's along the line between them."""
+        o = self.o
+        dist = math.hypot(aim.cx - o.cx, aim.cy - o.cy)
+        ux, uy = (aim.cx - o.cx) / max(dist, 1e-6), (aim.cy - o.cy) / max(dist, 1e-6)
+
+        def half(b: Obj) -> float:
+            return min(b.w / 2 / max(abs(ux), 1e-6), b.h / 2 / max(abs(uy), 1e-6))
+
+        return max(0.0, dist - half(o) - half(aim))
+
+    # -- how fast ------------------------------------------------------------------------
+    def _push(self, d: Vec3, travel: float, aim: Obj | None) -> Vec3:
+        o, k = self.o, self.pl.strength
+        planar = math.hypot(d[0], d[1])
+        vx = vy = 0.0
+        if planar > 1e-9:
+            ux, uy = d[0] / planar, d[1] / planar
+            d_m = travel / self.ppm
+            if self.mode == "throw" or (self.mode == "lift" and self.sense.leaves_frame):
+                return self._thrust(ux, uy, d_m, aim)
+            if self.side and uy < -0.5:  # up against gravity: rise by the travel
+                vy = -math.sqrt(2 * S.G * d_m * -uy) * k
+                vx = ux * math.sqrt(2 * S.G * d_m) * k if abs(ux) > 0.2 else 0.0
+            elif self.side and uy > 0.5:
+                vx, vy = ux * d_m / 0.5 * k, uy * d_m / 0.5 * k
+            else:
+                vx, vy = self._slide(ux, uy, d_m, aim)
+        vz = self._depth_speed(d, aim, math.hypot(vx, vy))
+        v = (round(_clip(vx), 4), round(_clip(vy), 4), round(_clip(vz), 4))
+        if any(v):
+            self.actions.insert(0, Action(object_id=o.id, kind=ActionKind.velocity, vector=V3(x=v[0], y=v[1], z=v[2])))
+        return v
+
+    def _slide(self, ux: float, uy: float, d_m: float, aim: Obj | None) -> tuple[float, float]:
+        """v = sqrt(2 mu g d): friction stops a slider (pymunk: mu_object * mu_support);
+        rolling things and top views get the table's resistance as a braking force."""
+        o, k = self.o, self.pl.strength
+        braked = rolls(o) or not self.side
+        if braked:
+            mu = S.ROLL_RESISTANCE if rolls(o) else S.TOP_VIEW_FRICTION
+        else:
+            mu = self.p.friction * (self.sup.friction if self.sup is not None else 0.6)
+        v = S.slide_speed(mu, d_m)
+        if self.leave_asked:  # a kick sends it on its way: it should cross the picture in about a second
+            v = max(v, d_m / 1.0)
+        v *= k
+        vx, vy = v * ux, (v * uy if not self.side else 0.0)
+        if braked and not self.leaves and not self.leave_asked:
+            until = None
+            if aim is not None:  # keep its speed for the contact: brake only until it gets there
+                until = _time_to(v, mu, self._gap(aim) / self.ppm)
+            force, dur = S.brake(self.p.mass_kg, mu, (vx, vy), until)
+            if dur > 0:
+                self.actions.append(
+                    Action(
+                        object_id=o.id,
+                        kind=ActionKind.force,
+                        vector=V3(x=round(force[0], 4), y=round(force[1], 4), z=0.0),
+                        duration_s=round(dur, 4),
+                    )
+                )
+        return vx, vy
+
+    def _thrust(self, ux: float, uy: float, d_m: float, aim: Obj | None) -> Vec3:
+        """A throw or a launch: a force held over time (not one kick)."""
+        o, k, m = self.o, self.pl.strength, self.p.mass_kg
+        g = S.G if self.side else 0.0
+        if self.mode == "lift":  # launch: rise d_m in LAUNCH_S under a steady thrust
+            a = 2 * d_m / LAUNCH_S**2 * k
+            fy = -m * (a + g)
+            self.actions.append(
+                Action(
+                    object_id=o.id,
+                    kind=ActionKind.force,
+                    vector=V3(x=0.0, y=round(max(-1e4, fy), 4), z=0.0),
+                    duration_s=LAUNCH_S,
+                )
+            )
+            self.leaves = True
+            return (0.0, -a * LAUNCH_S, 0.0)
+        if self.side:  # a 45-degree lob lands d_m away: v = sqrt(g d)
+            reach = abs(aim.cx - o.cx) / self.ppm if aim is not None else d_m
+            v = math.sqrt(S.G * max(reach, 0.05)) * k
+            sx = 1.0 if ux >= 0 else -1.0
+            dv = (sx * v / math.sqrt(2), -v / math.sqrt(2)) if abs(uy) < 0.9 else (0.0, -v)
+        else:
+            v = S.slide_speed(S.TOP_VIEW_FRICTION, d_m) * k
+            dv = (v * ux, v * uy)
+        fx, fy = S.thrust(m, dv, THROW_S, g)
+        self.actions.append(
+            Action(
+                object_id=o.id,
+                kind=ActionKind.force,
+                vector=V3(x=round(_clip(fx, 1e4), 4), y=round(_clip(fy, 1e4), 4), z=0.0),
+                duration_s=THROW_S,
+            )
+        )
+        self.leaves = self.sense.leaves_frame
+        return (dv[0], dv[1], 0.0)
+
+    def _depth_speed(self, d: Vec3, aim: Obj | None, planar_v: float) -> float:
+        o = self.o
+        if aim is not None and abs(aim.depth - o.depth) > 1e-6 and planar_v > 0:
+            # aimed at something at another depth: travel in depth too, to meet it
+            t_hit = math.hypot(aim.cx - o.cx, aim.cy - o.cy) / self.ppm / planar_v
+            return (aim.depth - o.depth) / max(t_hit, 0.05)
+        if not d[2]:
+            return 0.0
+        frac = min(0.6, 0.35 * self.f * self.pl.strength)
+        return math.copysign(frac * o.depth / S.animation_s(), d[2])
+
+    def _spin(self, v: Vec3) -> float:
+        o, mode, f, k = self.o, self.mode, self.f, self.pl.strength
+        if mode == "spin":
+            return (-1.0 if any(w in L.SPIN_CCW for w in self.pl.t) else 1.0) * 2 * math.pi * f * k
+        if (mode == "roll" or rolls(o)) and self.side and v[0]:
+            return v[0] * self.ppm / max(2.0, min(o.w, o.h) / 2)  # rolling without slipping
+        if mode == "flip":
+            return 2 * math.pi * f * k
+        if mode == "topple":
+            return (1.0 if self.d[0] >= 0 else -1.0) * 3.0 * f * k
+        return 0.0
+
+    # -- what the checks should see --------------------------------------------------------
+    def _expect(self, d: Vec3, travel: float, aim: Obj | None) -> None:
+        o, mode = self.o, self.mode
+        planar = math.hypot(d[0], d[1])
+        if mode == "drop":
+            self.expectations.append(
+                Expectation(kind=ExpectKind.falls, object_id=o.id, min_distance_px=round(max(3.0, 0.15 * o.h), 1))
+            )
+        elif mode not in ("spin", "topple") and (planar > 0 or d[2]):
+            dist = max(3.0, 0.3 * travel) if planar > 0 else 1.0
+            if aim is not None:
+                dist = max(3.0, 0.5 * self._gap(aim))
+            self.expectations.append(
+                Expectation(
+                    kind=ExpectKind.moves,
+                    object_id=o.id,
+                    direction=V3(x=round(d[0], 4), y=round(d[1], 4), z=d[2]),
+                    min_distance_px=round(dist, 1),
+                )
+            )
+        if aim is not None:
+            self.expectations.append(Expectation(kind=ExpectKind.collides, object_id=o.id, other_id=aim.id))
+
+
+def _time_to(v: float, mu: float, gap_m: float) -> float | None:
+    """Seconds to cover ``gap_m`` from speed v under deceleration mu*g (None: it stops short)."""
+    a = mu * S.G
+    disc = v * v - 2 * a * gap_m
+    if disc <= 0:
+        return None
+    return (v - math.sqrt(disc)) / a
+
+
+def _clip(v: float, lim: float = 50.0) -> float:
+    return max(-lim, min(lim, v))

@@ -1,0 +1,102 @@
+"""The offline repair reads typed violations -- Violation.check and its numbers -- never the
+wording of a message, and solves the next speed factor from them."""
+
+from __future__ import annotations
+
+import pytest
+from test_planning_corpus import load_corpus
+
+from physlayer_agent.planning.offline import plan_instruction
+from physlayer_agent.planning.providers.base import Tried, Turn
+from physlayer_agent.planning.providers.offline import OfflineProvider, Repair, repair
+from physlayer_agent.planning.solver import solve_speed
+from physlayer_agent.schema.checks import Violation
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return load_corpus()[0]["tabletop"]
+
+
+def tried(scene, strength, *violations, text="push the red ball to the right"):
+    plan = plan_instruction(scene, text, strength=strength).plan
+    return Tried(plan, list(violations), [v.feedback() for v in violations], Repair(strength))
+
+
+def left_frame(oid="ball_0", x=650.0, y=300.0):
+    return Violation(
+        check="left_frame",
+        object_id=oid,
+        frame=30,
+        observed=f"({x}, {y}) px",
+        allowed="0..640 x 0..480 px",
+        hint="words that do not matter",
+    )
+
+
+def short(oid="ball_0", got=10.0, want=40.0):
+    return Violation(check="direction", object_id=oid, observed=got, allowed=f">= {want:g} px along (1.00, 0.00, 0.00)")
+
+
+def test_bisects_between_too_weak_and_too_strong(scene):
+    turn = Turn(
+        scene, "push the red ball to the right", 3, [tried(scene, 1.0, left_frame()), tried(scene, 0.25, short())]
+    )
+    assert repair(turn).strength == pytest.approx((1.0 * 0.25) ** 0.5)
+
+
+def test_a_shortfall_grows_by_the_missing_distance(scene):
+    # a slide covers d ~ v^2: 10 px of 40 wanted -> sqrt(4) = 2, with a 1.2 margin (capped at 3)
+    nxt = repair(Turn(scene, "push the red ball to the right", 2, [tried(scene, 1.0, short(got=10.0, want=40.0))]))
+    assert nxt.strength == pytest.approx(min(3.0, 1.2 * 2.0))
+    nxt = repair(Turn(scene, "push the red ball to the right", 2, [tried(scene, 1.0, short(got=30.0, want=33.0))]))
+    assert nxt.strength == pytest.approx(1.2 * (33 / 30) ** 0.5)
+
+
+def test_an_overshoot_shrinks(scene):
+    nxt = repair(Turn(scene, "push the red ball to the right", 2, [tried(scene, 1.0, left_frame())]))
+    assert nxt.strength == pytest.approx(0.55)
+
+
+def test_the_check_decides_not_the_message(scene):
+    # the same numbers under a message that starts with another check's name
+    v = short()
+    v.hint = "left_frame explosion: this text is not read"
+    assert repair(Turn(scene, "x", 2, [tried(scene, 1.0, v)])).strength > 1.0
+
+
+def test_a_dropped_thing_may_fall_out_below_but_a_push_is_turned_down(scene):
+    drop = tried(scene, 1.0, left_frame("new_ball", 300.0, 530.0), text="drop a rubber ball on the book")
+    nxt = repair(Turn(scene, "drop a rubber ball on the book", 2, [drop]))
+    assert nxt.allow_leave_frame and nxt.strength == 1.0
+    push = tried(scene, 1.0, left_frame("ball_0", 300.0, 530.0))
+    nxt = repair(Turn(scene, "push the red ball to the right", 2, [push]))
+    assert not nxt.allow_leave_frame and nxt.strength < 1.0
+
+
+def test_sinking_in_doubles_the_substeps(scene):
+    pen = Violation(check="penetration", object_id="ball_0", frame=5, observed=4.0, allowed="<= 1 px")
+    nxt = repair(Turn(scene, "push the red ball to the right", 2, [tried(scene, 1.0, pen)]))
+    assert nxt.substeps == 16
+
+
+def test_schema_problems_start_over(scene):
+    bad = Tried(None, [], [{"loc": "/objects/0/mass_kg", "msg": "too big"}], Repair(1.0))
+    assert repair(Turn(scene, "push the red ball to the right", 2, [bad])) is None
+
+
+def test_solve_speed_steps_then_bisects():
+    assert solve_speed(None, None, 1.0) == 1.0
+    assert solve_speed(0.5, None, 0.5, grow=2.0) == 1.0
+    assert solve_speed(None, 2.0, 2.0) == pytest.approx(1.1)
+    assert solve_speed(1.0, 4.0, 4.0) == pytest.approx(2.0)
+
+
+def test_the_provider_reads_the_scene_object(scene):
+    from physlayer_agent.schema.wire import wire_schema
+
+    prov = OfflineProvider()
+    reply = prov.complete([], wire_schema("plan", "json"), None, turn=Turn(scene, "push the red ball to the right", 1))
+    assert '"task_type":"control"' in reply.text.replace(" ", "")
+    with pytest.raises(Exception, match="Scene object"):
+        prov.complete([], wire_schema("plan", "json"), None)
