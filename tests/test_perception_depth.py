@@ -27,26 +27,19 @@ def moto():
 
 
 def _floor_plane(z: np.ndarray):
-    """The true floor from the ground truth: 1/Z = a*u + b*v + c, fitted by RANSAC below mid-height."""
+    """The true floor from the ground truth: 1/Z = a*u + b*v + c below mid-height, fitted by
+    scikit-learn's RANSACRegressor -- an oracle independent of the code under test."""
+    from sklearn.linear_model import LinearRegression, RANSACRegressor
+
     h, w = z.shape
     ys, xs = np.mgrid[h // 2:h:2, 0:w:2]
     ys, xs = ys.ravel(), xs.ravel()
     zz = z[ys, xs]
     ok = np.isfinite(zz)
     ys, xs, inv = ys[ok], xs[ok], 1 / zz[ok]
-    A = np.c_[xs, ys, np.ones(len(xs))]
-    rng = np.random.default_rng(0)
-    best = None
-    for _ in range(300):
-        pick = rng.choice(len(inv), 3, replace=False)
-        try:
-            c = np.linalg.solve(A[pick], inv[pick])
-        except np.linalg.LinAlgError:
-            continue
-        inl = np.abs(A @ c - inv) < 0.02 * np.median(inv)
-        if best is None or inl.sum() > best.sum():
-            best = inl
-    (a, b, c), *_ = np.linalg.lstsq(A[best], inv[best], rcond=None)
+    fit = RANSACRegressor(LinearRegression(), residual_threshold=0.02 * float(np.median(inv)),
+                          max_trials=300, random_state=0).fit(np.c_[xs, ys], inv)
+    (a, b), c = fit.estimator_.coef_, float(fit.estimator_.intercept_)
     v, u = np.mgrid[0:h, 0:w]
     plane = a * u + b * v + c
     floor = np.isfinite(z) & (np.abs(1 / z - plane) < 0.02 * plane) & (v > h // 2)

@@ -1,5 +1,7 @@
 """Lint and type gate with a baseline: no new finding gets in, old ones may only go away.
 
+Also runs pylint's duplicate-code check on the package, which has no baseline: it is clean.
+
 Runs ``ruff check`` (rules and complexity limit in pyproject.toml) and ``mypy`` (package),
 counts findings per (file, rule) and compares them with ``tools/lint_baseline.json``. A count
 above its baseline fails; a count below it is reported so that the baseline can be tightened
@@ -54,6 +56,17 @@ def mypy_findings() -> tuple[Counter[str], list[str]]:
     return counts, lines
 
 
+def duplicate_blocks() -> list[str]:
+    """pylint's duplicate-code check over the package: no block of six or more lines twice."""
+    out = subprocess.run([sys.executable, "-m", "pylint", "--disable=all", "--enable=duplicate-code",
+                          "--min-similarity-lines=6", "--ignore-imports=yes", "--ignore-signatures=yes",
+                          "--ignore-docstrings=yes", "--ignore-comments=yes", "--score=no", "physlayer_agent"],
+                         cwd=ROOT, capture_output=True, text=True)
+    if out.returncode & 1 or out.returncode & 32:  # fatal / usage error, not findings
+        raise SystemExit(f"pylint failed to run: {out.stderr.strip()[-2000:]}")
+    return [line for line in out.stdout.splitlines() if line.strip()]
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--update", action="store_true", help="rewrite the baseline from today's findings")
@@ -77,9 +90,13 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"       {line}")
     if gone:
         print(f"{sum(gone.values())} baseline findings are fixed: run 'python tools/lint.py --update' to shrink it")
+    dups = duplicate_blocks()
+    if dups:
+        print("NEW  repeated blocks of >= 6 lines in the package (pylint duplicate-code):")
+        print("\n".join(f"       {line}" for line in dups[:200]))
     total = sum(now.values())
     print(f"lint: {total} findings (baseline {sum(base.values())}); {sum(new.values())} new")
-    return 1 if new else 0
+    return 1 if new or dups else 0
 
 
 if __name__ == "__main__":
