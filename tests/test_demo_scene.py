@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from physlayer_agent import demo_scene
-from physlayer_agent.demo_scene import DEMO_TASKS, render_demo_scene
+from physlayer_agent.demo import scene as demo_scene
+from physlayer_agent.demo.scene import DEMO_TASKS, render_demo_scene
 from physlayer_agent.errors import UserError
 
 

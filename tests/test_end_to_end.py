@@ -13,7 +13,7 @@ import pytest
 from conftest import save_rgb
 
 from physlayer_agent.cli import main
-from physlayer_agent.demo_scene import DEMO_TASKS, render_demo_scene
+from physlayer_agent.demo.scene import DEMO_TASKS, render_demo_scene
 from physlayer_agent.schema import CheckReport, Trajectory
 
 COFFEE_BOXES = ["cup=175,35,445,300", "spoon=60,250,300,335", "saucer=95,15,535,390"]

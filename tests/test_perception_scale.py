@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from physlayer_agent.demo_scene import render_demo_scene
+from physlayer_agent.demo.scene import render_demo_scene
 from physlayer_agent.materials import typical_height
 from physlayer_agent.perception import AnalyzeOptions, analyze, parse_object_hint
 from physlayer_agent.perception.scale import camera_height_from_sizes

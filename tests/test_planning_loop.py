@@ -15,7 +15,6 @@ from test_planning_providers import INSTRUCTION, script, speed_checks, turns
 
 from physlayer_agent import cli
 from physlayer_agent.planning import Settings, plan_run, plan_scene
-from physlayer_agent.planning.fakes import FakeLLMServer
 from physlayer_agent.planning.loop import parse_reply
 from physlayer_agent.planning.offline import plan_instruction
 from physlayer_agent.planning.providers import get_provider
@@ -24,9 +23,10 @@ from physlayer_agent.planning.providers.replay import ReplayMiss, ReplayProvider
 from physlayer_agent.rundir import RunDir
 from physlayer_agent.schema import AnimationPlan
 from physlayer_agent.schema.validate import validate_plan
+from physlayer_agent.testing.fake_llm import FakeLLMServer
 
 CASSETTES = Path(__file__).parent / "cassettes"
-NOTE = ("Recorded from the loopback fake server (physlayer_agent.planning.fakes) through the real SDK: scripted "
+NOTE = ("Recorded from the loopback fake server (physlayer_agent.testing.fake_llm) through the real SDK: scripted "
         "replies, not a real model. Re-record with PHYSLAYER_RECORD=1 pytest tests/test_planning_loop.py.")
 
 

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from physlayer_agent.render import RenderOptions, frames, prepare
-from physlayer_agent.render.synthetic import Thing, linear_motion, synthetic_inputs
 from physlayer_agent.schema.scene import Light
+from physlayer_agent.testing.synthetic_render import Thing, linear_motion, synthetic_inputs
 
 RED, GREEN, BLUE = (220, 40, 40), (40, 200, 60), (40, 60, 220)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from physlayer_agent.render.quality import flow_warping_error, vbench_flicker
-from physlayer_agent.render.synthetic import backdrop
+from physlayer_agent.testing.synthetic_render import backdrop
 
 
 def test_vbench_flicker_formula():

@@ -26,7 +26,7 @@ def test_sphere_is_lit_on_the_side_facing_the_light():
 
 
 def test_scene_light_is_read_from_the_run_folder(tmp_path):
-    from physlayer_agent.render.synthetic import Thing, synthetic_inputs
+    from physlayer_agent.testing.synthetic_render import Thing, synthetic_inputs
 
     inp = synthetic_inputs([Thing("a", "box", 30.0, 30.0, 10)],
                            light={"direction": {"x": 0.0, "y": 1.0, "z": -0.2}, "ambient": 0.1, "intensity": 0.9})

@@ -66,7 +66,7 @@ class Case:
 
 
 def demo_cases() -> list[Case]:
-    from physlayer_agent.demo_scene import DEMO_TASKS
+    from physlayer_agent.demo.scene import DEMO_TASKS
 
     out = []
     for fr in ("16", "smooth"):
@@ -113,7 +113,7 @@ def all_cases() -> dict[str, Case]:
 def load_photo(name: str, size: int = 512):
     """(RGB uint8 array, --object hints)."""
     if name == "demo":
-        from physlayer_agent.demo_scene import render_demo_scene
+        from physlayer_agent.demo.scene import render_demo_scene
 
         s = render_demo_scene(size)
         return s.image, list(s.hints)
@@ -246,8 +246,8 @@ def objects_scaling(counts, repeat: int) -> list[dict]:
 
     from physlayer_agent.physics import simulate
     from physlayer_agent.render import RenderInputs, RenderOptions, render
-    from physlayer_agent.render.synthetic import backdrop
     from physlayer_agent.rundir import RunDir
+    from physlayer_agent.testing.synthetic_render import backdrop
 
     rows = []
     for n in counts:
@@ -277,7 +277,7 @@ def objects_scaling(counts, repeat: int) -> list[dict]:
 
 
 def frames_cases() -> list[Case]:
-    from physlayer_agent.demo_scene import DEMO_TASKS
+    from physlayer_agent.demo.scene import DEMO_TASKS
 
     t = DEMO_TASKS["control"]
     # 240 frames need 240 steps: frames beyond steps + 1 are refused (there are no more states)
@@ -286,7 +286,7 @@ def frames_cases() -> list[Case]:
 
 
 def size_cases() -> list[Case]:
-    from physlayer_agent.demo_scene import DEMO_TASKS
+    from physlayer_agent.demo.scene import DEMO_TASKS
 
     t = DEMO_TASKS["control"]
     return [Case(f"size-{s}", "demo", t.instruction, t.expect, {"frames": 16}, size=s, render_size=s) for s in (256, 512, 1024)]

@@ -1,6 +1,6 @@
 """physlayer demo: the README's main job -- one built-in scene, one instruction per task type.
 
-The scene is rendered at run time (physlayer_agent.demo_scene: a table top with a book, a
+The scene is rendered at run time (physlayer_agent.demo.scene: a table top with a book, a
 mug standing on it and a ball), so the project ships no photo. Each task runs the whole
 loop on the embedded defaults and writes to ./physlayer-demo/<task>/.
 """
@@ -28,7 +28,7 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..demo_scene import DEMO_TASKS, render_demo_scene
+    from ..demo import DEMO_TASKS, render_demo_scene
     from ..errors import PhysicsCheckFailed
     from ..perception import AnalyzeOptions, parse_object_hint
     from ..pipeline import animate

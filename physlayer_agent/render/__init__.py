@@ -9,7 +9,7 @@ build Scene, Trajectory and arrays directly); ``frames(inputs)`` just yields the
 frames. Modules, one idea each: ``inputs`` (load + check), ``cutout`` (layers at the output
 size), ``placement`` (per-frame warps, order, holes, shadows), ``relight``, ``shadows``,
 ``compose`` (OpenCV), ``torch_backend`` (batched grid_sample), ``encode``, ``quality``,
-``sheet``; ``synthetic`` builds known scenes for tests and ``tools/bench_render.py``.
+``sheet`` (synthetic inputs for tests live in ``physlayer_agent.testing``).
 """
 
 from __future__ import annotations

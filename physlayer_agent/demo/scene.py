@@ -451,7 +451,7 @@ def render_demo_scene(size: int = BASE_SIZE) -> DemoScene:
     Deterministic: the same size gives the same bytes. The first call per size takes about
     a second on 2 cores at 512 px; later ones copy a cached render.
     """
-    from .errors import UserError
+    from ..errors import UserError
 
     if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or not 64 <= int(size) <= 4096:
         raise UserError(f"demo scene size must be an integer from 64 to 4096, got {size!r}")
