@@ -38,11 +38,30 @@ def short(oid="ball_0", got=10.0, want=40.0):
     return Violation(check="direction", object_id=oid, observed=got, allowed=f">= {want:g} px along (1.00, 0.00, 0.00)")
 
 
-def test_bisects_between_too_weak_and_too_strong(scene):
+def test_solves_from_the_numbers_inside_the_bracket_else_bisects(scene):
+    # too strong at 1.0, too weak at 0.25 having covered 10 of 40 px: d ~ v^2 gives 0.25 * 1.2 * 2
     turn = Turn(
         scene, "push the red ball to the right", 3, [tried(scene, 1.0, left_frame()), tried(scene, 0.25, short())]
     )
+    assert repair(turn).strength == pytest.approx(0.6)
+    # 1 px of 40 would ask for more than the known overshoot: bisect instead
+    turn = Turn(
+        scene,
+        "push the red ball to the right",
+        3,
+        [tried(scene, 1.0, left_frame()), tried(scene, 0.25, short(got=1.0))],
+    )
     assert repair(turn).strength == pytest.approx((1.0 * 0.25) ** 0.5)
+
+
+def test_an_overshoot_is_solved_from_where_and_when_it_left(scene):
+    # pushed at strength 2, the ball left the picture: its exit point and frame give its
+    # deceleration, and d ~ v^2 the factor that stops it where the planner meant
+    t = tried(scene, 2.0, left_frame(x=641.0, y=330.0))
+    res = plan_instruction(scene, "push the red ball to the right", strength=2.0)
+    t.raw.travel = res.travel
+    nxt = repair(Turn(scene, "push the red ball to the right", 2, [t]))
+    assert 0.3 < nxt.strength < 2.0
 
 
 def test_a_shortfall_grows_by_the_missing_distance(scene):

@@ -55,11 +55,19 @@ class PlanResult:
 
     def to_dict(self) -> dict[str, Any]:
         return {
-            "status": self.status, "attempts": self.attempts, "provider": self.provider, "model": self.model,
-            "simulated": self.simulated, "unsupported": self.unsupported, "reason": self.reason,
-            "task_type": self.plan.task_type if self.plan else None, "targets": self.plan.targets if self.plan else [],
-            "checks_passed": self.report.passed if self.report else None, "problems": self.problems,
-            "usage": self.usage.to_dict(), "plan": str(self.plan_path) if self.plan_path else None,
+            "status": self.status,
+            "attempts": self.attempts,
+            "provider": self.provider,
+            "model": self.model,
+            "simulated": self.simulated,
+            "unsupported": self.unsupported,
+            "reason": self.reason,
+            "task_type": self.plan.task_type if self.plan else None,
+            "targets": self.plan.targets if self.plan else [],
+            "checks_passed": self.report.passed if self.report else None,
+            "problems": self.problems,
+            "usage": self.usage.to_dict(),
+            "plan": str(self.plan_path) if self.plan_path else None,
             "transcript": str(self.transcript) if self.transcript else None,
         }
 
@@ -78,7 +86,7 @@ def _check_instruction(instruction: str) -> str:
         raise UserError(f"instruction must be text, got {type(instruction).__name__}")
     text = " ".join(instruction.split())
     if not text:
-        raise UserError("instruction is empty; say what should happen, e.g. \"push the cup to the left\"")
+        raise UserError('instruction is empty; say what should happen, e.g. "push the cup to the left"')
     if len(text) > MAX_INSTRUCTION:
         raise UserError(f"instruction is {len(text)} characters; allowed: at most {MAX_INSTRUCTION}")
     return text
@@ -100,8 +108,10 @@ def _check_overrides(overrides: dict[str, Any]) -> None:
     except ValidationError as e:
         err = e.errors()[0]
         if err["loc"] and err["loc"][0] == "steps" and "steps" not in overrides:  # raised for the frames
-            raise UserError(f"simulation.frames={overrides.get('frames')!r}: needs as many steps, and steps are "
-                            f"at most {SimSettings.model_fields['steps'].metadata[-1].le}") from None
+            raise UserError(
+                f"simulation.frames={overrides.get('frames')!r}: needs as many steps, and steps are "
+                f"at most {SimSettings.model_fields['steps'].metadata[-1].le}"
+            ) from None
         where = f"simulation.{err['loc'][0]}={err.get('input')!r}" if err["loc"] else "simulation"
         raise UserError(f"{where}: {err['msg'].removeprefix('Value error, ')}") from None
 
@@ -132,15 +142,26 @@ def plan_scene(
     if not 1 <= int(max_attempts) <= 20:
         raise UserError(f"--max-attempts {max_attempts} is outside 1 to 20")
     prov = _provider(provider)
-    settings = replace(settings or Settings(), **({"model": model} if model else {}), **({"base_url": base_url} if base_url else {}))
+    settings = replace(
+        settings or Settings(), **({"model": model} if model else {}), **({"base_url": base_url} if base_url else {})
+    )
     budget = replace(budget or Budget(), max_attempts=int(max_attempts))
     record(transcript_header(prov, settings, text, budget))
     kw: dict[str, Any] = {"sleep": sleep} if sleep is not None else {}
     if sim_overrides:
         kw["sim_overrides"] = sim_overrides
     out = run_loop(scene, text, prov, settings, budget, simulate, record=record, **kw)
-    record({"event": "end", "status": out.status, "attempts": len(out.attempts), "usage": out.usage.to_dict(),
-            "simulated": out.simulated, "reason": out.reason, "unsupported": out.unsupported})
+    record(
+        {
+            "event": "end",
+            "status": out.status,
+            "attempts": len(out.attempts),
+            "usage": out.usage.to_dict(),
+            "simulated": out.simulated,
+            "reason": out.reason,
+            "unsupported": out.unsupported,
+        }
+    )
     return out, prov, settings
 
 
@@ -182,14 +203,25 @@ def plan_run(
         lines.append(json.dumps(event, default=str, ensure_ascii=False))
         run.write_text("transcript.jsonl", "\n".join(lines) + "\n", stage="plan")
         if progress and event.get("event") == "attempt":
-            progress("plan", min(1.0, event["number"] / max(1, max_attempts)), f"attempt {event['number']}: {event['stage']}")
+            progress(
+                "plan", min(1.0, event["number"] / max(1, max_attempts)), f"attempt {event['number']}: {event['stage']}"
+            )
 
     if note:
         lines.append(json.dumps({"event": "note", "msg": note}))
     try:
         out, prov, settings = plan_scene(
-            scene, text, provider, model, max_attempts, base_url=base_url, settings=settings, budget=budget,
-            simulate=(lambda plan: sim_fn(run, plan)) if sim_fn else None, record=record, sleep=sleep,
+            scene,
+            text,
+            provider,
+            model,
+            max_attempts,
+            base_url=base_url,
+            settings=settings,
+            budget=budget,
+            simulate=(lambda plan: sim_fn(run, plan)) if sim_fn else None,
+            record=record,
+            sleep=sleep,
             sim_overrides=sim_overrides,
         )
     except Exception as e:
@@ -200,8 +232,17 @@ def plan_run(
         # a failed loop still leaves its best attempt beside its trajectory and checks
         plan_path = run.write_json("plan.json", out.plan, stage="plan")
     return PlanResult(
-        status=out.status, plan=out.plan if out.status in ("ok", "failed") else None, attempts=len(out.attempts),
-        unsupported=out.unsupported, report=out.report, problems=out.problems, usage=out.usage,
-        provider=prov.name, model=settings.model or prov.default_model, simulated=out.simulated, reason=out.reason,
-        transcript=run.file("transcript.jsonl"), plan_path=plan_path,
+        status=out.status,
+        plan=out.plan if out.status in ("ok", "failed") else None,
+        attempts=len(out.attempts),
+        unsupported=out.unsupported,
+        report=out.report,
+        problems=out.problems,
+        usage=out.usage,
+        provider=prov.name,
+        model=settings.model or prov.default_model,
+        simulated=out.simulated,
+        reason=out.reason,
+        transcript=run.file("transcript.jsonl"),
+        plan_path=plan_path,
     )

@@ -277,7 +277,7 @@ class Insertion:
         x = min(max(x, 1.0), sv.W - 1.0)
         mods = [m for m in self.np.mods if m not in L.DETERMINERS]
         label = (
-            " ".join([*(m for m in mods if m not in L.SIZES), th.name]).strip()
+            " ".join([*(m for m in mods if m not in L.SIZES and m not in th.name.split()), th.name]).strip()
             if self.cutout is None
             else " ".join([*mods, self.np.noun])
         )

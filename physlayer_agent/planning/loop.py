@@ -133,8 +133,15 @@ def run_loop(
         turn = Turn(scene, instruction, n, list(history))
         reply, tries = _call(provider, messages, wire, settings, budget, n, record, sleep, clock, t0, turn)
         usage = usage + reply.usage
-        att = Attempt(n, messages_hash(messages), "parse", reply.text, usage=reply.usage.to_dict(), feedback_sent=sent,
-                      transport_retries=tries)
+        att = Attempt(
+            n,
+            messages_hash(messages),
+            "parse",
+            reply.text,
+            usage=reply.usage.to_dict(),
+            feedback_sent=sent,
+            transport_retries=tries,
+        )
         attempts.append(att)
         problems, stage, plan = _check(reply.text, scene)
         if plan is not None and sim_overrides:
@@ -178,7 +185,9 @@ def run_loop(
             return outcome("ok", plan=plan)
         history.append(Tried(plan, violations, problems, reply.raw))
         if budget.max_tokens is not None and usage.total > budget.max_tokens:
-            return outcome("budget", reason=f"token budget of {budget.max_tokens} used up ({usage.total}) after attempt {n}")
+            return outcome(
+                "budget", reason=f"token budget of {budget.max_tokens} used up ({usage.total}) after attempt {n}"
+            )
         messages = render_repair(base, reply.text, problems, n, budget.max_attempts, stage)
         sent = len(problems)
     if best is None:
@@ -189,8 +198,11 @@ def run_loop(
     if n_best != last_simulated and simulate is not None:
         _, last_report = simulate(plan)
         last_report.attempt = n_best
-    return outcome("failed", plan=plan,
-                   reason=f"no plan passed after {budget.max_attempts} attempt(s); attempt {n_best} came closest")
+    return outcome(
+        "failed",
+        plan=plan,
+        reason=f"no plan passed after {budget.max_attempts} attempt(s); attempt {n_best} came closest",
+    )
 
 
 def apply_overrides(sim: SimSettings, overrides: dict[str, Any]) -> SimSettings:
@@ -214,8 +226,18 @@ def _check(text: str, scene: Scene) -> tuple[list[dict[str, Any]], str, Animatio
         data = parse_reply(text)
     except (json.JSONDecodeError, ValueError) as e:
         snippet = text.strip()[:80]
-        return [{"loc": "/", "msg": f"reply is not JSON ({getattr(e, 'msg', e)})", "observed": snippet,
-                 "allowed": "one JSON object matching the schema"}], "parse", None
+        return (
+            [
+                {
+                    "loc": "/",
+                    "msg": f"reply is not JSON ({getattr(e, 'msg', e)})",
+                    "observed": snippet,
+                    "allowed": "one JSON object matching the schema",
+                }
+            ],
+            "parse",
+            None,
+        )
     if isinstance(data, dict) and "unsupported" in data and "task_type" not in data:
         return [], "schema", None
     data = normalize_reply(data)
@@ -233,8 +255,15 @@ def _call(provider, messages, wire, settings, budget, n, record, sleep, clock, t
         except TransportError as e:
             out_of_time = budget.max_wall_s is not None and clock() - t0 + delay > budget.max_wall_s
             last = k == budget.transport_retries or out_of_time
-            record({"event": "transport_error", "attempt": n, "try": k + 1, "error": str(e)[:300],
-                    "wait_s": None if last else delay})
+            record(
+                {
+                    "event": "transport_error",
+                    "attempt": n,
+                    "try": k + 1,
+                    "error": str(e)[:300],
+                    "wait_s": None if last else delay,
+                }
+            )
             if last:
                 raise TransportError(f"{provider.name}: gave up after {k + 1} tries: {e}") from e
             sleep(delay)
@@ -243,6 +272,14 @@ def _call(provider, messages, wire, settings, budget, n, record, sleep, clock, t
 
 
 def transcript_header(provider: Provider, settings: Settings, instruction: str, budget: Budget) -> dict[str, Any]:
-    return {"event": "start", "provider": provider.name, "model": settings.model or provider.default_model,
-            "wire": provider.wire_provider, "prompt_version": PROMPT_VERSION, "instruction": instruction,
-            "sampling": settings.sampling(), "budget": asdict(budget), "time": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+    return {
+        "event": "start",
+        "provider": provider.name,
+        "model": settings.model or provider.default_model,
+        "wire": provider.wire_provider,
+        "prompt_version": PROMPT_VERSION,
+        "instruction": instruction,
+        "sampling": settings.sampling(),
+        "budget": asdict(budget),
+        "time": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }

@@ -35,6 +35,7 @@ __all__ = ["build_control"]
 
 THROW_S = 0.2  # a throw is a push held for a fifth of a second
 LAUNCH_S = 2.0  # a launch burns for two seconds
+HOLD_S = 1.0  # a steady push when something is in the way
 Vec3 = tuple[float, float, float]
 _LEAVE_WORDS = (
     "out of the picture",
@@ -133,6 +134,7 @@ class Motion:
         self.d, self.aim = d, aim
         self.sup = S.support_of(pl.sv, o)
         travel = self._travel(d, how, aim)
+        pl.travel[o.id] = travel
         if mode == "bounce":
             self.p.elasticity = max(self.p.elasticity, 0.8)
         v = self._push(d, travel, aim) if mode not in ("spin", "drop") else (0.0, 0.0, 0.0)
@@ -179,7 +181,18 @@ class Motion:
         if self.leave_asked:
             return vis
         room = S.room_ahead(sv, o, ux, uy, self.sup if self.side and abs(uy) < 0.5 else None, stay_on=True)
+        gap = self._clear_ahead(ux, uy, room)
+        if gap is not None and gap >= 0.5 * min(o.w, o.h):
+            room = gap  # stop before the next thing rather than knock it over (an adjacent one gets pushed)
+        elif gap is not None:
+            self.pl.blocked.add(o.id)  # something touches it on that side: a shove may not do
         return max(min(vis, 0.8 * room), min(vis, 4.0))
+
+    def _clear_ahead(self, ux: float, uy: float, reach: float) -> float | None:
+        """Pixels to the nearest object of the same layer in the way, if any."""
+        o = self.o
+        ahead = [u for u in self.pl.sv.objects if u is not o and u.layer == o.layer and _in_path(o, u, ux, uy, reach)]
+        return min((self._gap(u) for u in ahead), default=None)
 
     def _gap(self, aim: Obj) -> float:
         """Pixels from the object's surface to the aimed one's along the line between them."""
@@ -227,6 +240,8 @@ class Motion:
         v = S.slide_speed(mu, d_m)
         if self.leave_asked:  # a kick sends it on its way: it should cross the picture in about a second
             v = max(v, d_m / 1.0)
+        if self.pl.hold and not self.leave_asked:
+            return self._held(ux, uy, d_m, mu)
         v *= k
         vx, vy = v * ux, (v * uy if not self.side else 0.0)
         if braked and not self.leaves and not self.leave_asked:
@@ -234,6 +249,9 @@ class Motion:
             if aim is not None:  # keep its speed for the contact: brake only until it gets there
                 until = _time_to(v, mu, self._gap(aim) / self.ppm)
             force, dur = S.brake(self.p.mass_kg, mu, (vx, vy), until)
+            end = S.animation_s() - 3 * SimSettings().dt
+            rests = until is None and dur <= end
+            dur = min(dur, end)
             if dur > 0:
                 self.actions.append(
                     Action(
@@ -243,7 +261,50 @@ class Motion:
                         duration_s=round(dur, 4),
                     )
                 )
+            if rests and dur > 0:
+                # at rest, static friction holds it: the brake, applied in whole sub-steps,
+                # would otherwise leave a creep backwards that nothing stops in a top view
+                self._rest_at(dur)
         return vx, vy
+
+    def _rest_at(self, t: float) -> None:
+        """Velocity and spin set to zero two sub-steps after the brake ends (after its last
+        sub-step, whatever the sub-step count a repair chooses)."""
+        o = self.o
+        sim = SimSettings()
+        t = round(min(t + 2 * sim.dt / sim.substeps, S.animation_s(sim) - sim.dt), 4)
+        self.actions.append(Action(object_id=o.id, kind=ActionKind.velocity, vector=V3(x=0.0, y=0.0, z=0.0), start_s=t))
+        if rolls(o) and self.side:
+            self.actions.append(Action(object_id=o.id, kind=ActionKind.spin, amount=0.0, start_s=t))
+
+    def _held(self, ux: float, uy: float, d_m: float, mu: float) -> tuple[float, float]:
+        """Something is in the way: push steadily, as a hand would, with a force that moves
+        the object and what lies ahead of it d_m in HOLD_S (their friction plus the
+        acceleration), then let friction stop them."""
+        o, k, sv = self.o, self.pl.strength, self.pl.sv
+        ahead = [
+            u
+            for u in sv.objects
+            if u is not o and u.layer == o.layer and u.movable and _in_path(o, u, ux, uy, d_m * self.ppm)
+        ]
+        loads = [(self.p.mass_kg, mu)]
+        for u in ahead:
+            pu = self.pl.physics(u)
+            loads.append((pu.mass_kg, pu.friction * mu / max(self.p.friction, 1e-3)))
+        total = sum(m for m, _ in loads)
+        f = (sum(m * mu_u * S.G for m, mu_u in loads) + total * d_m / HOLD_S**2) * k
+        fx, fy = f * ux, (f * uy if not self.side else 0.0)
+        self.actions.append(
+            Action(
+                object_id=o.id,
+                kind=ActionKind.force,
+                vector=V3(x=round(_clip(fx, 1e4), 4), y=round(_clip(fy, 1e4), 4), z=0.0),
+                duration_s=HOLD_S,
+            )
+        )
+        if not self.side:
+            self._rest_at(HOLD_S)
+        return 0.0, 0.0
 
     def _thrust(self, ux: float, uy: float, d_m: float, aim: Obj | None) -> Vec3:
         """A throw or a launch: a force held over time (not one kick)."""
@@ -327,6 +388,14 @@ class Motion:
             )
         if aim is not None:
             self.expectations.append(Expectation(kind=ExpectKind.collides, object_id=o.id, other_id=aim.id))
+
+
+def _in_path(o: Obj, u: Obj, ux: float, uy: float, reach: float) -> bool:
+    """Whether ``u`` lies in the band ``o`` sweeps moving ``reach`` px along (ux, uy)."""
+    x0, y0, x1, y1 = o.box
+    sx0, sx1 = min(x0, x0 + ux * reach), max(x1, x1 + ux * reach)
+    sy0, sy1 = min(y0, y0 + uy * reach), max(y1, y1 + uy * reach)
+    return u.box[0] < sx1 and u.box[2] > sx0 and u.box[1] < sy1 - 0.1 * o.h and u.box[3] > sy0 + 0.1 * o.h
 
 
 def _time_to(v: float, mu: float, gap_m: float) -> float | None:

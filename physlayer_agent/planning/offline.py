@@ -36,16 +36,22 @@ class OfflineResult:
     plan: AnimationPlan | None = None
     unsupported: str | None = None
     notes: list[str] = field(default_factory=list)
+    travel: dict[str, float] = field(default_factory=dict)  # px each driven object should travel
+    blocked: set[str] = field(default_factory=set)  # driven objects with something right in their way
 
     @property
     def ok(self) -> bool:
         return self.plan is not None
 
 
-def plan_instruction(scene: Scene, instruction: str, strength: float = 1.0) -> OfflineResult:
-    """Plan one instruction. ``strength`` scales every speed and force (the repair turns it)."""
+def plan_instruction(scene: Scene, instruction: str, strength: float = 1.0, hold: bool = False) -> OfflineResult:
+    """Plan one instruction. ``strength`` scales every speed and force; ``hold`` pushes
+    steadily instead of with one shove (the repair turns both)."""
     try:
-        return Planner(view_of(scene), instruction, strength).run()
+        pl = Planner(view_of(scene), instruction, strength, hold)
+        res = pl.run()
+        res.travel, res.blocked = dict(pl.travel), set(pl.blocked)
+        return res
     except Unsupported as e:
         return OfflineResult(unsupported=str(e))
 
@@ -54,10 +60,13 @@ Vec3 = tuple[float, float, float]
 
 
 class Planner:
-    def __init__(self, sv: SceneView, instruction: str, strength: float = 1.0):
+    def __init__(self, sv: SceneView, instruction: str, strength: float = 1.0, hold: bool = False):
         self.sv = sv
         self.text = instruction.strip()
         self.strength = strength
+        self.hold = hold
+        self.travel: dict[str, float] = {}
+        self.blocked: set[str] = set()  # driven objects with something right in their way
         self.p = Parser(self.text, sv.is_noun)
         self.t = self.p.t
         self.resolver = Resolver(sv)

@@ -80,7 +80,12 @@ def scene_summary(scene: Scene) -> dict[str, Any]:
                 d[key] = getattr(o, key)
         objs.append(d)
     supports = [
-        {"id": s.id, "kind": s.kind, "from": [_r(s.segment.a.x), _r(s.segment.a.y)], "to": [_r(s.segment.b.x), _r(s.segment.b.y)]}
+        {
+            "id": s.id,
+            "kind": s.kind,
+            "from": [_r(s.segment.a.x), _r(s.segment.a.y)],
+            "to": [_r(s.segment.b.x), _r(s.segment.b.y)],
+        }
         for s in scene.supports
     ]
     return {
@@ -90,7 +95,10 @@ def scene_summary(scene: Scene) -> dict[str, Any]:
         "depth_units": scene.depth_units,
         "objects": objs,
         "supports": supports,
-        "layers": [{"index": l.index, "depth": [_r(l.depth_min), _r(l.depth_max)], "objects": l.object_ids} for l in scene.layers],
+        "layers": [
+            {"index": l.index, "depth": [_r(l.depth_min), _r(l.depth_max)], "objects": l.object_ids}
+            for l in scene.layers
+        ],
     }
 
 
@@ -101,7 +109,7 @@ def summary_json(summary: dict[str, Any]) -> str:
         comma = "," if i < len(summary) - 1 else ""
         if isinstance(v, list) and v:
             items = ",\n".join("  " + json.dumps(x, ensure_ascii=False) for x in v)
-            lines.append(f' {json.dumps(k)}: [\n{items}\n ]{comma}')
+            lines.append(f" {json.dumps(k)}: [\n{items}\n ]{comma}")
         else:
             lines.append(f" {json.dumps(k)}: {json.dumps(v, ensure_ascii=False)}{comma}")
     return "{\n" + "\n".join(lines) + "\n}"
@@ -133,7 +141,9 @@ def render_messages(scene: Scene, instruction: str, wire: WireSchema) -> list[Me
         steps=sim.steps,
         dt=_r(sim.dt),
         view=scene.view,
-        gravity_note="gravity pulls down the image" if scene.view == "side" else "seen from above, no gravity in the image plane",
+        gravity_note="gravity pulls down the image"
+        if scene.view == "side"
+        else "seen from above, no gravity in the image plane",
         schema_block=schema_block,
     )
     user = template("scene").substitute(
@@ -145,7 +155,12 @@ def render_messages(scene: Scene, instruction: str, wire: WireSchema) -> list[Me
 
 
 def render_repair(
-    base: list[Message], last_reply: str, problems: Iterable[dict[str, Any]], attempt: int, max_attempts: int, stage: str
+    base: list[Message],
+    last_reply: str,
+    problems: Iterable[dict[str, Any]],
+    attempt: int,
+    max_attempts: int,
+    stage: str,
 ) -> list[Message]:
     """Base prompt + the last reply + its problems; never the whole history."""
     probs = list(problems)

@@ -13,9 +13,10 @@ bounces out under the picture is allowed to.
 from __future__ import annotations
 
 import json
+import math
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from ...schema.checks import CheckName, Violation
@@ -36,16 +37,20 @@ OVERSHOOT = {
     CheckName.non_finite,
 }
 SHORTFALL = {CheckName.direction, CheckName.falls, CheckName.collision}
-MAX_GROW = 3.0
+MAX_GROW = 8.0
 
 
 @dataclass
 class Repair:
-    """How an attempt was made: the speed factor and the settings a repair changed."""
+    """How an attempt was made: the speed factor, the settings a repair changed, and the
+    travel (px) the planner meant for each driven object."""
 
     strength: float = 1.0
     substeps: int | None = None
     allow_leave_frame: bool = False
+    hold: bool = False  # push steadily: something is in the way
+    travel: dict[str, float] = field(default_factory=dict)
+    blocked: set[str] = field(default_factory=set)
 
 
 def _point(observed: Any) -> tuple[float, float] | None:
@@ -63,6 +68,19 @@ def _driven(plan: AnimationPlan) -> set[str]:
     return ids | {o.object_id for o in plan.objects if o.initial_velocity.norm() > 0}
 
 
+def _speed(plan: AnimationPlan, oid: str) -> float:
+    for a in plan.control.actions if plan.control else []:
+        if a.object_id == oid and a.kind == "velocity" and a.start_s == 0:
+            return math.hypot(a.vector.x, a.vector.y)
+    return 0.0
+
+
+def _frame_time(plan: AnimationPlan, frame: int) -> float:
+    sim = plan.simulation
+    per = 1.0 if not sim.frames else sim.steps / max(1, sim.frames - 1)
+    return frame * per * sim.dt
+
+
 def _falls_out_below(v: Violation, plan: AnimationPlan, height: int) -> bool:
     """Dropped (no push of its own), it bounces off and falls out under the picture: that is
     what gravity does, not an overshoot to turn down."""
@@ -77,21 +95,87 @@ def _falls_out_below(v: Violation, plan: AnimationPlan, height: int) -> bool:
     )
 
 
-def _verdict(tried: Tried, height: int) -> tuple[str | None, float]:
-    """('over' | 'under' | None, suggested growth) of one attempt from its violations."""
-    over = [v for v in tried.violations if v.check in OVERSHOOT and not _falls_out_below(v, tried.plan, height)]
+def _overshoot(v: Violation, t: Tried, scene: Any) -> float | None:
+    """The speed factor that stops a driven object where the planner meant, from where and
+    when it left the picture: it covered D in t_e from speed u, so it decelerated at
+    a = 2(u t_e - D)/t_e^2 and would have gone u^2/2a; distance goes as speed squared."""
+    p, oid = _point(v.observed), v.object_id
+    if v.check != CheckName.left_frame or p is None or v.frame is None or oid is None or oid not in scene.object_ids:
+        return None
+    u, ppm, travel = _speed(t.plan, oid), t.plan.simulation.px_per_m or 1.0, t.raw.travel.get(oid)
+    te = _frame_time(t.plan, v.frame)
+    c = scene.object(oid).centroid
+    if u <= 0 or te <= 0 or not travel:
+        return None
+    a = 2 * (u * te - math.hypot(p[0] - c.x, p[1] - c.y) / ppm) / te**2
+    if a < 0.05:
+        return None
+    return t.raw.strength * 0.9 * math.sqrt(travel / ppm / (u * u / (2 * a)))
+
+
+def _shortfall(v: Violation, strength: float) -> float | None:
+    """The speed factor for the missing distance of a direction shortfall (d ~ v^2), with a
+    margin; None when it hardly moved (the numbers say nothing then)."""
+    want, got = _wanted(v), v.observed
+    if v.check != CheckName.direction or want is None or not isinstance(got, (int, float)) or got <= 0.5:
+        return None
+    return strength * min(MAX_GROW, max(1.2, 1.2 * (want / got) ** 0.5))
+
+
+def _verdict(t: Tried, scene: Any) -> tuple[str | None, float | None]:
+    """('over' | 'under' | None, the speed factor its numbers suggest) of one attempt."""
+    height = scene.image.height
+    over = [v for v in t.violations if v.check in OVERSHOOT and not _falls_out_below(v, t.plan, height)]
     if over:
-        return "over", 1.0
-    under = [v for v in tried.violations if v.check in SHORTFALL]
+        ests = [e for v in over if (e := _overshoot(v, t, scene)) is not None]
+        return "over", min(ests) if ests else None
+    under = [v for v in t.violations if v.check in SHORTFALL]
     if not under:
-        return None, 1.0
-    grow = 1.8
-    for v in under:
-        want, got = _wanted(v), v.observed
-        if want is not None and isinstance(got, (int, float)) and got > 0.5:
-            # a slide covers d ~ v^2: the speed factor for the missing distance, with a margin
-            grow = max(min(MAX_GROW, 1.2 * (want / got) ** 0.5), 1.2)
-    return "under", grow
+        return None, None
+    ests = [e for v in under if (e := _shortfall(v, t.raw.strength)) is not None]
+    return "under", max(ests) if ests else None
+
+
+def _blocked(tried: list[Tried], scene: Any) -> bool:
+    """Two shortfalls in a row where the stronger push got no farther than speed^2 predicts
+    by half: something is in the way (a shove cannot move it; a steady push can)."""
+    if len(tried) < 2:
+        return False
+    (a, b), (va, _), (vb, _) = tried[-2:], _verdict(tried[-2], scene), _verdict(tried[-1], scene)
+    if va != "under" or vb != "under" or b.raw.strength <= a.raw.strength:
+        return False
+
+    def got(t: Tried) -> float:
+        return max(
+            [
+                float(v.observed)
+                for v in t.violations
+                if v.check == CheckName.direction and isinstance(v.observed, (int, float))
+            ]
+            or [0.0]
+        )
+
+    return got(b) < 0.5 * max(got(a), 0.5) * (b.raw.strength / a.raw.strength) ** 2
+
+
+def _next_strength(tried: list[Tried], scene: Any, cur: float) -> float:
+    lo = hi = None
+    for t in tried:
+        verdict, _ = _verdict(t, scene)
+        if verdict == "over":
+            hi = t.raw.strength if hi is None else min(hi, t.raw.strength)
+        elif verdict == "under":
+            lo = t.raw.strength if lo is None else max(lo, t.raw.strength)
+    if lo is not None and hi is not None and lo >= hi:
+        lo = None  # contradictory (a bystander overshot at a weaker push): trust the overshoot
+    verdict, est = _verdict(tried[-1], scene)
+    if est is not None and (lo is None or est > lo) and (hi is None or est < hi):
+        return est  # solved from the violation's numbers, inside the known bracket
+    if verdict == "under" and hi is None and cur < 1.0:
+        return max(1.0, cur * 1.8)  # it hardly moved: back to the physics estimate first
+    if verdict == "over" and lo is None and cur > 1.0:
+        return min(1.0, cur * 0.55)
+    return solve_speed(lo, hi, cur)
 
 
 def repair(turn: Turn) -> Repair | None:
@@ -100,32 +184,24 @@ def repair(turn: Turn) -> Repair | None:
     tried = [t for t in turn.history if isinstance(t.raw, Repair) and t.plan is not None]
     if not tried or not tried[-1].violations:
         return None
-    height = turn.scene.image.height
-    last, cur = tried[-1], tried[-1].raw
-    nxt = Repair(cur.strength, cur.substeps, cur.allow_leave_frame)
-    if (
-        any(_falls_out_below(v, last.plan, height) for v in last.violations)
-        and not last.plan.simulation.allow_leave_frame
-    ):
+    scene, last = turn.scene, tried[-1]
+    cur = last.raw
+    nxt = Repair(cur.strength, cur.substeps, cur.allow_leave_frame, cur.hold)
+    if any(_falls_out_below(v, last.plan, scene.image.height) for v in last.violations):
         nxt.allow_leave_frame = True
     if any(v.check == CheckName.penetration for v in last.violations):
         nxt.substeps = min(64, (cur.substeps or last.plan.simulation.substeps) * 2)
-    lo = hi = None
-    grow = 1.8
-    for t in tried:
-        verdict, g = _verdict(t, height)
-        if verdict == "over":
-            hi = t.raw.strength if hi is None else min(hi, t.raw.strength)
-        elif verdict == "under":
-            lo = t.raw.strength if lo is None else max(lo, t.raw.strength)
-            if t is last:
-                grow = g
-    if lo is not None and hi is not None and lo >= hi:
-        lo = None  # contradictory (a bystander overshot at a weaker push): trust the overshoot
-    verdict, _ = _verdict(last, height)
-    if verdict is not None:
-        nxt.strength = solve_speed(lo, hi, cur.strength, grow=grow)
-    if (nxt.strength, nxt.substeps, nxt.allow_leave_frame) == (cur.strength, cur.substeps, cur.allow_leave_frame):
+    if _verdict(last, scene)[0] is not None:
+        if not cur.hold and _blocked(tried, scene):
+            nxt.hold, nxt.strength = True, 1.0
+        else:
+            nxt.strength = _next_strength(tried, scene, cur.strength)
+    if (nxt.strength, nxt.substeps, nxt.allow_leave_frame, nxt.hold) == (
+        cur.strength,
+        cur.substeps,
+        cur.allow_leave_frame,
+        cur.hold,
+    ):
         return None
     return nxt
 
@@ -165,7 +241,8 @@ class OfflineProvider:
             )
         how = repair(turn) if turn.history else None
         how = how or Repair(self.start_strength)
-        res = plan_instruction(turn.scene, turn.instruction, strength=how.strength)
+        res = plan_instruction(turn.scene, turn.instruction, strength=how.strength, hold=how.hold)
+        how.travel, how.blocked = res.travel, res.blocked
         if res.plan is None:
             return Reply(json.dumps({"unsupported": res.unsupported}), Usage(0, 0), raw=how)
         plan = _apply(res.plan, how) if turn.history else res.plan
