@@ -153,19 +153,24 @@ def test_units_gravity_and_simulation_settings(imported):
     sim = res.plan.simulation
     assert sim.px_per_m == pytest.approx(980 / 9.81)
     assert sim.gravity is True and sim.gravity_m_s2 * sim.px_per_m == pytest.approx(980.0)
-    assert (sim.steps, sim.dt, sim.substeps, sim.frames, sim.size) == (120, 1 / 60, 8, 16, 256)
+    assert (sim.steps, sim.dt, sim.substeps, sim.frames, sim.size) == (120, 1 / 60, 1, 16, 256)
+    assert sim.semantics == "physgen"
     assert res.scene.view == "side"
     assert res.plan.task_type == "control" and res.plan.control.actions == []
 
 
 def test_velocities_and_init_acc_are_converted(imported):
     res, _ = imported
-    box = res.plan.physics_for("toy_box").initial_velocity
+    given = {g.object_id: g for g in res.plan.source_physics}
+    box = given["toy_box"].initial_velocity
     assert (box.x, box.y, box.z) == pytest.approx((-100 / PX_PER_M, 0.0, 0.0))
-    # init_acc is PhysGen's one-off impulse a*m: a velocity change of exactly a.
-    ball = res.plan.physics_for("ball").initial_velocity
+    assert given["toy_box"].angular_velocity == 0.0  # init_velocity alone: no spin
+    # init_acc on a circle: PhysGen's impulse a*m at its centre, a velocity change of exactly a.
+    ball = given["ball"].initial_velocity
     assert (ball.x, ball.y) == pytest.approx((50 / PX_PER_M, -30 / PX_PER_M))
-    still = res.plan.physics_for("toy_box_2").initial_velocity
+    assert given["ball"].angular_velocity == 0.0
+    assert res.plan.physics_for("ball").initial_velocity == ball
+    still = given["toy_box_2"].initial_velocity
     assert (still.x, still.y) == (0.0, 0.0)
     assert res.plan.targets == ["ball", "toy_box"]
 
@@ -185,13 +190,16 @@ def test_masses_scaled_by_one_factor_and_clamping_noted(imported):
     assert report["mass_factor"] == pytest.approx(factor)
     assert report["objects"]["toy_box"]["mass_g"] == pytest.approx(0.002 * 49 * 79)
     assert any("common factor" in n for n in res.notes)
-    # friction 0.05 and elasticity 0.01 are below the paper's ranges.
+    # friction 0.05 and elasticity 0.01 are below the paper's ranges: the scene keeps its own
+    # values (source_physics); objects[] shows what a planner could propose, and a note says so.
+    given = {g.object_id: g for g in res.plan.source_physics}
+    assert (given["toy_box"].friction, given["toy_box"].elasticity) == (0.05, 0.01)
     box = res.plan.physics_for("toy_box")
     assert (box.friction, box.elasticity) == (0.1, 0.1)
-    assert any("toy_box friction 0.05 clamped to 0.1" in n for n in res.notes)
-    assert any("toy_box elasticity 0.01 clamped to 0.1" in n for n in res.notes)
+    assert any("toy_box friction 0.05 kept as PhysGen gives it" in n for n in res.notes)
+    assert any("toy_box elasticity 0.01 kept as PhysGen gives it" in n for n in res.notes)
     ball = res.plan.physics_for("ball")
-    assert (ball.friction, ball.elasticity) == (0.7, 0.8)
+    assert (ball.friction, ball.elasticity) == (0.7, 0.8) == (given["ball"].friction, given["ball"].elasticity)
 
 
 def test_fit_masses_clamps_only_when_the_span_is_too_wide():
@@ -210,11 +218,19 @@ def test_edges_become_supports(imported):
     assert (s.friction, s.elasticity) == (1.0, 0.0)  # PhysGen's ground defaults
 
 
-def test_substeps_one_reproduces_physgen_stepping(scene_dir, tmp_path):
-    res = import_physgen(scene_dir, tmp_path / "run", substeps=1)
-    assert res.plan.simulation.substeps == 1
+def test_substeps_and_semantics_are_options(scene_dir, tmp_path):
+    assert import_physgen(scene_dir, tmp_path / "a").plan.simulation.substeps == 1  # PhysGen's stepping
+    res = import_physgen(scene_dir, tmp_path / "b", substeps=8)
+    assert (res.plan.simulation.substeps, res.plan.simulation.semantics) == (8, "physgen")
+    assert any("8 sub-steps per 1/60 s step (PhysGen takes 1)" in n for n in res.notes)
+    ours = import_physgen(scene_dir, tmp_path / "c", semantics="physlayer")
+    assert (ours.plan.simulation.substeps, ours.plan.simulation.semantics) == (8, "physlayer")
+    assert all(g.primitive is None for g in ours.plan.source_physics)  # shapes traced from the masks
+    assert any("semantics physlayer" in n for n in ours.notes)
     with pytest.raises(UserError, match="substeps"):
         import_physgen(scene_dir, tmp_path / "other", substeps=0)
+    with pytest.raises(UserError, match="semantics"):
+        import_physgen(scene_dir, tmp_path / "other", semantics="bullet")
     assert not (tmp_path / "other").exists()
 
 
@@ -380,7 +396,7 @@ def test_bad_obj_info(tmp_path, change, words):
     ({"num_steps": 0}, ["num_steps", "2 to 20000"]),
     ({"animation_frames": 500}, ["animation_frames", "2 to 120"]),
     ({"edge_list": [[[0, 1]]]}, ["edge_list[0]"]),
-    ({"init_velocity": {3: [6000, 0]}}, ["init_velocity.3", "m/s"]),
+    ({"init_velocity": {3: [2e5, 0]}}, ["init_velocity.3", "m/s", "1000"]),
     ({"init_acc": {1: "fast"}}, ["init_acc.1", "pair"]),
 ])
 def test_bad_settings(tmp_path, over, words):
@@ -445,19 +461,24 @@ def test_cli_bad_input_exits_2(tmp_path, capsys):
 
 
 # -- end to end through our physics ---------------------------------------------------------
-def test_free_fall_matches_physgen_units(tmp_path):
-    """A converted circle under 980 px/s^2 falls 1/2 * 980 * t^2 px (within 2%)."""
-    physics = pytest.importorskip("physlayer_agent.physics")
-    if not hasattr(physics, "simulate_run"):
-        pytest.skip("physics.simulate_run is not available yet")
-    sim = _sim(init_velocity=None, init_acc=None, edge_list=None, num_steps=30, animation_frames=16)
+def test_free_fall_is_physgen_integrator_exactly(tmp_path):
+    """A converted circle under 980 px/s^2, one pymunk step of h = 1/60 s per state from rest:
+    semi-implicit Euler as Chipmunk orders it (position with the old velocity, then the
+    velocity) gives y_n - y_0 = 980 h^2 n (n - 1) / 2 -- PhysGen's lag of g h t / 2 behind
+    1/2 g t^2 included. Frames are the states PhysGen shows: 0, then after step k * (N // F) + 1."""
+    from physlayer_agent.physics import simulate_run
+
+    sim = _sim(init_velocity=None, init_acc=None, edge_list=None, num_steps=64, animation_frames=16)
     sim["obj_info"] = {1: sim["obj_info"][1]}
     d = write_scene(tmp_path / "pg", sim)
     res = import_physgen(d, tmp_path / "run")
-    traj, _ = physics.simulate_run(res.run, res.plan)
+    traj, _ = simulate_run(res.run, res.plan)
     assert traj.px_per_m == pytest.approx(PX_PER_M) and traj.gravity_px_s2 == pytest.approx(980.0)
-    states = [(f.time_s, s) for f in traj.frames for s in f.objects if s.id == "ball"]
-    (t0, first), (t, last) = states[0], states[-1]
-    assert t0 == 0.0 and t > 0.3
-    assert last.y - first.y == pytest.approx(0.5 * 980.0 * t**2, rel=0.02)
-    assert abs(last.x - first.x) < 0.5
+    assert [f.step for f in traj.frames] == [0] + [4 * k + 1 for k in range(1, 16)]
+    y0 = traj.frames[0].objects[0].y
+    h = 1 / 60
+    for f in traj.frames:
+        (ball,) = f.objects
+        n = f.step
+        assert ball.y - y0 == pytest.approx(980.0 * h * h * n * (n - 1) / 2, abs=1e-9)
+        assert ball.x == traj.frames[0].objects[0].x

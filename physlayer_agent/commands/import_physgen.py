@@ -1,4 +1,4 @@
-"""physlayer import-physgen SCENE_DIR -o RUN_DIR [--layers physgen|depth] [--json]"""
+"""physlayer import-physgen SCENE_DIR -o RUN_DIR [--semantics physgen|physlayer] [--substeps N] [--layers physgen|depth] [--json]"""
 
 from __future__ import annotations
 
@@ -19,8 +19,12 @@ def register(sub) -> None:
     p.add_argument("--layers", choices=("physgen", "depth"), default="physgen",
                    help="physgen (default): every object in one layer, colliding with all others, as PhysGen "
                    "simulates; depth: split into depth layers like a photo analysed by 'physlayer analyze'")
-    p.add_argument("--substeps", type=int, default=8, metavar="N",
-                   help="physics sub-steps per 1/60 s step (default 8; 1 = PhysGen's own integrator)")
+    p.add_argument("--semantics", choices=("physgen", "physlayer"), default="physgen",
+                   help="physgen (default): play the scene exactly as PhysGen simulates it (its circle and polygon "
+                   "primitives, the push at the body's local origin with its spin, 1 sub-step, t=0 overlaps left to "
+                   "pymunk); physlayer: our refinements (traced shapes, settled overlaps, 8 sub-steps)")
+    p.add_argument("--substeps", type=int, default=None, metavar="N",
+                   help="physics sub-steps per 1/60 s step (default: 1 with physgen semantics, as PhysGen; 8 with physlayer)")
     p.add_argument("--json", action="store_true", help="print the import report as JSON")
     p.set_defaults(run=run)
 
@@ -28,7 +32,7 @@ def register(sub) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..physgen import import_physgen
 
-    res = import_physgen(args.scene_dir, args.out, layers=args.layers, substeps=args.substeps)
+    res = import_physgen(args.scene_dir, args.out, layers=args.layers, substeps=args.substeps, semantics=args.semantics)
     if args.json:
         print(json.dumps(res.run.read_json("physgen_import.json"), indent=2))
         return 0
@@ -36,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
     view = "side view, gravity on" if sim.gravity else "top view, no gravity"
     print(f"imported {args.scene_dir} -> {res.run.path}")
     print(f"  {len(res.scene.objects)} object(s), {len(res.scene.supports)} edge(s), {view}; "
-          f"{sim.steps} steps of 1/60 s ({sim.substeps} sub-steps), {sim.frames} frames")
+          f"{sim.steps} steps of 1/60 s ({sim.substeps} sub-steps), {sim.frames} frames, {sim.semantics} semantics")
     print("  ids: " + ", ".join(f"{p}->{o}" for p, o in res.id_map.items()))
     for note in res.notes:
         print(f"  note: {note}")

@@ -51,10 +51,21 @@ class Diagnostics:
     touched: set = field(default_factory=set)
 
 
-def sample_steps(steps: int, frames: int | None) -> list[int]:
-    """Steps shown as frames: every one (``frames=None``) or ``frames`` spread uniformly."""
+def sample_steps(steps: int, frames: int | None, physgen: bool = False) -> list[int]:
+    """Steps shown as frames: every one (``frames=None``) or ``frames`` spread uniformly.
+
+    PhysGen's semantics sample as PhysGen does: its history holds the state after each step,
+    frame k > 0 shows ``history[k * (steps // frames)]`` (after step ``k * (steps // frames) + 1``)
+    and frame 0 the photo.
+
+    >>> sample_steps(220, 16, physgen=True)[:4], sample_steps(220, 16)[:4]
+    ([0, 14, 27, 40], [0, 15, 29, 44])
+    """
     if frames is None:
         return list(range(steps + 1))
+    if physgen and steps >= frames:
+        stride = steps // frames
+        return [0] + [k * stride + 1 for k in range(1, frames)]
     return [round(k * steps / (frames - 1)) for k in range(frames)]
 
 
@@ -90,8 +101,9 @@ def run_world(setup: Setup, progress=None) -> tuple[Trajectory, Diagnostics]:
                        units_per_m=setup.units_per_m, horizon_row=scene.camera.horizon_row,
                        slide=scene.view == "side", insert_id=setup.inserted, last_input_s=schedule.last_input_s,
                        input_speed=_input_speeds(setup))
-    world.settle_initial_overlaps()
-    world.ghost_initial_overlaps()
+    if not world.physgen:  # PhysGen leaves shapes that overlap at t=0 to pymunk
+        world.settle_initial_overlaps()
+        world.ghost_initial_overlaps()
     if setup.inserted is not None:
         _place_insert(world, world.bodies[setup.inserted], diag)
     for sb in world.bodies.values():
@@ -104,7 +116,7 @@ def run_world(setup: Setup, progress=None) -> tuple[Trajectory, Diagnostics]:
     world.start(schedule)
     t_built = time.perf_counter()
 
-    wanted = set(sample_steps(sim.steps, sim.frames))
+    wanted = set(sample_steps(sim.steps, sim.frames, world.physgen))
     raw: list[tuple[int, list[tuple]]] = []  # (step, per-body state tuples): models are built after the loop
     slide = diag.slide
     v0 = scene.camera.horizon_row

@@ -35,7 +35,7 @@ from ..errors import InvalidPlan, Problem, UserError
 from ..materials import clamp_mass, guess_material, material
 from ..schema.plan import AnimationPlan
 from ..schema.scene import Scene
-from .shapes import Geometry, shape_from_mask
+from .shapes import Geometry, primitive_geometry, shape_from_mask
 
 __all__ = ["BodySpec", "Setup", "prepare", "load_plan", "MAX_SUBSTEPS_TOTAL"]
 
@@ -105,6 +105,11 @@ def _physics_problems(plan: AnimationPlan, scene: Scene) -> list[Problem]:
                 probs.append(Problem(f"/control/actions/{i}/start_s", "starts after the simulation ends", a.start_s,
                                      f"0 to {end:g} s (steps * dt)", "semantic"))
     removed = set(plan.remove.object_ids) if plan.remove else set()
+    ids = {o.id for o in scene.objects}
+    for i, g in enumerate(plan.source_physics):
+        if g.object_id not in ids:
+            probs.append(Problem(f"/source_physics/{i}/object_id", "no such scene object", g.object_id,
+                                 "an id of scene.json's objects", "semantic"))
     for i, o in enumerate(plan.objects):
         if o.object_id in removed:
             probs.append(Problem(f"/objects/{i}/object_id", "object is removed by the plan and cannot have physics",
@@ -159,11 +164,16 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
     H, W = scene.image.height, scene.image.width
     removed = list(plan.remove.object_ids) if plan.remove else []
     full = {o.id: _mask(masks, o.id, (H, W)) for o in scene.objects}
+    given = {g.object_id: g for g in plan.source_physics}
     bodies: list[BodySpec] = []
     for o in scene.objects:
         if o.id in removed:
             continue
-        geo = shape_from_mask(full[o.id], name=f"masks[{o.id!r}]")
+        g = given.get(o.id)
+        if g is not None and g.primitive is not None:
+            geo = primitive_geometry(full[o.id], g.primitive, name=f"masks[{o.id!r}]")
+        else:
+            geo = shape_from_mask(full[o.id], name=f"masks[{o.id!r}]")
         po = plan.physics_for(o.id)
         if po is not None:
             mass, fr, el = po.mass_kg, po.friction, po.elasticity
@@ -173,6 +183,9 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
             mat = material(o.material or guess_material(o.label))
             mass, fr, el = _default_mass(mat, geo.area, o.depth, scene), mat.friction, mat.elasticity
             vel, om, static = (0.0, 0.0, 0.0), 0.0, not o.movable
+        if g is not None:  # an imported scene's own values, beyond the planner's ranges
+            fr, el, om = g.friction, g.elasticity, g.angular_velocity
+            vel = (g.initial_velocity.x, g.initial_velocity.y, g.initial_velocity.z)
         bodies.append(BodySpec(o.id, "scene", geo, o.depth, o.layer, mass, fr, el, static, vel, om, geo.bottom))
 
     setup_inserted = None

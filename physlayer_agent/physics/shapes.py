@@ -38,7 +38,8 @@ import numpy as np
 
 from ..errors import UserError
 
-__all__ = ["Geometry", "shape_from_mask", "circle_geometry", "box_geometry", "polygon_area", "flat_base", "GRID"]
+__all__ = ["Geometry", "shape_from_mask", "primitive_geometry", "largest_outline", "circle_geometry", "box_geometry",
+           "polygon_area", "flat_base", "GRID"]
 
 GRID = 48  # outline segments across an object (FACTS: a ~48-cell grid covers 97-101 % of the area)
 ROUND = 0.86  # area / enclosing-circle area above which a mask is a circle (a square is 0.64)
@@ -175,6 +176,59 @@ def shape_from_mask(mask: np.ndarray, offset: tuple[float, float] = (0.0, 0.0), 
     if not pieces:
         return box_geometry(ox - 0.5, oy - 0.5, ox + crop.shape[1] - 0.5, oy + crop.shape[0] - 0.5)
     return Geometry("polygon", polygons=pieces, area=area, centroid=(cx, cy), bottom=bottom, radius=radius, skin=0.5)
+
+
+def largest_outline(mask: np.ndarray) -> list[tuple[float, float]]:
+    """The boundary-pixel outline (pixel centres) that covers the most pixels when filled.
+
+    As PhysGen takes it (imantics ``Mask.polygons``: every contour of the mask padded by one
+    pixel, holes included, ``CHAIN_APPROX_SIMPLE``), so its convex hull is PhysGen's polygon."""
+    import cv2
+
+    m = np.asarray(mask).astype(bool).astype(np.uint8)
+    padded = cv2.copyMakeBorder(m, 1, 1, 1, 1, cv2.BORDER_CONSTANT, value=0)
+    contours, _ = cv2.findContours(padded, cv2.RETR_LIST, cv2.CHAIN_APPROX_SIMPLE, offset=(-1, -1))
+    if not contours:
+        raise UserError("the mask is empty (zero area); an object needs at least one pixel")
+    if len(contours) == 1:
+        best = contours[0]
+    else:
+        canvas = np.zeros(m.shape, np.uint8)
+        filled = []
+        for c in contours:
+            canvas[:] = 0
+            cv2.fillPoly(canvas, [c.reshape(-1, 1, 2).astype(np.int32)], 1)
+            filled.append(int(canvas.sum()))
+        best = contours[int(np.argmax(filled))]
+    return [(float(x), float(y)) for x, y in best.reshape(-1, 2)]
+
+
+def primitive_geometry(mask: np.ndarray, primitive: str, name: str = "mask") -> Geometry:
+    """Collision geometry as PhysGen builds a ``primitive``: ``circle`` = the minimum enclosing
+    circle of the largest outline (not the equal-area circle), ``polygon`` = that outline,
+    which pymunk's ``Poly`` turns into its convex hull (no skin: PhysGen's polygons have none).
+    Area, centroid, bottom and radius still describe the mask's own pixels."""
+    import cv2
+
+    m = np.asarray(mask)
+    m = m > (127 if m.dtype == np.uint8 else 0)
+    if not m.any():
+        raise UserError(f"{name}: the mask is empty (zero area); an object needs at least one pixel")
+    area, centroid, bottom, radius = _stats(m, (0.0, 0.0))
+    if primitive == "circle":
+        contours, _ = cv2.findContours(m.astype(np.uint8) * 255, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        (cx, cy), r = cv2.minEnclosingCircle(max(contours, key=cv2.contourArea))
+        g = circle_geometry(float(cx), float(cy), float(r))
+        g.area, g.centroid, g.bottom = area, centroid, bottom
+        return g
+    if primitive != "polygon":
+        raise UserError(f"{name}: primitive {primitive!r}; allowed: circle, polygon")
+    outline = largest_outline(m)
+    if len(outline) < 3 or abs(polygon_area(_hull(outline))) <= 0:
+        x0, y0 = min(p[0] for p in outline), min(p[1] for p in outline)
+        x1, y1 = max(p[0] for p in outline), max(p[1] for p in outline)
+        raise UserError(f"{name}: a polygon needs an outline with area; this mask spans only ({x0:g}, {y0:g})-({x1:g}, {y1:g})")
+    return Geometry("polygon", polygons=[outline], area=area, centroid=centroid, bottom=bottom, radius=radius)
 
 
 def flat_base(crop: np.ndarray, wide: float = 0.5, depth: float = 0.15) -> np.ndarray:

@@ -85,9 +85,15 @@ class World:
         self.contacts = Contacts()
         self.step_index = 0
         self._event_pairs_this_step: set = set()
-        self._add_supports()
+        # PhysGen's semantics: its edges are added after its objects (the solver visits
+        # contacts in insertion order, which a break of touching balls depends on).
+        self.physgen = setup.plan.simulation.semantics == "physgen"
+        if not self.physgen:
+            self._add_supports()
         for spec in setup.bodies:
             self._add_body(spec)
+        if self.physgen:
+            self._add_supports()
         self.space.on_collision(None, None, begin=self._begin, separate=self._separate)
 
     # -- building ----------------------------------------------------------------------
@@ -101,7 +107,9 @@ class World:
                 # The picture's border closes the world only when the plan asks for it
                 # (simulation.bounds), and then as the thick walls below, which nothing tunnels.
                 continue
-            seg = pymunk.Segment(sb, (s.segment.a.x, s.segment.a.y), (s.segment.b.x, s.segment.b.y), max(s.segment.radius, 0.5))
+            # Half a pixel of thickness at least, against tunnelling; PhysGen's edges have none.
+            radius = s.segment.radius if self.physgen else max(s.segment.radius, 0.5)
+            seg = pymunk.Segment(sb, (s.segment.a.x, s.segment.a.y), (s.segment.b.x, s.segment.b.y), radius)
             seg.friction, seg.elasticity = s.friction, s.elasticity
             seg.filter = support_filter(s.layers)
             self.owner[seg] = s.id
@@ -169,8 +177,10 @@ class World:
         acceleration. Chipmunk moves positions with the velocity of the previous sub-step and
         then adds ``a h`` to it, so after n sub-steps ``x = v0 t + 1/2 a t^2 - a h t / 2``;
         starting from ``v0 + a h / 2`` (the velocity at t = h/2: leapfrog) removes the bias,
-        so free fall and projectiles follow 1/2 a t^2 at every sub-step."""
+        so free fall and projectiles follow 1/2 a t^2 at every sub-step. PhysGen's semantics
+        start from ``v0`` itself, as PhysGen does."""
         g = self.setup.gravity_px_s2
+        half = 0.0 if self.physgen else self.h / 2
         for sb in self.bodies.values():
             if sb.spec.static:
                 continue
@@ -178,9 +188,9 @@ class World:
             fx, fy, fz = schedule.force_at_start(sb.spec.id)
             m = sb.spec.mass
             ax, ay = fx * self.ppm / m, g + fy * self.ppm / m
-            sb.body.velocity = (vx * self.ppm + ax * self.h / 2, vy * self.ppm + ay * self.h / 2)
+            sb.body.velocity = (vx * self.ppm + ax * half, vy * self.ppm + ay * half)
             sb.body.angular_velocity = sb.spec.omega
-            sb.depth.set_velocity(vz - fz / m * self.h / 2)
+            sb.depth.set_velocity(vz - fz / m * half)
             sb.depth_active = vz != 0.0 or fz != 0.0
 
     def settle_initial_overlaps(self) -> None:

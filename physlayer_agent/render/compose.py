@@ -136,13 +136,13 @@ def _clusters(rects: list[tuple[int, int, int, int]]) -> list[list[int]]:
 def _compose_one(canvas: Canvas, layers: list[Layer], placement: Placement, ops: FrameOps, cache: _Cache) -> Composed:
     import cv2
 
-    frame = canvas.photo.copy()
     centroids: dict[int, np.ndarray] = {}
     # Every op in drawing order: holes, then shadows, then objects far to near.
     seq = [("hole", layers[i].hole_rect, i) for i in ops.holes] + [("shadow", s.rect, s) for s in ops.shadows] \
         + [("draw", d.rect, d) for d in ops.draws]
     if not seq:  # nothing changed: the photo itself
-        return Composed(ops.index, frame, centroids)
+        return Composed(ops.index, canvas.photo.copy(), centroids)
+    frame = (canvas.photo if canvas.stage is None or not ops.holes else canvas.stage).copy()
     for group in _clusters([r for _, r, _ in seq]):
         # One float working region per group: convert in once, round out once; the per-op
         # arithmetic runs in cv2 on views of it (in place), not in numpy broadcasts.

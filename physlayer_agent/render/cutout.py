@@ -31,6 +31,10 @@ class Canvas:
     photo: np.ndarray  # HxWx3 uint8
     background: np.ndarray  # HxWx3 uint8
     normals: np.ndarray | None  # HxWx3 float32, unit
+    # Where frames with motion start (None: the photo). A scene whose background is "full"
+    # (PhysGen's inpainting also removed shadows and outlines) starts them from the
+    # background outside the objects' masks, as PhysGen composites.
+    stage: np.ndarray | None = None
 
     def to_out(self, x: float, y: float) -> np.ndarray:
         return np.array([(x + 0.5) * self.sx - 0.5, (y + 0.5) * self.sy - 0.5])
@@ -92,8 +96,19 @@ def build_canvas(inputs: RenderInputs, width: int, height: int) -> Canvas:
     if inputs.normals is not None:
         n = _resize(np.asarray(inputs.normals, np.float32), width, height)
         normals = n / np.maximum(np.linalg.norm(n, axis=2, keepdims=True), 1e-6)
-    return Canvas(width, height, width / W, height / H, _resize(inputs.photo, width, height),
-                  _resize(inputs.background, width, height), normals)
+    photo, background = _resize(inputs.photo, width, height), _resize(inputs.background, width, height)
+    return Canvas(width, height, width / W, height / H, photo, background, normals, _stage(inputs, photo, background))
+
+
+def _stage(inputs: RenderInputs, photo: np.ndarray, background: np.ndarray) -> np.ndarray | None:
+    """The full background with every object's photo pixels kept (holes are erased per frame)."""
+    if not inputs.scene.files.background_full:
+        return None
+    h, w = photo.shape[:2]
+    inside = np.zeros((h, w), bool)
+    for m in inputs.masks.values():
+        inside |= _resize((np.asarray(m) > 0).astype(np.uint8) * 255, w, h) > 0
+    return np.where(inside[..., None], photo, background)
 
 
 def _soft_alpha(mask: np.ndarray, sigma: float) -> np.ndarray:

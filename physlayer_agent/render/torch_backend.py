@@ -42,6 +42,7 @@ def compose_torch(canvas: Canvas, layers: list[Layer], placement: Placement, dev
     tt = lambda a: torch.from_numpy(np.ascontiguousarray(a)).to(dev)  # noqa: E731
     with torch.inference_mode():
         photo = tt(canvas.photo).permute(2, 0, 1).float()
+        stage = photo if canvas.stage is None else tt(canvas.stage).permute(2, 0, 1).float()
         bg = tt(canvas.background).permute(2, 0, 1).float()
         premul = {l.index: tt(l.premul).permute(2, 0, 1).contiguous() for l in layers}  # 4,h,w
         holes = {l.index: tt(l.hole) for l in layers if l.hole is not None}
@@ -93,7 +94,7 @@ def compose_torch(canvas: Canvas, layers: list[Layer], placement: Placement, dev
                     if d.inside and mass[b] > 1e-6:
                         cents[(k, j)] = np.array([d.rect[0] + mx[b], d.rect[1] + my[b]])
             for k, ops in enumerate(part):
-                img = photo.clone()
+                img = (stage if ops.holes else photo).clone()
                 for li in ops.holes:
                     x0, y0, x1, y1 = layers[li].hole_rect
                     a = holes[li]

@@ -29,6 +29,10 @@ __all__ = [
     "ExpectKind",
     "Expectation",
     "SimSettings",
+    "Semantics",
+    "SourcePhysics",
+    "SAFE_SPEED",
+    "SAFE_SPIN",
     "AnimationPlan",
 ]
 
@@ -39,6 +43,10 @@ ELASTICITY_RANGE = (0.1, 0.9)
 
 MAX_SPEED = 50.0  # m/s
 MAX_SPIN = 100.0  # rad/s
+# Safety limits for values an imported scene brings (PhysGen's pool break is 59.9 m/s): far
+# beyond anything a scene ships, they only keep non-physical numbers out of the solver.
+SAFE_SPEED = 1000.0  # m/s
+SAFE_SPIN = 1000.0  # rad/s
 ID_PATTERN = r"^[A-Za-z0-9_.-]+$"
 
 
@@ -152,6 +160,35 @@ class Expectation(Model):
     other_id: str | None = Field(default=None, description="For collides: the other object.")
 
 
+class Semantics(StrEnum):
+    physlayer = "physlayer"  # ours: traced shapes, t=0 overlaps settled or ghosted, leapfrog start
+    physgen = "physgen"  # PhysGen's: its primitives, overlaps left to pymunk, plain Euler start, its frame sampling
+
+
+class SourcePhysics(Model):
+    """One object's physics as an imported scene states it, kept as given.
+
+    The paper's ranges bound what a planner may propose; an imported scene (PhysGen's
+    sim.yaml) keeps its own values, bounded only by safety limits."""
+
+    object_id: str = Field(pattern=ID_PATTERN)
+    primitive: str | None = Field(default=None, pattern=r"^(circle|polygon)$",
+                                  description="Collision shape as the source builds it: circle = the mask's minimum enclosing "
+                                  "circle, polygon = the convex hull of its largest outline; null = traced from the mask.")
+    friction: float = Field(ge=0, le=10, description="Coulomb friction coefficient as given, 0 to 10.")
+    elasticity: float = Field(ge=0, le=1, description="Restitution as given, 0 to 1.")
+    initial_velocity: Vec3 = Field(default_factory=Vec3, description=f"m/s at t=0, each component within +-{SAFE_SPEED:g}.")
+    angular_velocity: float = Field(default=0.0, ge=-SAFE_SPIN, le=SAFE_SPIN, description="rad/s at t=0, positive clockwise on screen.")
+
+    @model_validator(mode="after")
+    def _speed(self) -> SourcePhysics:
+        v = self.initial_velocity
+        for axis in ("x", "y", "z"):
+            if abs(getattr(v, axis)) > SAFE_SPEED:
+                raise ValueError(f"initial_velocity.{axis}={getattr(v, axis)} m/s is outside -{SAFE_SPEED:g}..{SAFE_SPEED:g}")
+        return self
+
+
 class SimSettings(Model):
     steps: int = Field(default=160, ge=1, le=20000, description="Simulation steps, 1 to 20000.")
     dt: float = Field(default=1 / 30, gt=0, le=0.1, description="Seconds per step (0 < dt <= 0.1).")
@@ -163,6 +200,8 @@ class SimSettings(Model):
     px_per_m: float | None = Field(default=None, gt=0, le=1e6, description="Scale at the objects' depth; null = from the camera.")
     bounds: bool = Field(default=False, description="Close the frame with walls.")
     allow_leave_frame: bool = Field(default=False, description="True when the instruction wants objects to leave the picture.")
+    semantics: Semantics = Field(default=Semantics.physlayer, description="physlayer (planners): our world; physgen: an imported "
+                                 "PhysGen scene as PhysGen simulates it.")
 
     @field_validator("frames")
     @classmethod
@@ -186,6 +225,9 @@ class AnimationPlan(Model):
     expectations: list[Expectation] = Field(default_factory=list, max_length=64)
     simulation: SimSettings = Field(default_factory=SimSettings)
     rationale: str = Field(default="", max_length=4000, description="One or two sentences: why these choices.")
+    source_physics: list[SourcePhysics] = Field(default_factory=list, max_length=256,
+                                                description="Imported scenes only (planners leave it empty): values the source states, "
+                                                "used by the simulation instead of objects[]' friction, elasticity and initial motion.")
 
     @model_validator(mode="after")
     def _task_matches(self) -> AnimationPlan:
