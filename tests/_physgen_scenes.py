@@ -37,7 +37,7 @@ def _photo(name: str) -> np.ndarray:
         img = getattr(skimage.data, name)()
     h, w = img.shape[:2]
     s = min(h, w)
-    img = img[(h - s) // 2:(h - s) // 2 + s, (w - s) // 2:(w - s) // 2 + s]
+    img = img[(h - s) // 2 : (h - s) // 2 + s, (w - s) // 2 : (w - s) // 2 + s]
     return cv2.resize(np.ascontiguousarray(img[..., :3]), (SIZE, SIZE), interpolation=cv2.INTER_AREA)
 
 
@@ -62,17 +62,43 @@ def _rect(x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
 
 
 def _circle_obj(label: str, mass: float, friction: float, elasticity: float) -> dict:
-    return {"label": label, "mass": mass, "density": None, "friction": friction, "elasticity": elasticity, "primitive": "circle"}
+    return {
+        "label": label,
+        "mass": mass,
+        "density": None,
+        "friction": friction,
+        "elasticity": elasticity,
+        "primitive": "circle",
+    }
 
 
 def _poly_obj(label: str, density: float, friction: float, elasticity: float) -> dict:
-    return {"label": label, "mass": None, "density": density, "friction": friction, "elasticity": elasticity, "primitive": "polygon"}
+    return {
+        "label": label,
+        "mass": None,
+        "density": density,
+        "friction": friction,
+        "elasticity": elasticity,
+        "primitive": "polygon",
+    }
 
 
-def _sim(cat: str, steps: int, gravity: float, edges, obj_info: dict, init_velocity=None, init_acc=None, **extra) -> dict:
-    sim = {"cat": cat, "animation_frames": 16, "size": [SIZE, SIZE], "num_steps": steps, "display": False,
-           "save_snapshot": False, "gravity": gravity, "init_velocity": init_velocity or {}, "init_acc": init_acc,
-           "edge_list": edges, "obj_info": obj_info}
+def _sim(
+    cat: str, steps: int, gravity: float, edges, obj_info: dict, init_velocity=None, init_acc=None, **extra
+) -> dict:
+    sim = {
+        "cat": cat,
+        "animation_frames": 16,
+        "size": [SIZE, SIZE],
+        "num_steps": steps,
+        "display": False,
+        "save_snapshot": False,
+        "gravity": gravity,
+        "init_velocity": init_velocity or {},
+        "init_acc": init_acc,
+        "edge_list": edges,
+        "obj_info": obj_info,
+    }
     sim.update(extra)
     return sim
 
@@ -117,8 +143,16 @@ def car() -> tuple[dict[int, np.ndarray], dict]:
     body |= _disk(325, 289, 13) | _disk(395, 289, 13)
     body[303:] = False
     info = {1: _poly_obj("toy car", 0.003, 0.2, 0.05)}
-    return {1: body}, _sim("car", 100, 980, [[[0, 303], [512, 303]]], info, init_velocity={1: [-400, 0]},
-                           ground_friction=0.9, ground_elasticity=1.0)
+    return {1: body}, _sim(
+        "car",
+        100,
+        980,
+        [[[0, 303], [512, 303]]],
+        info,
+        init_velocity={1: [-400, 0]},
+        ground_friction=0.9,
+        ground_elasticity=1.0,
+    )
 
 
 def balls() -> tuple[dict[int, np.ndarray], dict]:

@@ -52,7 +52,9 @@ def centroid_tracks(res, traj) -> dict[int, np.ndarray]:
     return out
 
 
-def errors(name: str, ref_scene: dict, tmp: Path, substeps: int | None = None, semantics: str = "physgen") -> dict[int, np.ndarray]:
+def errors(
+    name: str, ref_scene: dict, tmp: Path, substeps: int | None = None, semantics: str = "physgen"
+) -> dict[int, np.ndarray]:
     """PhysGen id -> per-step distance (px) between our point and PhysGen's."""
     res, traj = simulate_scene(name, tmp, substeps, semantics)
     ours = centroid_tracks(res, traj)

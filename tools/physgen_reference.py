@@ -76,8 +76,11 @@ def run_physgen(name: str, physgen: Path, python: str, work: Path) -> dict:
     driver = work / "driver.py"
     driver.write_text(DRIVER)
     out = work / f"{name}.json"
-    subprocess.run([python, str(driver), str(folder / "sim.yaml"), str(data), str(work / "outputs"), str(out)],
-                   cwd=physgen / "simulation", check=True)
+    subprocess.run(
+        [python, str(driver), str(folder / "sim.yaml"), str(data), str(work / "outputs"), str(out)],
+        cwd=physgen / "simulation",
+        check=True,
+    )
     return {"folder": folder, **json.loads(out.read_text())}
 
 
@@ -101,21 +104,26 @@ def centroid_tracks(mask: np.ndarray, t0: dict, history: list[dict]) -> dict[str
 def make(args) -> None:
     import cv2
     import yaml
-
     from _physgen_scenes import SCENES
 
     physgen = Path(args.physgen).resolve()
     if not (physgen / "simulation" / "animate.py").is_file():
         sys.exit(f"{physgen}: no simulation/animate.py (give a local copy of PhysGen's repository)")
-    ref: dict = {"source": "stevenlsw/physgen simulation/animate.py, unmodified; see tools/physgen_reference.py",
-                 "point": "initial mask centroid carried by PhysGen's per-step (center, angle)", "scenes": {}}
+    ref: dict = {
+        "source": "stevenlsw/physgen simulation/animate.py, unmodified; see tools/physgen_reference.py",
+        "point": "initial mask centroid carried by PhysGen's per-step (center, angle)",
+        "scenes": {},
+    }
     for name in args.scenes or SCENES:
         with tempfile.TemporaryDirectory() as tmp:
             res = run_physgen(name, physgen, args.python, Path(tmp))
             mask = cv2.imread(str(res["folder"] / "mask.png"), cv2.IMREAD_UNCHANGED)
             sim = yaml.safe_load((res["folder"] / "sim.yaml").read_text())
-        ref["scenes"][name] = {"num_steps": sim["num_steps"], "dt": 1 / 60,
-                               "objects": centroid_tracks(mask, res["t0"], res["history"])}
+        ref["scenes"][name] = {
+            "num_steps": sim["num_steps"],
+            "dt": 1 / 60,
+            "objects": centroid_tracks(mask, res["t0"], res["history"]),
+        }
         print(f"{name}: {len(res['history'])} steps, {len(res['t0'])} objects")
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(ref, separators=(",", ":")) + "\n")
@@ -132,8 +140,10 @@ def compare(args) -> None:
             per = errors(name, ref["scenes"][name], Path(tmp), substeps=args.substeps)
         mean = float(np.mean([e for v in per.values() for e in v]))
         worst = max(per, key=lambda k: float(np.mean(per[k])))
-        print(f"{name:9s} mean {mean:7.3f} px  max {max(max(v) for v in per.values()):8.3f} px  "
-              f"worst object {worst} (mean {np.mean(per[worst]):.3f} px)")
+        print(
+            f"{name:9s} mean {mean:7.3f} px  max {max(max(v) for v in per.values()):8.3f} px  "
+            f"worst object {worst} (mean {np.mean(per[worst]):.3f} px)"
+        )
 
 
 def main() -> None:

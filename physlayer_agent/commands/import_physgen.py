@@ -1,4 +1,4 @@
-"""physlayer import-physgen SCENE_DIR -o RUN_DIR [--semantics physgen|physlayer] [--substeps N] [--layers physgen|depth] [--json]"""
+"""physlayer import-physgen SCENE_DIR -o RUN_DIR [--semantics physgen|physlayer] [--substeps N] [--layers L] [--json]"""
 
 from __future__ import annotations
 
@@ -24,7 +24,8 @@ def register(sub) -> None:
                    "primitives, the push at the body's local origin with its spin, 1 sub-step, t=0 overlaps left to "
                    "pymunk); physlayer: our refinements (traced shapes, settled overlaps, 8 sub-steps)")
     p.add_argument("--substeps", type=int, default=None, metavar="N",
-                   help="physics sub-steps per 1/60 s step (default: 1 with physgen semantics, as PhysGen; 8 with physlayer)")
+                   help="physics sub-steps per 1/60 s step (default: 1 with physgen semantics, as PhysGen; "
+                   "8 with physlayer)")
     p.add_argument("--json", action="store_true", help="print the import report as JSON")
     p.set_defaults(run=run)
 

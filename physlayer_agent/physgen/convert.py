@@ -50,8 +50,18 @@ from ..schema.plan import ELASTICITY_RANGE, FRICTION_RANGE, MASS_RANGE, MAX_SPEE
 from .folder import PX_PER_M, PhysGenScene, read_scene
 from .semantics import StartBody, circle_body, polygon_body, push
 
-__all__ = ["PHYSGEN_DT", "LAYER_MODES", "SEMANTICS", "Conversion", "convert", "write_run", "import_physgen",
-           "fit_masses", "hull_area", "ImportResult"]
+__all__ = [
+    "PHYSGEN_DT",
+    "LAYER_MODES",
+    "SEMANTICS",
+    "Conversion",
+    "convert",
+    "write_run",
+    "import_physgen",
+    "fit_masses",
+    "hull_area",
+    "ImportResult",
+]
 
 PHYSGEN_DT = 1.0 / 60.0
 LAYER_MODES = ("physgen", "depth")
@@ -98,7 +108,9 @@ def fit_masses(kg: dict[str, float]) -> tuple[dict[str, float], float, list[str]
         return dict(kg), 1.0, notes
     if mmax / mmin <= hi / lo:
         factor = min(max(1.0, lo / mmin), hi / mmax)
-        notes.append(f"masses multiplied by {factor:.4g} to fit {lo}-{hi} kg; one common factor leaves the motion unchanged")
+        notes.append(
+            f"masses multiplied by {factor:.4g} to fit {lo}-{hi} kg; one common factor leaves the motion unchanged"
+        )
         return {k: min(max(v * factor, lo), hi) for k, v in kg.items()}, factor, notes
     factor = math.sqrt(lo * hi / (mmin * mmax))
     out: dict[str, float] = {}
@@ -106,8 +118,13 @@ def fit_masses(kg: dict[str, float]) -> tuple[dict[str, float], float, list[str]
         s = v * factor
         out[k] = min(max(s, lo), hi)
         if out[k] != s:
-            notes.append(f"mass of {k}: {v:.4g} kg x {factor:.4g} = {s:.4g} kg clamped to {out[k]:.4g} kg (masses span more than {hi / lo:.0f}x)")
-    notes.insert(0, f"masses multiplied by {factor:.4g} (centred in {lo}-{hi} kg); the ends are clamped, so mass ratios change")
+            notes.append(
+                f"mass of {k}: {v:.4g} kg x {factor:.4g} = {s:.4g} kg clamped to {out[k]:.4g} kg "
+                f"(masses span more than {hi / lo:.0f}x)"
+            )
+    notes.insert(
+        0, f"masses multiplied by {factor:.4g} (centred in {lo}-{hi} kg); the ends are clamped, so mass ratios change"
+    )
     return out, factor, notes
 
 
@@ -151,7 +168,12 @@ def _fit_light(normals: np.ndarray, shading: np.ndarray, image: np.ndarray, back
     d = coef[:3] / k
     ambient = _clamp_note(notes, "light ambient", float(coef[3]), (0.0, 1.0))
     intensity = _clamp_note(notes, "light intensity", k, (0.0, 10.0))
-    return Light(direction=Vec3(x=float(d[0]), y=float(d[1]), z=float(d[2])), ambient=ambient, intensity=intensity, residual=resid)
+    return Light(
+        direction=Vec3(x=float(d[0]), y=float(d[1]), z=float(d[2])),
+        ambient=ambient,
+        intensity=intensity,
+        residual=resid,
+    )
 
 
 def _shape_word(prim: str, box) -> str:
@@ -198,21 +220,28 @@ def _background(pg: PhysGenScene, notes: list[str]) -> tuple[np.ndarray, list[in
     if static:
         keep = np.isin(pg.mask, static)
         background[keep] = pg.original[keep]
-        notes.append(f"mask segments {', '.join(map(str, static))} are not in obj_info: kept in the background, not simulated (as in PhysGen)")
+        notes.append(
+            f"mask segments {', '.join(map(str, static))} are not in obj_info: "
+            "kept in the background, not simulated (as in PhysGen)"
+        )
     changed = np.any(background != pg.original, axis=-1) & (pg.mask == 0)
     if changed.any():
-        notes.append(f"background: PhysGen's inpaint.png differs from the photo on {int(changed.sum())} px outside the masks "
-                     "(shadows, outlines); it is the full background of every frame with motion, as PhysGen composites")
+        notes.append(
+            f"background: PhysGen's inpaint.png differs from the photo on {int(changed.sum())} px outside the masks "
+            "(shadows, outlines); it is the full background of every frame with motion, as PhysGen composites"
+        )
     return background, static
 
 
 def _start_body(pg: PhysGenScene, pid: int, m: np.ndarray) -> StartBody:
     info = pg.sim.obj_info[pid]
     if info.primitive == "circle":
-        return circle_body(m, float(info.mass))
+        return circle_body(m, info.mass or 0.0)  # read_sim_yaml requires a mass > 0 for a circle
     if hull_area(m) <= 0:
-        raise InputFileError(pg.folder / "mask.png", f"segment {pid} ({info.label}) has no area for a polygon (a line or a single pixel)")
-    return polygon_body(m, float(info.density))
+        raise InputFileError(
+            pg.folder / "mask.png", f"segment {pid} ({info.label}) has no area for a polygon (a line or a single pixel)"
+        )
+    return polygon_body(m, info.density or 0.0)  # and a density > 0 for a polygon
 
 
 def _objects(pg: PhysGenScene, id_map: dict[int, str], depth: np.ndarray):
@@ -230,13 +259,23 @@ def _objects(pg: PhysGenScene, id_map: dict[int, str], depth: np.ndarray):
         box = Box(x0=float(xs.min()), y0=float(ys.min()), x1=float(xs.max() + 1), y1=float(ys.max() + 1))
         bodies[oid] = _start_body(pg, pid, m)
         masks[oid] = (m * 255).astype(np.uint8)
-        objects.append(dict(
-            id=oid, label=info.label, box=box, mask=f"masks/{oid}.png", area_px=int(m.sum()),
-            centroid=Vec2(x=float(xs.mean()), y=float(ys.mean())),
-            depth=float(np.median(depth[m])), depth_source="imported", contact_row=float(ys.max()),
-            movable=True, material=guess_material(info.label), shape=_shape_word(info.primitive, box),
-            source="imported",
-        ))
+        objects.append(
+            dict(
+                id=oid,
+                label=info.label,
+                box=box,
+                mask=f"masks/{oid}.png",
+                area_px=int(m.sum()),
+                centroid=Vec2(x=float(xs.mean()), y=float(ys.mean())),
+                depth=float(np.median(depth[m])),
+                depth_source="imported",
+                contact_row=float(ys.max()),
+                movable=True,
+                material=guess_material(info.label),
+                shape=_shape_word(info.primitive, box),
+                source="imported",
+            )
+        )
     return objects, masks, bodies
 
 
@@ -244,23 +283,33 @@ def _kept(notes: list[str], what: str, value: float, rng: tuple[float, float]) -
     """The planner-range view of a value the import keeps as given (noted when they differ)."""
     c = min(max(value, rng[0]), rng[1])
     if c != value:
-        notes.append(f"{what} {value:g} kept as PhysGen gives it (a planner's range is {rng[0]:g}-{rng[1]:g}; objects[] shows {c:g})")
+        notes.append(
+            f"{what} {value:g} kept as PhysGen gives it "
+            f"(a planner's range is {rng[0]:g}-{rng[1]:g}; objects[] shows {c:g})"
+        )
     return c
 
 
-def _motion(pg: PhysGenScene, pid: int, oid: str, body: StartBody, notes: list[str]) -> tuple[tuple[float, float], float]:
+def _motion(
+    pg: PhysGenScene, pid: int, oid: str, body: StartBody, notes: list[str]
+) -> tuple[tuple[float, float], float]:
     """Velocity (px/s) and spin (rad/s) after PhysGen's init_velocity and init_acc, within the safety limits."""
     sim = pg.sim
     v, w = push(body, sim.init_velocity.get(pid, (0.0, 0.0)), sim.init_acc.get(pid, (0.0, 0.0)))
-    for axis, comp in zip("xy", v):
+    for axis, comp in zip("xy", v, strict=True):
         if abs(comp / PX_PER_M) > SAFE_SPEED:
             field_name = "init_velocity" if pid in sim.init_velocity else "init_acc"
-            raise InputFileError(pg.folder / "sim.yaml", f"{field_name}.{pid}: {axis} speed {comp:g} px/s is {comp / PX_PER_M:.4g} m/s; "
-                                 f"allowed: within +-{SAFE_SPEED:g} m/s ({SAFE_SPEED * PX_PER_M:.0f} px/s, init_velocity + init_acc)")
+            raise InputFileError(
+                pg.folder / "sim.yaml",
+                f"{field_name}.{pid}: {axis} speed {comp:g} px/s is {comp / PX_PER_M:.4g} m/s; "
+                f"allowed: within +-{SAFE_SPEED:g} m/s ({SAFE_SPEED * PX_PER_M:.0f} px/s, init_velocity + init_acc)",
+            )
     if w != 0.0:
-        notes.append(f"{oid}: init_acc {list(sim.init_acc[pid])} px/s^2 is PhysGen's impulse a*m at the body's local origin "
-                     f"(the image's top-left corner), {math.hypot(body.cog[0], body.cog[1]):.0f} px from its centre of mass: "
-                     f"velocity + a and a spin of {w:.4g} rad/s = m (r x a) / I")
+        notes.append(
+            f"{oid}: init_acc {list(sim.init_acc[pid])} px/s^2 is PhysGen's impulse a*m at the body's local origin "
+            f"(the image's top-left corner), {math.hypot(body.cog[0], body.cog[1]):.0f} px from its centre of mass: "
+            f"velocity + a and a spin of {w:.4g} rad/s = m (r x a) / I"
+        )
     return v, w
 
 
@@ -279,16 +328,32 @@ def _physics(pg: PhysGenScene, id_map: dict[int, str], bodies: dict[str, StartBo
         if v != (0.0, 0.0) or pid in pg.sim.init_velocity or pid in pg.sim.init_acc:
             moving.append(oid)
         vel = Vec3(x=v[0] / PX_PER_M, y=v[1] / PX_PER_M, z=0.0)
-        source.append(SourcePhysics(object_id=oid, primitive=info.primitive if semantics == "physgen" else None,
-                                    friction=info.friction, elasticity=info.elasticity, initial_velocity=vel, angular_velocity=w))
-        shown = Vec3(x=_kept(notes, f"{oid} x speed (m/s)", vel.x, (-MAX_SPEED, MAX_SPEED)),
-                     y=_kept(notes, f"{oid} y speed (m/s)", vel.y, (-MAX_SPEED, MAX_SPEED)), z=0.0)
-        physics.append(ObjectPhysics(
-            object_id=oid, mass_kg=kg[oid], material=guess_material(info.label),
-            friction=_kept(notes, f"{oid} friction", info.friction, FRICTION_RANGE),
-            elasticity=_kept(notes, f"{oid} elasticity", info.elasticity, ELASTICITY_RANGE),
-            initial_velocity=shown, angular_velocity=_kept(notes, f"{oid} spin (rad/s)", w, (-MAX_SPIN, MAX_SPIN)),
-        ))
+        source.append(
+            SourcePhysics(
+                object_id=oid,
+                primitive=info.primitive if semantics == "physgen" else None,
+                friction=info.friction,
+                elasticity=info.elasticity,
+                initial_velocity=vel,
+                angular_velocity=w,
+            )
+        )
+        shown = Vec3(
+            x=_kept(notes, f"{oid} x speed (m/s)", vel.x, (-MAX_SPEED, MAX_SPEED)),
+            y=_kept(notes, f"{oid} y speed (m/s)", vel.y, (-MAX_SPEED, MAX_SPEED)),
+            z=0.0,
+        )
+        physics.append(
+            ObjectPhysics(
+                object_id=oid,
+                mass_kg=kg[oid],
+                material=guess_material(info.label),
+                friction=_kept(notes, f"{oid} friction", info.friction, FRICTION_RANGE),
+                elasticity=_kept(notes, f"{oid} elasticity", info.elasticity, ELASTICITY_RANGE),
+                initial_velocity=shown,
+                angular_velocity=_kept(notes, f"{oid} spin (rad/s)", w, (-MAX_SPIN, MAX_SPIN)),
+            )
+        )
     return physics, source, moving, motion, kg, factor
 
 
@@ -298,9 +363,17 @@ def _supports(pg: PhysGenScene, notes: list[str]) -> list:
 
     sf = _clamp_note(notes, "ground_friction", pg.sim.ground_friction, (0.0, 2.0))
     se = _clamp_note(notes, "ground_elasticity", pg.sim.ground_elasticity, (0.0, 1.0))
-    return [Support(id=f"edge_{i}", kind=SupportKind.edge, segment=Segment(a=Vec2(x=a[0], y=a[1]), b=Vec2(x=b[0], y=b[1]), radius=0.0),
-                    friction=sf, elasticity=se, source="imported")
-            for i, (a, b) in enumerate(pg.sim.edge_list)]
+    return [
+        Support(
+            id=f"edge_{i}",
+            kind=SupportKind.edge,
+            segment=Segment(a=Vec2(x=a[0], y=a[1]), b=Vec2(x=b[0], y=b[1]), radius=0.0),
+            friction=sf,
+            elasticity=se,
+            source="imported",
+        )
+        for i, (a, b) in enumerate(pg.sim.edge_list)
+    ]
 
 
 def _intrinsics(pg: PhysGenScene, notes: list[str]):
@@ -323,25 +396,40 @@ def _semantic_notes(semantics: str, substeps: int, bodies: dict[str, StartBody])
     """One note per semantic choice, so a run says how it differs from PhysGen (if at all)."""
     circles = [k for k, b in bodies.items() if b.primitive == "circle"]
     if semantics == "physgen":
-        out = ["semantics physgen: shapes as PhysGen builds them -- polygons are the convex hull of the mask's largest "
-               "outline (no skin, no flat base), circles the mask's minimum enclosing circle"
-               + (f" ({', '.join(f'{k} r={bodies[k].radius:.2f} px' for k in circles[:8])}{', ...' if len(circles) > 8 else ''})" if circles else ""),
-               "semantics physgen: shapes that overlap at t=0 are left to pymunk (not lifted or ghosted), as in PhysGen",
-               "semantics physgen: velocities start at v0 (plain semi-implicit Euler, no half-step kick), edges have "
-               "radius 0 and are added after the objects, frames are sampled as PhysGen samples its history"]
+        out = [
+            "semantics physgen: shapes as PhysGen builds them -- polygons are the convex hull of the mask's largest "
+            "outline (no skin, no flat base), circles the mask's minimum enclosing circle"
+            + (
+                f" ({', '.join(f'{k} r={bodies[k].radius:.2f} px' for k in circles[:8])}"
+                f"{', ...' if len(circles) > 8 else ''})"
+                if circles
+                else ""
+            ),
+            "semantics physgen: shapes that overlap at t=0 are left to pymunk (not lifted or ghosted), as in PhysGen",
+            "semantics physgen: velocities start at v0 (plain semi-implicit Euler, no half-step kick), edges have "
+            "radius 0 and are added after the objects, frames are sampled as PhysGen samples its history",
+        ]
     else:
-        out = ["semantics physlayer: our refinements -- shapes traced from the masks with a flat base, t=0 overlaps "
-               "settled or ghosted, the leapfrog start; the push's velocity and spin are still PhysGen's"]
-    sub = "1 sub-step per 1/60 s step, as PhysGen" if substeps == 1 else f"{substeps} sub-steps per 1/60 s step (PhysGen takes 1)"
+        out = [
+            "semantics physlayer: our refinements -- shapes traced from the masks with a flat base, t=0 overlaps "
+            "settled or ghosted, the leapfrog start; the push's velocity and spin are still PhysGen's"
+        ]
+    sub = (
+        "1 sub-step per 1/60 s step, as PhysGen"
+        if substeps == 1
+        else f"{substeps} sub-steps per 1/60 s step (PhysGen takes 1)"
+    )
     return out + [f"simulation: {sub}"]
 
 
-def convert(pg: PhysGenScene, layers: str = "physgen", substeps: int | None = None, semantics: str = "physgen") -> Conversion:
+def convert(
+    pg: PhysGenScene, layers: str = "physgen", substeps: int | None = None, semantics: str = "physgen"
+) -> Conversion:
     """Convert a read PhysGen scene to a Scene, an AnimationPlan and their arrays (no I/O)."""
     from pydantic import ValidationError
 
     from ..layering import assign_layers
-    from ..schema.plan import AnimationPlan, ControlSpec, SimSettings, TaskType
+    from ..schema.plan import AnimationPlan, ControlSpec, Semantics, SimSettings, TaskType
     from ..schema.scene import Camera, ImageInfo, Scene, SceneFiles, SceneObject, View
     from ..schema.validate import pydantic_problems
 
@@ -351,7 +439,7 @@ def convert(pg: PhysGenScene, layers: str = "physgen", substeps: int | None = No
     notes = list(pg.notes)
     pg_ids = list(sim.obj_info)
     ids = _unique_ids([sim.obj_info[k].label for k in pg_ids])
-    id_map = dict(zip(pg_ids, ids))
+    id_map = dict(zip(pg_ids, ids, strict=True))
     background, static = _background(pg, notes)
     depth = (1.0 + pg.depth).astype(np.float32) if pg.depth is not None else np.ones((h, w), np.float32)
     objects, masks, bodies = _objects(pg, id_map, depth)
@@ -370,13 +458,18 @@ def convert(pg: PhysGenScene, layers: str = "physgen", substeps: int | None = No
     gravity_on = sim.gravity > 0
     sim_size = max(sim.size) if sim.size else None
     if sim.size and (sim.size[0], sim.size[1]) not in ((w, h), (h, w)):
-        notes.append(f"sim.yaml size {list(sim.size)} differs from the photo {w}x{h}; the video uses the longest side {sim_size}")
+        notes.append(
+            f"sim.yaml size {list(sim.size)} differs from the photo {w}x{h}; the video uses the longest side {sim_size}"
+        )
     mapping = ", ".join(f"{p}->{o}" for p, o in id_map.items())
     rationale = (
         f"Imported from PhysGen scene '{pg.name}' with {semantics} semantics. PhysGen ids -> ours: {mapping}. "
         f"Units: {PX_PER_M:.4g} px/m so {sim.gravity:g} px/s^2 = {sim.gravity / PX_PER_M:.4g} m/s^2; "
-        "init_velocity + init_acc (PhysGen's impulse a*m at the body's local origin) -> velocity and spin in source_physics; "
-        "PhysGen's own friction/elasticity kept there; masses g -> kg" + (f" x {factor:.4g}" if factor != 1.0 else "") + "."
+        "init_velocity + init_acc (PhysGen's impulse a*m at the body's local origin) -> "
+        "velocity and spin in source_physics; "
+        "PhysGen's own friction/elasticity kept there; masses g -> kg"
+        + (f" x {factor:.4g}" if factor != 1.0 else "")
+        + "."
     )
     if len(rationale) > 4000:
         rationale = rationale[:3997] + "..."
@@ -385,18 +478,28 @@ def convert(pg: PhysGenScene, layers: str = "physgen", substeps: int | None = No
         scene = Scene(
             image=ImageInfo(path="image.png", width=w, height=h, source=pg.files.get("original")),
             view=View.side if gravity_on else View.top,
-            camera=Camera(focal_px=max(w, h) / (2 * math.tan(math.radians(30))), focal_source="fov", fov_deg=60.0,
-                          horizon_row=h / 2.0, horizon_source="default"),
+            camera=Camera(
+                focal_px=max(w, h) / (2 * math.tan(math.radians(30))),
+                focal_source="fov",
+                fov_deg=60.0,
+                horizon_row=h / 2.0,
+                horizon_source="default",
+            ),
             depth_units="relative",
             depth_source="imported",
             objects=[SceneObject(**o) for o in objects],
             supports=supports,
             layers=layer_list,
             light=light,
-            files=SceneFiles(depth="depth.npy", background="background.png", background_full=True,
-                             normals="normals.npy" if normals is not None else None,
-                             albedo="albedo.png" if albedo is not None else None,
-                             shading="shading.npy" if shading is not None else None, sheet=None),
+            files=SceneFiles(
+                depth="depth.npy",
+                background="background.png",
+                background_full=True,
+                normals="normals.npy" if normals is not None else None,
+                albedo="albedo.png" if albedo is not None else None,
+                shading="shading.npy" if shading is not None else None,
+                sheet=None,
+            ),
         )
         plan = AnimationPlan(
             instruction=f"PhysGen scene '{pg.name}' as configured in its sim.yaml",
@@ -406,9 +509,17 @@ def convert(pg: PhysGenScene, layers: str = "physgen", substeps: int | None = No
             source_physics=source,
             control=ControlSpec(actions=[]),
             simulation=SimSettings(
-                steps=sim.num_steps, dt=PHYSGEN_DT, substeps=substeps, frames=sim.animation_frames, size=sim_size,
-                gravity=gravity_on, gravity_m_s2=sim.gravity / PX_PER_M, px_per_m=PX_PER_M,
-                bounds=False, allow_leave_frame=True, semantics=semantics,
+                steps=sim.num_steps,
+                dt=PHYSGEN_DT,
+                substeps=substeps,
+                frames=sim.animation_frames,
+                size=sim_size,
+                gravity=gravity_on,
+                gravity_m_s2=sim.gravity / PX_PER_M,
+                px_per_m=PX_PER_M,
+                bounds=False,
+                allow_leave_frame=True,
+                semantics=Semantics(semantics),
             ),
             rationale=rationale,
         )
@@ -431,8 +542,11 @@ def convert(pg: PhysGenScene, layers: str = "physgen", substeps: int | None = No
             o: {
                 "physgen_id": p,
                 "primitive": sim.obj_info[p].primitive,
-                "mass_from": (f"mass {sim.obj_info[p].mass:g} g" if bodies[o].primitive == "circle"
-                              else f"density {sim.obj_info[p].density:g} g/px^2 x hull area {bodies[o].hull_area:.0f} px^2"),
+                "mass_from": (
+                    f"mass {sim.obj_info[p].mass:g} g"
+                    if bodies[o].primitive == "circle"
+                    else f"density {sim.obj_info[p].density:g} g/px^2 x hull area {bodies[o].hull_area:.0f} px^2"
+                ),
                 "mass_g": bodies[o].mass_g,
                 "mass_kg": kg[o],
                 "centre_of_mass_px": list(bodies[o].cog),
@@ -448,7 +562,10 @@ def convert(pg: PhysGenScene, layers: str = "physgen", substeps: int | None = No
         "static_segments": static,
         "notes": notes,
     }
-    return Conversion(scene, plan, masks, pg.original, background, depth, normals, shading, albedo, id_map, notes, report)
+    return Conversion(
+        scene, plan, masks, pg.original, background, depth, normals, shading, albedo, id_map, notes, report
+    )
+
 
 def write_run(conv: Conversion, out: Any) -> Any:
     """Write a conversion into a run folder (``RunDir`` or path); every file atomically."""
@@ -481,8 +598,14 @@ class ImportResult:
     notes: list[str]
 
 
-def import_physgen(scene_dir: str | Path, out: Any, layers: str = "physgen", substeps: int | None = None,
-                   progress: Progress | None = None, semantics: str = "physgen") -> ImportResult:
+def import_physgen(
+    scene_dir: str | Path,
+    out: Any,
+    layers: str = "physgen",
+    substeps: int | None = None,
+    progress: Progress | None = None,
+    semantics: str = "physgen",
+) -> ImportResult:
     """Read, check and convert a PhysGen scene folder, then write it as a run folder.
 
     Nothing is written (not even the folder) unless every input is valid.

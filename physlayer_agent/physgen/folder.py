@@ -65,7 +65,9 @@ def _is_num(v: Any) -> bool:
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
-def _num(path: Path, where: str, v: Any, lo: float | None = None, hi: float | None = None, lo_open: bool = False) -> float:
+def _num(
+    path: Path, where: str, v: Any, lo: float | None = None, hi: float | None = None, lo_open: bool = False
+) -> float:
     rng = f"{'>' if lo_open else '>='} {lo}" if hi is None else f"{lo} to {hi}"
     if not _is_num(v):
         raise InputFileError(path, f"{where} must be a finite number ({rng}), got {v!r}")
@@ -105,16 +107,16 @@ def _per_object(path: Path, name: str, raw: Any, ids: set[int]) -> dict[int, tup
     for key, val in raw.items():
         oid = _obj_id(path, name, key)
         if oid not in ids:
-            raise InputFileError(path, f"{name}.{key}: no object {oid} in obj_info (ids: {', '.join(map(str, sorted(ids)))})")
+            raise InputFileError(
+                path, f"{name}.{key}: no object {oid} in obj_info (ids: {', '.join(map(str, sorted(ids)))})"
+            )
         out[oid] = _vec2(path, f"{name}.{key}", val)
     return out
 
 
-def read_sim_yaml(path: str | Path) -> SimConfig:
-    """Read and check a PhysGen ``sim.yaml``; every problem names the field and what is allowed."""
+def _load_yaml(path: Path) -> dict:
     import yaml
 
-    path = Path(path)
     if not path.is_file():
         raise InputFileError(path, "no such file; a PhysGen scene folder needs sim.yaml")
     try:
@@ -127,83 +129,103 @@ def read_sim_yaml(path: str | Path) -> SimConfig:
         problem = getattr(e, "problem", None) or str(e).splitlines()[0]
         raise InputFileError(path, f"is not valid YAML: {problem}{where}") from None
     if not isinstance(data, dict):
-        raise InputFileError(path, f"must be a YAML mapping of settings (gravity, num_steps, obj_info, ...), got {type(data).__name__}")
-
+        raise InputFileError(
+            path, f"must be a YAML mapping of settings (gravity, num_steps, obj_info, ...), got {type(data).__name__}"
+        )
     for key in ("gravity", "num_steps", "obj_info"):
         if key not in data or data[key] is None:
             raise InputFileError(path, f"{key} is missing; PhysGen's sim.yaml needs gravity, num_steps and obj_info")
+    return data
+
+
+def _size(path: Path, size_raw: Any) -> tuple[int, int] | None:
+    if size_raw is None:
+        return None
+    if isinstance(size_raw, (list, tuple)) and len(size_raw) == 2:
+        return (_int(path, "size[0]", size_raw[0], 16, 4096), _int(path, "size[1]", size_raw[1], 16, 4096))
+    s = _int(path, "size", size_raw, 16, 4096)
+    return (s, s)
+
+
+def _one_object(path: Path, key: Any, oid: int, spec: Any) -> PhysGenObject:
+    where = f"obj_info.{key}"
+    if not isinstance(spec, dict):
+        raise InputFileError(
+            path,
+            f"{where} must be a mapping with label, primitive, mass or density, friction, elasticity; got {spec!r}",
+        )
+    prim = spec.get("primitive")
+    if prim not in PRIMITIVES:
+        raise InputFileError(path, f"{where}.primitive = {prim!r}; allowed: circle, polygon")
+    label = spec.get("label")
+    if label is None or (isinstance(label, str) and not label.strip()):
+        label = f"object {oid}"
+    if not isinstance(label, (str, int, float)):
+        raise InputFileError(path, f"{where}.label must be text, got {label!r}")
+    mass = density = None
+    if prim == "circle":
+        mass = _num(path, f"{where}.mass (g, required for a circle)", spec.get("mass"), 0.0, lo_open=True)
+    else:
+        density = _num(
+            path, f"{where}.density (g/px^2, required for a polygon)", spec.get("density"), 0.0, lo_open=True
+        )
+    friction = _num(path, f"{where}.friction", spec.get("friction"), 0.0)
+    elasticity = _num(path, f"{where}.elasticity", spec.get("elasticity"), 0.0)
+    return PhysGenObject(oid, str(label).strip(), prim, mass, density, friction, elasticity)
+
+
+def _obj_info(path: Path, info_raw: Any) -> dict[int, PhysGenObject]:
+    if not isinstance(info_raw, dict) or not info_raw:
+        raise InputFileError(
+            path, "obj_info must be a non-empty mapping {id: {label, mass, density, friction, elasticity, primitive}}"
+        )
+    obj_info: dict[int, PhysGenObject] = {}
+    for key, spec in info_raw.items():
+        oid = _obj_id(path, "obj_info", key)
+        if oid in obj_info:
+            raise InputFileError(path, f"obj_info.{key}: object {oid} is listed twice")
+        obj_info[oid] = _one_object(path, key, oid, spec)
+    return obj_info
+
+
+def _edges(path: Path, edges_raw: Any) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+    edges: list[tuple[tuple[float, float], tuple[float, float]]] = []
+    if edges_raw is None:
+        return edges
+    if not isinstance(edges_raw, list):
+        raise InputFileError(
+            path, f"edge_list must be a list of segments [[x1, y1], [x2, y2]], got {type(edges_raw).__name__}"
+        )
+    for i, e in enumerate(edges_raw):
+        if not isinstance(e, (list, tuple)) or len(e) != 2:
+            raise InputFileError(path, f"edge_list[{i}] must be a segment [[x1, y1], [x2, y2]], got {e!r}")
+        a, b = _vec2(path, f"edge_list[{i}][0]", e[0]), _vec2(path, f"edge_list[{i}][1]", e[1])
+        if a == b:
+            raise InputFileError(path, f"edge_list[{i}] has zero length ({a} to {b})")
+        edges.append((a, b))
+    return edges
+
+
+def read_sim_yaml(path: str | Path) -> SimConfig:
+    """Read and check a PhysGen ``sim.yaml``; every problem names the field and what is allowed."""
+    path = Path(path)
+    data = _load_yaml(path)
     gravity = _num(path, "gravity", data["gravity"], 0.0, 100.0 * PX_PER_M)
     num_steps = _int(path, "num_steps", data["num_steps"], 2, 20000)
     raw_frames = data.get("animation_frames")
     # PhysGen samples animation_frames states (default 16) out of num_steps.
     frames = _int(path, "animation_frames (at most num_steps)", 16 if raw_frames is None else raw_frames, 2, num_steps)
-
-    size_raw = data.get("size")
-    size: tuple[int, int] | None
-    if size_raw is None:
-        size = None
-    elif isinstance(size_raw, (list, tuple)) and len(size_raw) == 2:
-        size = (_int(path, "size[0]", size_raw[0], 16, 4096), _int(path, "size[1]", size_raw[1], 16, 4096))
-    else:
-        s = _int(path, "size", size_raw, 16, 4096)
-        size = (s, s)
-
-    info_raw = data["obj_info"]
-    if not isinstance(info_raw, dict) or not info_raw:
-        raise InputFileError(path, "obj_info must be a non-empty mapping {id: {label, mass, density, friction, elasticity, primitive}}")
-    obj_info: dict[int, PhysGenObject] = {}
-    for key, spec in info_raw.items():
-        oid = _obj_id(path, "obj_info", key)
-        where = f"obj_info.{key}"
-        if oid in obj_info:
-            raise InputFileError(path, f"{where}: object {oid} is listed twice")
-        if not isinstance(spec, dict):
-            raise InputFileError(path, f"{where} must be a mapping with label, primitive, mass or density, friction, elasticity; got {spec!r}")
-        prim = spec.get("primitive")
-        if prim not in PRIMITIVES:
-            raise InputFileError(path, f"{where}.primitive = {prim!r}; allowed: circle, polygon")
-        label = spec.get("label")
-        if label is None or (isinstance(label, str) and not label.strip()):
-            label = f"object {oid}"
-        if not isinstance(label, (str, int, float)):
-            raise InputFileError(path, f"{where}.label must be text, got {label!r}")
-        mass = density = None
-        if prim == "circle":
-            mass = _num(path, f"{where}.mass (g, required for a circle)", spec.get("mass"), 0.0, lo_open=True)
-        else:
-            density = _num(path, f"{where}.density (g/px^2, required for a polygon)", spec.get("density"), 0.0, lo_open=True)
-        friction = _num(path, f"{where}.friction", spec.get("friction"), 0.0)
-        elasticity = _num(path, f"{where}.elasticity", spec.get("elasticity"), 0.0)
-        obj_info[oid] = PhysGenObject(oid, str(label).strip(), prim, mass, density, friction, elasticity)
-
+    obj_info = _obj_info(path, data["obj_info"])
     ids = set(obj_info)
-    init_velocity = _per_object(path, "init_velocity", data.get("init_velocity"), ids)
-    init_acc = _per_object(path, "init_acc", data.get("init_acc"), ids)
-
-    edges_raw = data.get("edge_list")
-    edges: list[tuple[tuple[float, float], tuple[float, float]]] = []
-    if edges_raw is not None:
-        if not isinstance(edges_raw, list):
-            raise InputFileError(path, f"edge_list must be a list of segments [[x1, y1], [x2, y2]], got {type(edges_raw).__name__}")
-        for i, e in enumerate(edges_raw):
-            if not isinstance(e, (list, tuple)) or len(e) != 2:
-                raise InputFileError(path, f"edge_list[{i}] must be a segment [[x1, y1], [x2, y2]], got {e!r}")
-            a, b = _vec2(path, f"edge_list[{i}][0]", e[0]), _vec2(path, f"edge_list[{i}][1]", e[1])
-            if a == b:
-                raise InputFileError(path, f"edge_list[{i}] has zero length ({a} to {b})")
-            edges.append((a, b))
-
-    gf = data.get("ground_friction")
-    ge = data.get("ground_elasticity")
-    cat = data.get("cat")
+    gf, ge, cat = data.get("ground_friction"), data.get("ground_elasticity"), data.get("cat")
     return SimConfig(
         gravity=gravity,
         num_steps=num_steps,
         animation_frames=frames,
-        size=size,
-        init_velocity=init_velocity,
-        init_acc=init_acc,
-        edge_list=edges,
+        size=_size(path, data.get("size")),
+        init_velocity=_per_object(path, "init_velocity", data.get("init_velocity"), ids),
+        init_acc=_per_object(path, "init_acc", data.get("init_acc"), ids),
+        edge_list=_edges(path, data.get("edge_list")),
         obj_info=obj_info,
         ground_friction=GROUND_FRICTION_DEFAULT if gf is None else _num(path, "ground_friction", gf, 0.0),
         ground_elasticity=GROUND_ELASTICITY_DEFAULT if ge is None else _num(path, "ground_elasticity", ge, 0.0),
@@ -239,7 +261,7 @@ def _read_rgb(path: Path, hw: tuple[int, int] | None, ref: str) -> np.ndarray:
     if img is None:
         raise InputFileError(path, "cannot be decoded as an image (expected an RGB PNG)")
     if img.dtype == np.uint16:
-        img = (img >> 8).astype(np.uint8)
+        img = np.right_shift(img, 8).astype(np.uint8)
     if img.dtype != np.uint8:
         raise InputFileError(path, f"pixel type {img.dtype} is not supported; expected 8-bit RGB")
     if img.ndim == 2:
@@ -263,7 +285,9 @@ def _read_mask(path: Path, hw: tuple[int, int]) -> np.ndarray:
         raise InputFileError(path, "cannot be decoded as an image (expected a uint8 PNG of segment ids)")
     if m.ndim == 3:  # PhysGen reads one channel; a grey mask saved as RGB(A) has equal channels
         if any(not np.array_equal(m[:, :, 0], m[:, :, c]) for c in range(1, min(3, m.shape[2]))):
-            raise InputFileError(path, "has colour channels that differ; expected one channel of segment ids (0 = background)")
+            raise InputFileError(
+                path, "has colour channels that differ; expected one channel of segment ids (0 = background)"
+            )
         m = m[:, :, 0]
     if m.dtype != np.uint8:
         raise InputFileError(path, f"pixel type {m.dtype}; expected uint8 segment ids (0 = background)")
@@ -276,7 +300,9 @@ def _read_npy(path: Path, what: str) -> np.ndarray:
     try:
         arr = np.load(path, allow_pickle=False)
     except (OSError, ValueError, EOFError) as e:
-        raise InputFileError(path, f"cannot be read as a .npy array ({e.__class__.__name__}: {str(e)[:80]}); expected {what}") from None
+        raise InputFileError(
+            path, f"cannot be read as a .npy array ({e.__class__.__name__}: {str(e)[:80]}); expected {what}"
+        ) from None
     if not isinstance(arr, np.ndarray) or arr.dtype.kind not in "fiu":
         raise InputFileError(path, f"holds {getattr(arr, 'dtype', type(arr))} data; expected {what}")
     arr = arr.astype(np.float32)
@@ -295,13 +321,63 @@ def _squeeze_hw(arr: np.ndarray, path: Path, hw: tuple[int, int], what: str) -> 
     return arr
 
 
+def _read_depth(folder: Path, hw: tuple[int, int], files: dict[str, str], notes: list[str]) -> np.ndarray | None:
+    for cand in (folder / "depth.npy", folder / "intermediate" / "depth.npy"):
+        if cand.is_file():
+            d = _squeeze_hw(_read_npy(cand, "relative depth HxW in [0, 1]"), cand, hw, "relative depth HxW in [0, 1]")
+            if d.min() < -1e-3 or d.max() > 1 + 1e-3:
+                raise InputFileError(
+                    cand, f"values {d.min():.4g} to {d.max():.4g}; PhysGen depth must lie in [0, 1] (smaller = nearer)"
+                )
+            files["depth"] = str(cand)
+            return np.clip(d, 0.0, 1.0)
+    notes.append("no depth.npy: every object gets depth 1 (relative)")
+    return None
+
+
+def _read_normal(p: Path, hw: tuple[int, int], files: dict[str, str], notes: list[str]) -> np.ndarray | None:
+    if not p.is_file():
+        notes.append("no normal.npy: normals and the light fit are skipped")
+        return None
+    n = _read_npy(p, "normals HxWx3 in [-1, 1]")
+    if n.shape != (*hw, 3):
+        raise InputFileError(p, f"shape {n.shape} does not match original.png; expected normals of shape {(*hw, 3)}")
+    if np.abs(n).max() > 1 + 1e-3:
+        raise InputFileError(p, f"values up to {np.abs(n).max():.4g}; normals must lie in [-1, 1]")
+    files["normal"] = str(p)
+    return n
+
+
+def _read_shading(p: Path, hw: tuple[int, int], files: dict[str, str], notes: list[str]) -> np.ndarray | None:
+    if not p.is_file():
+        notes.append("no shading.npy: albedo and shading are not written")
+        return None
+    s = _read_npy(p, "shading HxW >= 0")
+    if s.ndim == 3 and s.shape[0] == 1:
+        s = s[0]
+    if s.ndim == 3 and s.shape[2] in (1, 3) and s.shape[:2] == hw:
+        s = s[:, :, 0] if s.shape[2] == 1 else s
+    elif s.shape != hw:
+        raise InputFileError(
+            p, f"shape {s.shape} does not match original.png; expected shading of shape {hw} (or {(*hw, 3)})"
+        )
+    if s.min() < 0:
+        raise InputFileError(p, f"has negative values (min {s.min():.4g}); shading must be >= 0")
+    files["shading"] = str(p)
+    return s
+
+
 def read_scene(folder: str | Path) -> PhysGenScene:
     """Read and check every file of a PhysGen scene folder (nothing is written)."""
     folder = Path(folder)
     if not folder.exists():
-        raise InputFileError(folder, "no such folder; give a PhysGen scene folder (original.png, mask.png, sim.yaml, ...)")
+        raise InputFileError(
+            folder, "no such folder; give a PhysGen scene folder (original.png, mask.png, sim.yaml, ...)"
+        )
     if not folder.is_dir():
-        raise InputFileError(folder, "is not a folder; give a PhysGen scene folder (original.png, mask.png, sim.yaml, ...)")
+        raise InputFileError(
+            folder, "is not a folder; give a PhysGen scene folder (original.png, mask.png, sim.yaml, ...)"
+        )
     notes: list[str] = []
     files: dict[str, str] = {}
     sim = read_sim_yaml(folder / "sim.yaml")
@@ -317,48 +393,13 @@ def read_scene(folder: str | Path) -> PhysGenScene:
     present = set(int(v) for v in np.unique(mask)) - {0}
     for oid in sim.obj_info:
         if oid not in present:
-            raise InputFileError(folder / "mask.png", f"has no pixel with value {oid}, but sim.yaml obj_info lists object {oid} "
-                                 f"(values present: {', '.join(map(str, sorted(present))) or 'none'})")
+            raise InputFileError(
+                folder / "mask.png",
+                f"has no pixel with value {oid}, but sim.yaml obj_info lists object {oid} "
+                f"(values present: {', '.join(map(str, sorted(present))) or 'none'})",
+            )
 
-    depth = None
-    for cand in (folder / "depth.npy", folder / "intermediate" / "depth.npy"):
-        if cand.is_file():
-            d = _squeeze_hw(_read_npy(cand, "relative depth HxW in [0, 1]"), cand, hw, "relative depth HxW in [0, 1]")
-            if d.min() < -1e-3 or d.max() > 1 + 1e-3:
-                raise InputFileError(cand, f"values {d.min():.4g} to {d.max():.4g}; PhysGen depth must lie in [0, 1] (smaller = nearer)")
-            depth = np.clip(d, 0.0, 1.0)
-            files["depth"] = str(cand)
-            break
-    if depth is None:
-        notes.append("no depth.npy: every object gets depth 1 (relative)")
-
-    normal = None
-    p = folder / "normal.npy"
-    if p.is_file():
-        n = _read_npy(p, "normals HxWx3 in [-1, 1]")
-        if n.shape != (*hw, 3):
-            raise InputFileError(p, f"shape {n.shape} does not match original.png; expected normals of shape {(*hw, 3)}")
-        if np.abs(n).max() > 1 + 1e-3:
-            raise InputFileError(p, f"values up to {np.abs(n).max():.4g}; normals must lie in [-1, 1]")
-        normal = n
-        files["normal"] = str(p)
-    else:
-        notes.append("no normal.npy: normals and the light fit are skipped")
-
-    shading = None
-    p = folder / "shading.npy"
-    if p.is_file():
-        s = _read_npy(p, "shading HxW >= 0")
-        if s.ndim == 3 and s.shape[0] == 1:
-            s = s[0]
-        if s.ndim == 3 and s.shape[2] in (1, 3) and s.shape[:2] == hw:
-            s = s[:, :, 0] if s.shape[2] == 1 else s
-        elif s.shape != hw:
-            raise InputFileError(p, f"shape {s.shape} does not match original.png; expected shading of shape {hw} (or {(*hw, 3)})")
-        if s.min() < 0:
-            raise InputFileError(p, f"has negative values (min {s.min():.4g}); shading must be >= 0")
-        shading = s
-        files["shading"] = str(p)
-    else:
-        notes.append("no shading.npy: albedo and shading are not written")
+    depth = _read_depth(folder, hw, files, notes)
+    normal = _read_normal(folder / "normal.npy", hw, files, notes)
+    shading = _read_shading(folder / "shading.npy", hw, files, notes)
     return PhysGenScene(folder, original, inpaint, mask, depth, normal, shading, sim, files, notes)

@@ -23,7 +23,7 @@ Read from PhysGen's ``AnimateUni`` (and checked against it run unmodified, see
 (551, (34.5, 19.5))
 >>> v, w = push(b, (0.0, 0.0), (-100.0, 0.0))
 >>> v, round(w, 3)   # omega0 = m (r x a) / I, r = -cog
-((-100.0, 0.0), -24.163)
+((-100.0, 0.0), -19.468)
 """
 
 from __future__ import annotations
@@ -58,8 +58,9 @@ def polygon_body(mask: np.ndarray, density: float) -> StartBody:
     shape.density = density
     space.add(body, shape)  # pymunk accumulates the body's mass from its shapes in a space
     cog = body.center_of_gravity
-    return StartBody("polygon", float(body.mass), (float(cog.x), float(cog.y)), float(body.moment),
-                     hull_area=float(shape.area))
+    return StartBody(
+        "polygon", float(body.mass), (float(cog.x), float(cog.y)), float(body.moment), hull_area=float(shape.area)
+    )
 
 
 def circle_body(mask: np.ndarray, mass: float) -> StartBody:

@@ -227,7 +227,8 @@ def primitive_geometry(mask: np.ndarray, primitive: str, name: str = "mask") -> 
     if len(outline) < 3 or abs(polygon_area(_hull(outline))) <= 0:
         x0, y0 = min(p[0] for p in outline), min(p[1] for p in outline)
         x1, y1 = max(p[0] for p in outline), max(p[1] for p in outline)
-        raise UserError(f"{name}: a polygon needs an outline with area; this mask spans only ({x0:g}, {y0:g})-({x1:g}, {y1:g})")
+        raise UserError(f"{name}: a polygon needs an outline with area; "
+                        f"this mask spans only ({x0:g}, {y0:g})-({x1:g}, {y1:g})")
     return Geometry("polygon", polygons=[outline], area=area, centroid=centroid, bottom=bottom, radius=radius)
 
 

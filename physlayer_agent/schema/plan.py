@@ -172,20 +172,24 @@ class SourcePhysics(Model):
     sim.yaml) keeps its own values, bounded only by safety limits."""
 
     object_id: str = Field(pattern=ID_PATTERN)
-    primitive: str | None = Field(default=None, pattern=r"^(circle|polygon)$",
-                                  description="Collision shape as the source builds it: circle = the mask's minimum enclosing "
-                                  "circle, polygon = the convex hull of its largest outline; null = traced from the mask.")
+    primitive: str | None = Field(
+        default=None, pattern=r"^(circle|polygon)$",
+        description="Collision shape as the source builds it: circle = the mask's minimum enclosing circle, "
+        "polygon = the convex hull of its largest outline; null = traced from the mask.")
     friction: float = Field(ge=0, le=10, description="Coulomb friction coefficient as given, 0 to 10.")
     elasticity: float = Field(ge=0, le=1, description="Restitution as given, 0 to 1.")
-    initial_velocity: Vec3 = Field(default_factory=Vec3, description=f"m/s at t=0, each component within +-{SAFE_SPEED:g}.")
-    angular_velocity: float = Field(default=0.0, ge=-SAFE_SPIN, le=SAFE_SPIN, description="rad/s at t=0, positive clockwise on screen.")
+    initial_velocity: Vec3 = Field(default_factory=Vec3,
+                                   description=f"m/s at t=0, each component within +-{SAFE_SPEED:g}.")
+    angular_velocity: float = Field(default=0.0, ge=-SAFE_SPIN, le=SAFE_SPIN,
+                                    description="rad/s at t=0, positive clockwise on screen.")
 
     @model_validator(mode="after")
     def _speed(self) -> SourcePhysics:
         v = self.initial_velocity
         for axis in ("x", "y", "z"):
             if abs(getattr(v, axis)) > SAFE_SPEED:
-                raise ValueError(f"initial_velocity.{axis}={getattr(v, axis)} m/s is outside -{SAFE_SPEED:g}..{SAFE_SPEED:g}")
+                raise ValueError(f"initial_velocity.{axis}={getattr(v, axis)} m/s "
+                                 f"is outside -{SAFE_SPEED:g}..{SAFE_SPEED:g}")
         return self
 
 
@@ -200,8 +204,9 @@ class SimSettings(Model):
     px_per_m: float | None = Field(default=None, gt=0, le=1e6, description="Scale at the objects' depth; null = from the camera.")
     bounds: bool = Field(default=False, description="Close the frame with walls.")
     allow_leave_frame: bool = Field(default=False, description="True when the instruction wants objects to leave the picture.")
-    semantics: Semantics = Field(default=Semantics.physlayer, description="physlayer (planners): our world; physgen: an imported "
-                                 "PhysGen scene as PhysGen simulates it.")
+    semantics: Semantics = Field(default=Semantics.physlayer,
+                                 description="physlayer (planners): our world; physgen: an imported PhysGen scene "
+                                 "as PhysGen simulates it.")
 
     @field_validator("frames")
     @classmethod
@@ -225,9 +230,10 @@ class AnimationPlan(Model):
     expectations: list[Expectation] = Field(default_factory=list, max_length=64)
     simulation: SimSettings = Field(default_factory=SimSettings)
     rationale: str = Field(default="", max_length=4000, description="One or two sentences: why these choices.")
-    source_physics: list[SourcePhysics] = Field(default_factory=list, max_length=256,
-                                                description="Imported scenes only (planners leave it empty): values the source states, "
-                                                "used by the simulation instead of objects[]' friction, elasticity and initial motion.")
+    source_physics: list[SourcePhysics] = Field(
+        default_factory=list, max_length=256,
+        description="Imported scenes only (planners leave it empty): values the source states, used by the "
+        "simulation instead of objects[]' friction, elasticity and initial motion.")
 
     @model_validator(mode="after")
     def _task_matches(self) -> AnimationPlan:

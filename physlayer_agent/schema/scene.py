@@ -117,9 +117,10 @@ class SceneFiles(Model):
 
     depth: str = "depth.npy"
     background: str = "background.png"
-    background_full: bool = Field(default=False, description="True: the background replaces the whole photo in every frame with "
-                                  "motion (an imported scene's inpainting also removed shadows and outlines); false: it only "
-                                  "fills the holes moved objects leave.")
+    background_full: bool = Field(
+        default=False,
+        description="True: the background replaces the whole photo in every frame with motion (an imported "
+        "scene's inpainting also removed shadows and outlines); false: it only fills the holes moved objects leave.")
     normals: str | None = "normals.npy"
     albedo: str | None = "albedo.png"
     shading: str | None = "shading.npy"
