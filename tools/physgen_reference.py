@@ -141,8 +141,8 @@ def compare(args) -> None:
         mean = float(np.mean([e for v in per.values() for e in v]))
         worst = max(per, key=lambda k: float(np.mean(per[k])))
         print(
-            f"{name:9s} mean {mean:7.3f} px  max {max(max(v) for v in per.values()):8.3f} px  "
-            f"worst object {worst} (mean {np.mean(per[worst]):.3f} px)"
+            f"{name:9s} mean {mean:9.5f} px  max {max(max(v) for v in per.values()):9.5f} px  "
+            f"worst object {worst} (mean {np.mean(per[worst]):.5f} px)"
         )
 
 
