@@ -23,6 +23,7 @@ COMMANDS = [
     "simulate",
     "render",
     "animate",
+    "batch",
     "demo",
     "import_physgen",
     "mcp",

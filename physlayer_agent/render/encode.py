@@ -34,11 +34,19 @@ def _rate(fps: float) -> str:
     return f"{fps:.6g}"
 
 
+def _threads(args: list[str]) -> list[str]:
+    """``-threads N`` before the output file when a batch worker pins its threads."""
+    import os
+
+    n = os.environ.get("PHYSLAYER_FFMPEG_THREADS", "")
+    return [*args[:-1], "-threads", n, args[-1]] if n.isdigit() and args else args
+
+
 class FfmpegPipe:
     def __init__(self, args: list[str], what: str):
         self.what = what
         try:
-            self.proc = subprocess.Popen([ffmpeg_exe(), "-nostdin", "-y", "-loglevel", "error", *args],
+            self.proc = subprocess.Popen([ffmpeg_exe(), "-nostdin", "-y", "-loglevel", "error", *_threads(args)],
                                          stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         except OSError as e:
             raise PhysLayerError(f"cannot start ffmpeg for {what}: {e}") from e
