@@ -348,3 +348,11 @@ def test_unreachable_scheduler_exits_2(tmp_path, photos, capsys):
     err = capsys.readouterr().err
     assert "expected a Dask scheduler address such as tcp://HOST:8786" in err
     assert "tcp://127.0.0.1:9: cannot reach a Dask scheduler there" in err and "Traceback" not in err
+
+
+def test_readme_jobs_example_is_a_valid_jobs_file(tmp_path):
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    block = readme.split("## Many videos at once", 1)[1].split("```json\n", 1)[1].split("```", 1)[0]
+    jobs = load_jobs(write_jobs(tmp_path / "jobs.jsonl", [json.loads(line) for line in block.splitlines()]))
+    assert [j.id for j in jobs] == ["cup-left", "shelf-remove-the-book"]
+    assert jobs[1].surfaces and jobs[0].options.frames == 16

@@ -63,12 +63,13 @@ def run_job(task: JobTask) -> dict[str, Any]:
     me = f"{socket.gethostname()}-{os.getpid()}"
     earlier = _clear_debris(partial, str(job.id))
     tmp = Path(_fresh_dir(partial, f"{job.id}~{me}"))
-    started = time.time()
+    started, cpu0 = time.time(), _cpu_s()
     record: dict[str, Any] = {"id": job.id, "line": job.line, "key": task.key, "version": __version__,
                               "photo": job.photo, "instruction": job.instruction, "attempt": 1 + earlier,
                               "worker": me}
     record.update(_animate(job, tmp))
     record["seconds"] = round(time.time() - started, 3)
+    record["cpu_s"] = round(_cpu_s() - cpu0, 3)  # this process and the encoders it waited for
     record["peak_rss_mb"] = _peak_rss_mb()
     record["run_dir"] = str(final)
     record["message"] = record["message"].replace(str(tmp), str(final))
@@ -174,6 +175,15 @@ def _publish(tmp: Path, final: Path, partial: Path) -> None:
         shutil.rmtree(tmp, ignore_errors=True)  # another attempt of the same job finished first
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
+
+
+def _cpu_s() -> float:
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - Windows
+        return time.process_time()
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def _peak_rss_mb() -> float | None:

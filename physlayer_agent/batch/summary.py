@@ -12,7 +12,7 @@ from typing import Any
 __all__ = ["write_summary", "COLUMNS", "QUALITY"]
 
 QUALITY = ("motion_mean_px", "background_psnr_db", "temporal_flicker")
-COLUMNS = ("id", "line", "status", "exit_code", "source", "seconds", "attempt", "task_type", "checks_passed",
+COLUMNS = ("id", "line", "status", "exit_code", "source", "seconds", "cpu_s", "attempt", "task_type", "checks_passed",
            "violations", *QUALITY, "peak_rss_mb", "worker", "run_dir", "message")
 _ROWS_PER_SHEET = 60
 _THUMB_H = 96
