@@ -25,10 +25,6 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from physlayer_agent.batch.executor import default_workers  # noqa: E402
-from physlayer_agent.batch.jobs import load_jobs  # noqa: E402
-from physlayer_agent.batch.runner import run_batch  # noqa: E402
-
 BOXES = {"cup": (175, 35, 445, 300), "spoon": (60, 250, 300, 335), "saucer": (95, 15, 535, 390)}  # in 600x400
 INSTRUCTIONS = [("push the cup to the left", "top"), ("remove the spoon", "top"),
                 ("drop a red rubber ball on the saucer", "side"), ("push the cup to the right", "top")]
@@ -53,13 +49,17 @@ def make_jobs(folder: Path, n: int, size: int) -> Path:
                 if mirrored:
                     x0, x1 = w - x1, w - x0
                 objects.append(f"{label}={x0 * s:.0f},{y0 * s:.0f},{x1 * s:.0f},{y1 * s:.0f}")
-            lines.append({"photo": path.name, "instruction": instruction, "objects": objects, "options": {"view": view}})
+            lines.append({"photo": path.name, "instruction": instruction, "objects": objects,
+                          "options": {"view": view}})
     jobs = folder / "jobs.jsonl"
     jobs.write_text("".join(json.dumps(j) + "\n" for j in lines[:n]))
     return jobs
 
 
 def measure(jobs_file: Path, folder: Path, name: str, **kwargs) -> dict:
+    from physlayer_agent.batch.jobs import load_jobs
+    from physlayer_agent.batch.runner import run_batch
+
     jobs = load_jobs(jobs_file)
     t0 = time.perf_counter()
     result = run_batch(jobs, folder / name, force=True, **kwargs)
@@ -81,6 +81,8 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=2, help="runs per configuration; the table has the fastest")
     ap.add_argument("--no-dask", action="store_true")
     args = ap.parse_args()
+    from physlayer_agent.batch.executor import default_workers
+
     cores = default_workers()
     load0 = os.getloadavg()[0]
     t_start = time.perf_counter()
