@@ -332,11 +332,13 @@ def test_dask_worker_killed_mid_job_runs_again(tmp_path, photos, dask_cluster):
     assert not (out / PARTIAL).exists() and len(rows(out)) == 7
 
 
+# The inproc transport names itself by this host's IP, found with a UDP "connect" to 8.8.8.8
+# that sends nothing; the loopback guard refuses it and Dask falls back to the host name.
+@pytest.mark.filterwarnings("ignore:Couldn't detect a suitable IP address:RuntimeWarning")
 def test_dask_in_process_cluster(tmp_path, photos):
     distributed = pytest.importorskip("distributed")
     jobs = load_jobs(write_jobs(tmp_path / "jobs.jsonl", six_jobs(photos)))
-    with distributed.LocalCluster(n_workers=2, processes=False, threads_per_worker=1, host="127.0.0.1",
-                                  dashboard_address=None) as c:
+    with distributed.LocalCluster(n_workers=2, processes=False, threads_per_worker=1, dashboard_address=None) as c:
         result = run_batch(jobs, tmp_path / "out", scheduler=c)
     assert_six_outcomes(tmp_path / "out")
     assert {r["worker"] for r in result.records} == {f"{os.uname().nodename}-{os.getpid()}"}
