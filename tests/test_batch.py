@@ -208,6 +208,33 @@ def test_run_jobs_keeps_order_isolates_exceptions_and_pins_threads():
     assert len({o.value["pid"] for o in pinned}) == 2 and os.getpid() not in {o.value["pid"] for o in pinned}
 
 
+def power(base: int, exp: int) -> int:
+    return base**exp
+
+
+def test_run_jobs_unpacks_argument_tuples_on_dask_too(dask_cluster):
+    """How a corpus runner with a many-argument case function (``run_case(base, scene, ...)``) uses it."""
+    items = [(2, 3), (3, 2), (10, 0)]
+    assert [o.value for o in run_jobs(power, items, unpack=True, workers=2)] == [8, 9, 1]
+    out = run_jobs(power, [*items, (1,)], unpack=True, scheduler=dask_cluster.scheduler_address)
+    assert [o.value for o in out[:3]] == [8, 9, 1] and out[3].error.startswith("TypeError")
+
+
+def test_live_bar_in_a_terminal():
+    import io
+
+    from physlayer_agent.batch.executor import Outcome
+    from physlayer_agent.batch.progress import BatchProgress
+
+    buf = io.StringIO()
+    bar = BatchProgress(buf, live=True)
+    bar(1, 2, Outcome(0, True, {"id": "a", "status": "ok"}))
+    bar(2, 2, Outcome(1, False, error="boom"))
+    text = buf.getvalue()
+    assert text.startswith("\r[batch] [###############...............] 1/2 (0 not ok)")
+    assert "2/2 (1 not ok)" in text and text.endswith("\n") and text.count("\n") == 1
+
+
 def test_ffmpeg_gets_the_pinned_threads(monkeypatch):
     from physlayer_agent.render.encode import _threads
 

@@ -40,14 +40,14 @@ def connect(scheduler: Any) -> tuple[Any, bool]:
     return Client(scheduler, set_as_default=False), True  # a LocalCluster or another cluster object
 
 
-def run_dask(fn: Callable[[Any], Any], items: list[Any], scheduler: Any, threads: int | None,
-             progress: Done | None) -> list[Outcome]:
+def run_dask(fn: Callable[..., Any], items: list[Any], scheduler: Any, threads: int | None,
+             progress: Done | None, unpack: bool = False) -> list[Outcome]:
     from distributed import as_completed
 
     client, opened = connect(scheduler)
     batch = uuid.uuid4().hex[:8]
     try:
-        futures = [client.submit(call, fn, item, threads, key=f"physlayer-{batch}-{i}", pure=False)
+        futures = [client.submit(call, fn, item, threads, unpack, key=f"physlayer-{batch}-{i}", pure=False)
                    for i, item in enumerate(items)]
         index = {f.key: i for i, f in enumerate(futures)}
         outcomes: dict[int, Outcome] = {}

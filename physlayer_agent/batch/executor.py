@@ -72,10 +72,10 @@ def pin_threads(threads: int | None) -> dict[str, Any]:
     return info
 
 
-def call(fn: Callable[[Any], Any], item: Any, threads: int | None) -> Any:
-    """What a worker runs for one item."""
+def call(fn: Callable[..., Any], item: Any, threads: int | None, unpack: bool = False) -> Any:
+    """What a worker runs for one item: ``fn(item)``, or ``fn(*item)`` with ``unpack``."""
     pin_threads(threads)
-    return fn(item)
+    return fn(*item) if unpack else fn(item)
 
 
 def describe(exc: BaseException) -> str:
@@ -83,9 +83,10 @@ def describe(exc: BaseException) -> str:
 
 
 def run_jobs(
-    fn: Callable[[Any], Any],
+    fn: Callable[..., Any],
     items: Sequence[Any],
     *,
+    unpack: bool = False,
     workers: int | None = None,
     scheduler: Any = None,
     threads_per_worker: int | None = None,
@@ -100,6 +101,7 @@ def run_jobs(
     - ``threads_per_worker``: pin each worker's OpenCV, BLAS and ffmpeg threads; None leaves
       the libraries' defaults.
     - An exception in ``fn`` fails that item only; a worker that dies has its items run again.
+    - ``unpack=True`` calls ``fn(*item)``: items are argument tuples (``run_case(base, scene, ...)``).
     - ``local_processes=False`` runs the items in this process, one after another (tests,
       debugging, doctests).
     """
@@ -111,20 +113,20 @@ def run_jobs(
     if scheduler is not None:
         from .dask import run_dask
 
-        return run_dask(fn, items, scheduler, threads_per_worker, progress)
+        return run_dask(fn, items, scheduler, threads_per_worker, progress, unpack)
     n = workers or default_workers()
     if not local_processes:
-        return _run_here(fn, items, threads_per_worker, progress)
+        return _run_here(fn, items, threads_per_worker, progress, unpack)
     from .local import run_local
 
-    return run_local(fn, items, n, threads_per_worker, progress, max_attempts)
+    return run_local(fn, items, n, threads_per_worker, progress, max_attempts, unpack)
 
 
-def _run_here(fn, items, threads, progress) -> list[Outcome]:
+def _run_here(fn, items, threads, progress, unpack) -> list[Outcome]:
     out = []
     for i, item in enumerate(items):
         try:
-            o = Outcome(i, True, call(fn, item, threads))
+            o = Outcome(i, True, call(fn, item, threads, unpack))
         except Exception as e:
             o = Outcome(i, False, error=describe(e))
         out.append(o)

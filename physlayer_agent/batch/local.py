@@ -30,8 +30,8 @@ def _init_worker(threads: int | None) -> None:
 class _Pool:
     """The jobs, their attempts and their outcomes across the pools one batch may need."""
 
-    def __init__(self, fn, items, workers, threads, progress, max_attempts):
-        self.fn, self.items, self.workers, self.threads = fn, items, workers, threads
+    def __init__(self, fn, items, workers, threads, progress, max_attempts, unpack):
+        self.fn, self.items, self.workers, self.threads, self.unpack = fn, items, workers, threads, unpack
         self.progress, self.max_attempts = progress, max_attempts
         self.pending: deque[int] = deque(range(len(items)))
         self.attempts = [0] * len(items)
@@ -70,7 +70,7 @@ class _Pool:
         while self.pending and len(inflight) < self.workers:
             i = self.pending.popleft()
             try:
-                future = pool.submit(call, self.fn, self.items[i], self.threads)
+                future = pool.submit(call, self.fn, self.items[i], self.threads, self.unpack)
             except BrokenProcessPool:
                 self.pending.appendleft(i)
                 return True
@@ -92,9 +92,9 @@ class _Pool:
         return broken
 
 
-def run_local(fn: Callable[[Any], Any], items: list[Any], workers: int, threads: int | None,
-              progress: Done | None, max_attempts: int) -> list[Outcome]:
-    state = _Pool(fn, items, min(workers, len(items)), threads, progress, max_attempts)
+def run_local(fn: Callable[..., Any], items: list[Any], workers: int, threads: int | None,
+              progress: Done | None, max_attempts: int, unpack: bool = False) -> list[Outcome]:
+    state = _Pool(fn, items, min(workers, len(items)), threads, progress, max_attempts, unpack)
     while state.pending:
         state.run_one_pool()
     return [state.outcomes[i] for i in range(len(items))]

@@ -25,7 +25,8 @@ def register(sub) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on a Dask cluster, e.g. tcp://HOST:8786 (needs the [dask] extra on every machine)")
     p.add_argument("--threads-per-worker", metavar="N|auto",
-                   help="pin each worker's OpenCV, BLAS and ffmpeg threads to N (auto: cores / workers); "
+                   help="pin each worker's OpenCV, BLAS and ffmpeg threads to N (auto: cores / workers, 1 on a "
+                   "cluster); "
                    "default: the libraries' own")
     p.add_argument("--force", action="store_true", help="run every job again, even finished ones")
     p.add_argument("--max-attempts", type=int, default=3, metavar="N",
@@ -61,7 +62,8 @@ def run(args: argparse.Namespace) -> int:
     if args.scheduler is not None and args.workers is not None:
         raise UserError("--workers is for the local pool; a --scheduler cluster has its own workers")
     workers = args.workers or default_workers()
-    threads = _threads(args.threads_per_worker, workers)
+    # auto on a cluster: one thread, as for its one-thread worker processes (see the README)
+    threads = _threads(args.threads_per_worker, default_workers() if args.scheduler else workers)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"{out}: exists and is not a folder; choose another output folder")
