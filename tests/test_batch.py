@@ -7,6 +7,7 @@ The jobs are real: a 192x128 crop of scikit-image's coffee photo through the who
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 import os
@@ -284,13 +285,15 @@ def test_local_pool_batch_isolates_failures_and_resumes(tmp_path, photos, capsys
 
 
 def _kill_first_attempt(out: Path, job_id: str, stop: threading.Event, killed: list[int]) -> None:
-    """Wait for the job's work folder to appear, then SIGKILL the worker process named in it."""
+    """Wait for the job's first artifact in its work folder, then SIGKILL the worker named in it."""
     partial = out / PARTIAL
     while not stop.is_set():
         for p in partial.glob(f"{job_id}~*") if partial.exists() else []:
             pid = int(p.name.split("~", 1)[1].rsplit("-", 2)[1])
-            if pid != os.getpid():
-                time.sleep(0.3)  # mid-job: it has begun writing
+            started = False
+            with contextlib.suppress(FileNotFoundError):  # (renamed into place meanwhile: look again)
+                started = any(p.iterdir())  # mid-job: it has begun writing its run
+            if pid != os.getpid() and started:
                 os.kill(pid, signal.SIGKILL)
                 killed.append(pid)
                 return
@@ -386,3 +389,12 @@ def test_readme_jobs_example_is_a_valid_jobs_file(tmp_path):
     jobs = load_jobs(write_jobs(tmp_path / "jobs.jsonl", [json.loads(line) for line in block.splitlines()]))
     assert [j.id for j in jobs] == ["cup-left", "shelf-remove-the-book"]
     assert jobs[1].surfaces and jobs[0].options.frames == 16
+
+
+def test_scheduler_without_dask_installed_says_which_extra(tmp_path, photos, capsys, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as on a plain `pip install physlayer-agent`
+    jobs_file = write_jobs(tmp_path / "jobs.jsonl", six_jobs(photos)[:1])
+    assert main(["batch", str(jobs_file), "-o", str(tmp_path / "o"), "--scheduler", "tcp://127.0.0.1:8786"]) == 2
+    assert "--scheduler needs Dask distributed: pip install 'physlayer-agent[dask]'" in capsys.readouterr().err

@@ -42,9 +42,9 @@ def connect(scheduler: Any) -> tuple[Any, bool]:
 
 def run_dask(fn: Callable[..., Any], items: list[Any], scheduler: Any, threads: int | None,
              progress: Done | None, unpack: bool = False) -> list[Outcome]:
+    client, opened = connect(scheduler)  # first: it says which extra to install when Dask is missing
     from distributed import as_completed
 
-    client, opened = connect(scheduler)
     batch = uuid.uuid4().hex[:8]
     try:
         futures = [client.submit(call, fn, item, threads, unpack, key=f"physlayer-{batch}-{i}", pure=False)
