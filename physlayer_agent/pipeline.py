@@ -36,6 +36,7 @@ class AnimateSummary(Model):
     timings_s: dict[str, float] = Field(default_factory=dict)
     outputs: dict[str, str] = Field(default_factory=dict)
     quality: dict[str, Any] = Field(default_factory=dict)
+    grounded: list[str] = Field(default_factory=list, description="Objects a vision planner named (no --object given).")
 
 
 def _stage(progress: Progress | None, name: str) -> Progress | None:
@@ -73,8 +74,20 @@ def animate(
     t = time.perf_counter()
     result = planning.plan_run(run, instruction, provider=provider, model=model, max_attempts=max_attempts,
                                progress=_stage(progress, "plan"), **(planner_kwargs or {}))
+    if result.status == "grounded" and result.grounding is not None:
+        # The vision model named the objects (the user gave none): segment them like user
+        # boxes and plan again on that scene; the grounding turn's transcript is kept.
+        summary.grounded = [o.label for o in result.grounding.objects]
+        run.write_text("transcript-grounding.jsonl", run.file("transcript.jsonl").read_text(), stage="plan")
+        perception.analyze(image, run, grounded_options(analyze_options, result.grounding),
+                           progress=_stage(progress, "analyze"))
+        result = planning.plan_run(run, instruction, provider=provider, model=model, max_attempts=max_attempts,
+                                   progress=_stage(progress, "plan"), **(planner_kwargs or {}))
     summary.timings_s["plan+simulate"] = round(time.perf_counter() - t, 3)
     summary.attempts = result.attempts
+    if result.status == "grounded":  # grounded twice: the model keeps naming instead of planning
+        raise PhysicsCheckFailed("the planner named objects twice without planning; see "
+                                 f"{run.file('transcript.jsonl')}", report=summary)
     if result.status == "unsupported":
         summary.unsupported = result.unsupported
         run.write_json("summary.json", summary, stage="animate")
@@ -104,6 +117,20 @@ def animate(
             report=summary,
         )
     return summary
+
+
+def grounded_options(options: Any, grounding: Any) -> Any:
+    """Analyze options with the grounded objects as user hints (the user's own stay first)."""
+    from dataclasses import replace
+
+    from .perception.options import AnalyzeOptions, ObjectHint
+
+    base = options or AnalyzeOptions()
+    taken = {h.label for h in base.objects}
+    hints = [ObjectHint(label=o.label, box=(o.box.x0, o.box.y0, o.box.x1, o.box.y1) if o.box else None,
+                        point=(o.point.x, o.point.y) if o.point else None)
+             for o in grounding.objects if o.label not in taken]
+    return replace(base, objects=[*base.objects, *hints])
 
 
 def _outputs(rendered: Any) -> dict[str, str]:

@@ -23,6 +23,7 @@ from typing import Any
 from ..errors import UserError
 from ..rundir import RunDir
 from ..schema.checks import CheckReport
+from ..schema.grounding import Grounding
 from ..schema.plan import AnimationPlan
 from ..schema.scene import Scene
 from .loop import Budget, LoopOutcome, run_loop, transcript_header
@@ -35,7 +36,7 @@ MAX_INSTRUCTION = 2000
 
 @dataclass
 class PlanResult:
-    status: str  # ok | unsupported | failed | budget
+    status: str  # ok | unsupported | failed | budget | grounded
     plan: AnimationPlan | None  # ok: the plan; failed: the best simulated attempt
     attempts: int
     unsupported: str | None = None
@@ -48,6 +49,7 @@ class PlanResult:
     reason: str = ""
     transcript: Path | None = None
     plan_path: Path | None = None
+    grounding: Grounding | None = None  # status "grounded": what the vision model named
 
     @property
     def ok(self) -> bool:
@@ -61,6 +63,7 @@ class PlanResult:
             "checks_passed": self.report.passed if self.report else None, "problems": self.problems,
             "usage": self.usage.to_dict(), "plan": str(self.plan_path) if self.plan_path else None,
             "transcript": str(self.transcript) if self.transcript else None,
+            "grounding": self.grounding.model_dump(mode="json") if self.grounding else None,
         }
 
 
@@ -124,21 +127,24 @@ def plan_scene(
     record: Callable[[dict[str, Any]], None] = lambda e: None,
     sleep: Callable[[float], None] | None = None,
     sim_overrides: dict[str, Any] | None = None,
+    photo: Any = None,
 ) -> tuple[LoopOutcome, Provider, Settings]:
-    """The loop on a Scene in memory (no files); ``plan_run`` is the run-folder wrapper."""
+    """The loop on a Scene in memory (no files); ``plan_run`` is the run-folder wrapper.
+    ``photo`` (path or RGB array) goes to providers that see images."""
     text = _check_instruction(instruction)
     if sim_overrides:
         _check_overrides(sim_overrides)
     if not 1 <= int(max_attempts) <= 20:
         raise UserError(f"--max-attempts {max_attempts} is outside 1 to 20")
     prov = _provider(provider)
-    settings = replace(settings or Settings(), **({"model": model} if model else {}), **({"base_url": base_url} if base_url else {}))
+    chosen: dict[str, Any] = {k: v for k, v in (("model", model), ("base_url", base_url)) if v}
+    settings = replace(settings or Settings(), **chosen)
     budget = replace(budget or Budget(), max_attempts=int(max_attempts))
     record(transcript_header(prov, settings, text, budget))
     kw: dict[str, Any] = {"sleep": sleep} if sleep is not None else {}
     if sim_overrides:
         kw["sim_overrides"] = sim_overrides
-    out = run_loop(scene, text, prov, settings, budget, simulate, record=record, **kw)
+    out = run_loop(scene, text, prov, settings, budget, simulate, record=record, photo=photo, **kw)
     record({"event": "end", "status": out.status, "attempts": len(out.attempts), "usage": out.usage.to_dict(),
             "simulated": out.simulated, "reason": out.reason, "unsupported": out.unsupported})
     return out, prov, settings
@@ -190,7 +196,7 @@ def plan_run(
         out, prov, settings = plan_scene(
             scene, text, provider, model, max_attempts, base_url=base_url, settings=settings, budget=budget,
             simulate=(lambda plan: sim_fn(run, plan)) if sim_fn else None, record=record, sleep=sleep,
-            sim_overrides=sim_overrides,
+            sim_overrides=sim_overrides, photo=_photo(run, scene),
         )
     except Exception as e:
         record({"event": "error", "error": f"{e.__class__.__name__}: {e}"[:500]})
@@ -203,5 +209,11 @@ def plan_run(
         status=out.status, plan=out.plan if out.status in ("ok", "failed") else None, attempts=len(out.attempts),
         unsupported=out.unsupported, report=out.report, problems=out.problems, usage=out.usage,
         provider=prov.name, model=settings.model or prov.default_model, simulated=out.simulated, reason=out.reason,
-        transcript=run.file("transcript.jsonl"), plan_path=plan_path,
+        transcript=run.file("transcript.jsonl"), plan_path=plan_path, grounding=out.grounding,
     )
+
+
+def _photo(run: RunDir, scene: Scene) -> Path | None:
+    """The photo analyze copied into the run folder (what a vision provider is shown)."""
+    p = run.file(scene.image.path)
+    return p if p.is_file() else None

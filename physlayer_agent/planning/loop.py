@@ -20,8 +20,9 @@ from typing import Any
 
 from ..errors import InputFileError, PhysLayerError
 from ..schema.checks import CheckReport
+from ..schema.grounding import Grounding
 from ..schema.plan import AnimationPlan, SimSettings
-from ..schema.scene import Scene
+from ..schema.scene import ObjectSource, Scene
 from ..schema.validate import validate_plan
 from ..schema.wire import normalize_reply, wire_schema
 from .prompt import PROMPT_VERSION, Message, messages_hash, render_messages, render_repair
@@ -67,6 +68,7 @@ class LoopOutcome:
     usage: Usage
     simulated: bool
     reason: str = ""
+    grounding: Grounding | None = None  # status "grounded": the objects the reply named, to segment
 
 
 _FENCE = re.compile(r"^```(?:json)?\s*\n?(.*?)\n?```\s*$", re.S)
@@ -107,11 +109,19 @@ def run_loop(
     sleep: Callable[[float], None] = time.sleep,
     clock: Callable[[], float] = time.monotonic,
     sim_overrides: dict[str, Any] | None = None,
+    photo: Any = None,
 ) -> LoopOutcome:
     """``sim_overrides``: simulation settings the user fixed (``--frames 16``); they replace
-    whatever the planner chose, so no attempt is spent on them."""
-    wire = wire_schema("plan", provider.wire_provider)
-    base = render_messages(scene, instruction, wire)
+    whatever the planner chose, so no attempt is spent on them.
+
+    ``photo`` (a path or an RGB array) is sent to providers that see images. When the user
+    named no objects, such a provider is also asked to ground them; a reply that does ends
+    the loop with status ``grounded`` (the caller segments the grounded objects and plans
+    again on the new scene)."""
+    image = photo_part(provider, settings, photo, record)
+    ground = image is not None and needs_grounding(scene)
+    wire = wire_schema("grounded_plan" if ground else "plan", provider.wire_provider)
+    base = render_messages(scene, instruction, wire, image=image, ground=ground)
     t0 = clock()
     usage = Usage()
     attempts: list[Attempt] = []
@@ -122,8 +132,9 @@ def run_loop(
     best: tuple[int, int, AnimationPlan, CheckReport] | None = None  # fewest violations, then latest
     last_simulated = 0
 
-    def outcome(status: str, plan=None, why=None, reason="") -> LoopOutcome:
-        return LoopOutcome(status, plan, why, attempts, last_report, last_problems, usage, simulate is not None, reason)
+    def outcome(status: str, plan=None, why=None, reason="", grounding=None) -> LoopOutcome:
+        return LoopOutcome(status, plan, why, attempts, last_report, last_problems, usage, simulate is not None, reason,
+                           grounding)
 
     for n in range(1, budget.max_attempts + 1):
         if budget.max_wall_s is not None and clock() - t0 > budget.max_wall_s:
@@ -134,7 +145,14 @@ def run_loop(
         att = Attempt(n, messages_hash(messages), "parse", reply.text, usage=reply.usage.to_dict(), feedback_sent=sent,
                       transport_retries=tries)
         attempts.append(att)
+        grounding, g_problems = _grounding(reply.text) if ground else (None, [])
+        if grounding is not None and not grounding.empty():
+            att.stage, att.elapsed_s = "grounded", round(clock() - started, 4)
+            record({"event": "attempt", **asdict(att)})
+            record({"event": "grounding", **grounding.model_dump(mode="json")})
+            return outcome("grounded", grounding=grounding)
         problems, stage, plan = _check(reply.text, scene)
+        problems = g_problems + problems
         if plan is not None and sim_overrides:
             plan = plan.model_copy(update={"simulation": apply_overrides(plan.simulation, sim_overrides)})
         why = None
@@ -189,6 +207,38 @@ def run_loop(
                    reason=f"no plan passed after {budget.max_attempts} attempt(s); attempt {n_best} came closest")
 
 
+def needs_grounding(scene: Scene) -> bool:
+    """The user named no objects: the scene holds automatic proposals at most."""
+    return all(o.source == ObjectSource.proposed for o in scene.objects)
+
+
+def photo_part(provider: Provider, settings: Settings, photo: Any, record: Callable[[dict[str, Any]], None]):
+    """The photo encoded for ``provider``'s limits, or None when it sees no images (or the
+    caller turned vision off). The size sent goes into the transcript."""
+    if photo is None or not settings.vision or not getattr(provider, "vision", False):
+        return None
+    from .vision import IMAGE_LIMITS, encode_image
+
+    part = encode_image(photo, IMAGE_LIMITS.get(provider.wire_provider, IMAGE_LIMITS["openai"]))
+    record({"event": "image", "provider": provider.name, **part.describe()})
+    return part
+
+
+def _grounding(text: str) -> tuple[Grounding | None, list[dict[str, Any]]]:
+    """The reply's grounding (None when absent or empty), and its problems when malformed."""
+    from pydantic import ValidationError
+
+    data = _safe_json(text)
+    if not isinstance(data, dict) or data.get("grounding") is None:
+        return None, []
+    raw = normalize_reply(data, "grounded_plan").get("grounding")
+    try:
+        return Grounding.model_validate(raw), []
+    except ValidationError as e:
+        return None, [{"loc": "/grounding/" + "/".join(str(x) for x in err["loc"]), "msg": err["msg"],
+                       "observed": str(err.get("input"))[:80]} for err in e.errors()[:6]]
+
+
 def apply_overrides(sim: SimSettings, overrides: dict[str, Any]) -> SimSettings:
     """The planner's simulation settings with the user's on top; more frames than the
     planner's steps can show raise the steps (one state a frame)."""
@@ -214,6 +264,8 @@ def _check(text: str, scene: Scene) -> tuple[list[dict[str, Any]], str, Animatio
                  "allowed": "one JSON object matching the schema"}], "parse", None
     if isinstance(data, dict) and "unsupported" in data and "task_type" not in data:
         return [], "schema", None
+    if isinstance(data, dict):  # a grounded reply with nothing grounded is a plain plan
+        data.pop("grounding", None)
     data = normalize_reply(data)
     plan, probs = validate_plan(data, scene)
     return [p.to_dict() for p in probs], "schema", plan

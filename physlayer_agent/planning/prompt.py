@@ -14,7 +14,7 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Iterable
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from functools import cache
 from importlib import resources
 from string import Template
@@ -23,6 +23,7 @@ from typing import Any
 from ..schema.plan import ELASTICITY_RANGE, FRICTION_RANGE, MASS_RANGE, SimSettings
 from ..schema.scene import Scene
 from ..schema.wire import WireSchema
+from .vision import ImagePart
 
 __all__ = [
     "PROMPT_VERSION",
@@ -46,9 +47,15 @@ NATIVE_SCHEMA = {"openai", "anthropic", "gemini"}
 class Message:
     role: str  # system | user | assistant
     content: str
+    images: tuple[ImagePart, ...] = ()  # sent with the text by providers that see images
 
-    def to_dict(self) -> dict[str, str]:
-        return asdict(self)
+    def to_dict(self) -> dict[str, Any]:
+        """Text and a description of each image (size, digest): what transcripts and replay
+        keys hold. Providers build their own wire form with the image bytes."""
+        d: dict[str, Any] = {"role": self.role, "content": self.content}
+        if self.images:
+            d["images"] = [i.describe() for i in self.images]
+        return d
 
 
 @cache
@@ -111,8 +118,14 @@ def _range(r: tuple[float, float]) -> str:
     return f"{_r(r[0])} to {_r(r[1])}"
 
 
-def render_messages(scene: Scene, instruction: str, wire: WireSchema) -> list[Message]:
-    """The base prompt: a system message (task + rules [+ schema]) and a user message."""
+def render_messages(scene: Scene, instruction: str, wire: WireSchema, image: ImagePart | None = None,
+                    ground: bool = False) -> list[Message]:
+    """The base prompt: a system message (task + rules [+ schema]) and a user message.
+
+    ``image``: the photo, attached to the user message for a provider that sees images.
+    ``ground``: ask the reply to also name the objects and surfaces it sees (the user gave
+    none); the text for both lives in its own templates, so prompts without them are
+    unchanged (and so are their recordings)."""
     sim = SimSettings()
     if wire.provider in NATIVE_SCHEMA:
         schema_block = template("structured").substitute(schema_name=wire.name)
@@ -141,7 +154,14 @@ def render_messages(scene: Scene, instruction: str, wire: WireSchema) -> list[Me
         scene_json=summary_json(scene_summary(scene)),
         instruction_json=json.dumps(instruction, ensure_ascii=False),
     )
-    return [Message("system", system.rstrip() + "\n"), Message("user", user.rstrip() + "\n")]
+    if image is not None:
+        w0, h0 = image.source_size
+        user = template("photo").substitute(width=w0, height=h0, sent_width=image.width, sent_height=image.height) + user
+    if ground:
+        size = {"width": scene.image.width, "height": scene.image.height}
+        user = user.rstrip() + "\n\n" + template("grounding").substitute(size)
+    images = (image,) if image is not None else ()
+    return [Message("system", system.rstrip() + "\n"), Message("user", user.rstrip() + "\n", images)]
 
 
 def render_repair(

@@ -22,6 +22,7 @@ ID_BASE = "https://physlayer.dev/schema/"
 
 def _models() -> dict[str, type[BaseModel]]:
     from .checks import CheckReport
+    from .grounding import GroundedPlan
     from .plan import AnimationPlan
     from .scene import Scene
     from .trajectory import Trajectory
@@ -31,6 +32,7 @@ def _models() -> dict[str, type[BaseModel]]:
         "plan": AnimationPlan,
         "trajectory": Trajectory,
         "checks": CheckReport,
+        "grounded_plan": GroundedPlan,
     }
     try:  # the render report is part of the vocabulary once rendering defines it
         from .render import RenderReport

@@ -23,6 +23,7 @@ class AnthropicProvider(SDKProvider):
     wire_provider: ClassVar[str] = "anthropic"
     default_model: ClassVar[str] = "claude-sonnet-4-5"
     extra: ClassVar[str] = "anthropic"
+    vision: ClassVar[bool] = True
 
     def connect(self, settings: Settings):
         import anthropic
@@ -39,7 +40,7 @@ class AnthropicProvider(SDKProvider):
                 model=settings.model or self.default_model,
                 max_tokens=settings.max_tokens,
                 system=system,
-                messages=[m.to_dict() for m in turns],
+                messages=[_message(m) for m in turns],
                 output_config={"format": {"type": "json_schema", "schema": wire.schema}},
             )
         except (anthropic.APIConnectionError, anthropic.RateLimitError, anthropic.InternalServerError) as e:
@@ -51,3 +52,12 @@ class AnthropicProvider(SDKProvider):
         text = "".join(getattr(b, "text", "") for b in resp.content if getattr(b, "type", "") == "text")
         u = resp.usage
         return Reply(text, Usage(u.input_tokens or 0, u.output_tokens or 0) if u else Usage(), raw=resp)
+
+
+def _message(m: Message) -> dict:
+    """Messages-API form: base64 image blocks first (Anthropic's advice), then the text."""
+    if not m.images:
+        return {"role": m.role, "content": m.content}
+    blocks: list[dict] = [{"type": "image", "source": {"type": "base64", "media_type": i.mime, "data": i.b64()}}
+                          for i in m.images]
+    return {"role": m.role, "content": [*blocks, {"type": "text", "text": m.content}]}

@@ -54,6 +54,7 @@ class Settings:
     max_tokens: int = 4096
     seed: int | None = 0
     timeout_s: float = 120.0
+    vision: bool = True  # send the photo to providers that see images (False: the text summary only)
 
     def sampling(self) -> dict[str, Any]:
         return {"temperature": self.temperature, "max_tokens": self.max_tokens, "seed": self.seed}
@@ -106,6 +107,7 @@ class SDKProvider:
     wire_provider: ClassVar[str]
     default_model: ClassVar[str]
     extra: ClassVar[str]  # the pip extra that brings the SDK
+    vision: ClassVar[bool] = False  # True: its API takes images in messages (see planning.vision)
 
     def __init__(self, client=None):
         self._client = client

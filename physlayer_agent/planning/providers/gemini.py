@@ -22,6 +22,7 @@ class GeminiProvider(SDKProvider):
     wire_provider: ClassVar[str] = "gemini"
     default_model: ClassVar[str] = "gemini-2.5-flash"
     extra: ClassVar[str] = "gemini"
+    vision: ClassVar[bool] = True
 
     def connect(self, settings: Settings):
         from google import genai
@@ -37,7 +38,7 @@ class GeminiProvider(SDKProvider):
         from google.genai import errors, types
 
         system, turns = split_system(messages)
-        contents = [types.Content(role="model" if m.role == "assistant" else "user", parts=[types.Part(text=m.content)]) for m in turns]
+        contents = [types.Content(role="model" if m.role == "assistant" else "user", parts=_parts(m, types)) for m in turns]
         config = types.GenerateContentConfig(
             system_instruction=system,
             temperature=settings.temperature,
@@ -58,3 +59,8 @@ class GeminiProvider(SDKProvider):
         u = resp.usage_metadata
         usage = Usage(u.prompt_token_count or 0, u.candidates_token_count or 0) if u else Usage()
         return Reply(text, usage, raw=resp)
+
+
+def _parts(m: Message, types) -> list:
+    """Inline image bytes (the SDK base64-encodes them on the wire), then the text."""
+    return [*(types.Part.from_bytes(data=i.data, mime_type=i.mime) for i in m.images), types.Part(text=m.content)]

@@ -23,6 +23,7 @@ class OpenAIProvider(SDKProvider):
     wire_provider: ClassVar[str] = "openai"
     default_model: ClassVar[str] = "gpt-4.1-mini"
     extra: ClassVar[str] = "openai"
+    vision: ClassVar[bool] = True  # vision models take image parts; vLLM/Ollama VLMs too
 
     def connect(self, settings: Settings):
         import openai
@@ -36,7 +37,7 @@ class OpenAIProvider(SDKProvider):
 
         kwargs = dict(
             model=settings.model or self.default_model,
-            messages=[m.to_dict() for m in messages],
+            messages=[_message(m) for m in messages],
             response_format={"type": "json_schema", "json_schema": {"name": wire.name, "schema": wire.schema, "strict": True}},
             temperature=settings.temperature,
         )
@@ -64,6 +65,15 @@ class OpenAIProvider(SDKProvider):
         u = resp.usage
         usage = Usage(u.prompt_tokens or 0, u.completion_tokens or 0) if u else Usage()
         return Reply(text, usage, raw=resp)
+
+
+def _message(m: Message) -> dict:
+    """Chat-completions form: plain text, or content parts with the images as data URLs."""
+    if not m.images:
+        return {"role": m.role, "content": m.content}
+    parts: list[dict] = [{"type": "text", "text": m.content}]
+    parts += [{"type": "image_url", "image_url": {"url": i.data_url(), "detail": "high"}} for i in m.images]
+    return {"role": m.role, "content": parts}
 
 
 def json_str(s: str) -> str:
