@@ -146,7 +146,8 @@ def render_messages(scene: Scene, instruction: str, wire: WireSchema, image: Ima
         steps=sim.steps,
         dt=_r(sim.dt),
         view=scene.view,
-        gravity_note="gravity pulls down the image" if scene.view == "side" else "seen from above, no gravity in the image plane",
+        gravity_note=("gravity pulls down the image" if scene.view == "side"
+                      else "seen from above, no gravity in the image plane"),
         schema_block=schema_block,
     )
     user = template("scene").substitute(
