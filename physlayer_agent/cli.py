@@ -23,6 +23,7 @@ COMMANDS = [
     "simulate",
     "render",
     "animate",
+    "refine",
     "demo",
     "import_physgen",
     "mcp",

@@ -78,12 +78,12 @@ def test_paper_ranges_are_enforced(field, value):
         AnimationPlan.model_validate(data)
 
 
-def test_task_type_needs_its_sub_object_and_only_it():
+def test_task_type_needs_its_sub_object_and_another_task_may_come_along():
     data = json.loads(good_plan().model_dump_json())
     data["control"] = None
     with pytest.raises(ValueError, match="'control' is null; it is required"):
         AnimationPlan.model_validate(data)
     data = json.loads(good_plan().model_dump_json())
-    data["remove"] = {"object_ids": ["book"]}
-    with pytest.raises(ValueError, match="remove must be null"):
-        AnimationPlan.model_validate(data)
+    data["remove"] = {"object_ids": ["book"]}  # a follow-up's "also remove the book"
+    plan = AnimationPlan.model_validate(data)
+    assert plan.task_type == "control" and plan.remove.object_ids == ["book"]

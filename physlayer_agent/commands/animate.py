@@ -40,6 +40,21 @@ def add_planning_arguments(p) -> None:
     p.add_argument("--max-attempts", type=int, default=3, metavar="N", help="plan attempts when checks fail (default 3)")
     p.add_argument("--frames", type=int, metavar="N", help="sample N frames (16 = the paper); default every step")
     p.add_argument("--steps", type=int, metavar="N", help="simulation steps (default 160 at 30 Hz)")
+    p.add_argument("--no-vision", action="store_true",
+                   help="do not send the photo to an LLM provider (it then reads the text summary only)")
+
+
+def planner_kwargs(args: argparse.Namespace) -> dict:
+    """What the planning arguments mean for plan_run: server, vision, fixed settings."""
+    planner: dict = {"base_url": args.base_url}
+    if getattr(args, "no_vision", False):
+        from ..planning import Settings
+
+        planner["settings"] = Settings(vision=False)
+    overrides = sim_overrides(args)
+    if overrides:
+        planner["sim_overrides"] = overrides
+    return planner
 
 
 def sim_overrides(args: argparse.Namespace) -> dict:
@@ -79,10 +94,7 @@ def run(args: argparse.Namespace) -> int:
     render_options = _render.render_options(args)
     out = Path(args.out) if args.out else Path("runs") / (Path(args.image).stem or "run")
     progress = ProgressLines(not args.quiet and not args.json)
-    planner = {"base_url": args.base_url}
-    overrides = sim_overrides(args)
-    if overrides:
-        planner["sim_overrides"] = overrides
+    planner = planner_kwargs(args)
     try:
         summary = animate(args.image, args.instruction, out, analyze_options=options, provider=args.provider,
                           model=args.model, max_attempts=args.max_attempts, render_options=render_options,
@@ -101,6 +113,8 @@ def print_summary(summary, as_json: bool) -> None:
         return
     checks = "passed" if summary.checks_passed else f"FAILED ({len(summary.violations)} violation(s))"
     print(f"task: {summary.task_type} {', '.join(summary.targets)} -- {summary.instruction!r}")
+    if summary.grounded:
+        print(f"objects named by the planner (no --object given): {', '.join(summary.grounded)}")
     print(f"attempts: {summary.attempts}; physics checks {checks}")
     for v in summary.violations[:5]:
         seen = f" (observed {v['observed']}, allowed {v.get('allowed', '')})" if v.get("observed") is not None else ""
@@ -116,4 +130,5 @@ def print_summary(summary, as_json: bool) -> None:
     sys.stdout.flush()
 
 
-__all__ = ["register", "run", "add_planning_arguments", "sim_overrides", "print_summary", "ProgressLines"]
+__all__ = ["register", "run", "add_planning_arguments", "planner_kwargs", "sim_overrides", "print_summary",
+           "ProgressLines"]

@@ -29,7 +29,7 @@ from ..schema.scene import Scene
 from .loop import Budget, LoopOutcome, run_loop, transcript_header
 from .providers import PROVIDERS, Provider, Settings, Usage, get_provider
 
-__all__ = ["plan_run", "plan_scene", "PlanResult", "Budget", "Settings", "physics_simulate_run", "PROVIDERS"]
+__all__ = ["plan_run", "plan_scene", "check_instruction", "PlanResult", "Budget", "Settings", "physics_simulate_run", "PROVIDERS"]
 
 MAX_INSTRUCTION = 2000
 
@@ -76,7 +76,7 @@ def physics_simulate_run() -> Callable[[RunDir, AnimationPlan], tuple[Any, Check
     return getattr(mod, "simulate_run", None)
 
 
-def _check_instruction(instruction: str) -> str:
+def check_instruction(instruction: str) -> str:
     if not isinstance(instruction, str):
         raise UserError(f"instruction must be text, got {type(instruction).__name__}")
     text = " ".join(instruction.split())
@@ -128,10 +128,11 @@ def plan_scene(
     sleep: Callable[[float], None] | None = None,
     sim_overrides: dict[str, Any] | None = None,
     photo: Any = None,
+    history: list[Any] | None = None,
 ) -> tuple[LoopOutcome, Provider, Settings]:
     """The loop on a Scene in memory (no files); ``plan_run`` is the run-folder wrapper.
     ``photo`` (path or RGB array) goes to providers that see images."""
-    text = _check_instruction(instruction)
+    text = check_instruction(instruction)
     if sim_overrides:
         _check_overrides(sim_overrides)
     if not 1 <= int(max_attempts) <= 20:
@@ -144,7 +145,7 @@ def plan_scene(
     kw: dict[str, Any] = {"sleep": sleep} if sleep is not None else {}
     if sim_overrides:
         kw["sim_overrides"] = sim_overrides
-    out = run_loop(scene, text, prov, settings, budget, simulate, record=record, photo=photo, **kw)
+    out = run_loop(scene, text, prov, settings, budget, simulate, record=record, photo=photo, history=history, **kw)
     record({"event": "end", "status": out.status, "attempts": len(out.attempts), "usage": out.usage.to_dict(),
             "simulated": out.simulated, "reason": out.reason, "unsupported": out.unsupported})
     return out, prov, settings
@@ -164,16 +165,20 @@ def plan_run(
     sleep: Callable[[float], None] | None = None,
     progress: Callable[[str, float, str], None] | None = None,
     sim_overrides: dict[str, Any] | None = None,
+    seed_reply: str | None = None,
+    history: list[Any] | None = None,
 ) -> PlanResult:
     """Plan ``instruction`` for the scene in ``run``; see the module docstring.
 
     ``simulate``: True uses ``physics.simulate_run`` when installed (skipped, and said so in
     the transcript, when not); False validates without simulating; a callable
     ``(run, plan) -> (Trajectory, CheckReport)`` replaces the physics step (tests).
+    ``seed_reply``: the first attempt's answer is given (a follow-up's revised plan); repairs
+    go to the provider. ``history``: a conversation's earlier turns for the provider to read.
     """
     run = run if isinstance(run, RunDir) else RunDir(run, create=False)
     scene = run.read_model("scene.json", Scene)
-    text = _check_instruction(instruction)
+    text = check_instruction(instruction)
     sim_fn = None
     note = None
     if callable(simulate):
@@ -192,11 +197,15 @@ def plan_run(
 
     if note:
         lines.append(json.dumps({"event": "note", "msg": note}))
+    if seed_reply is not None:
+        from .providers.seeded import SeededProvider
+
+        provider = SeededProvider(seed_reply, _provider(provider))
     try:
         out, prov, settings = plan_scene(
             scene, text, provider, model, max_attempts, base_url=base_url, settings=settings, budget=budget,
             simulate=(lambda plan: sim_fn(run, plan)) if sim_fn else None, record=record, sleep=sleep,
-            sim_overrides=sim_overrides, photo=_photo(run, scene),
+            sim_overrides=sim_overrides, photo=_photo(run, scene), history=history,
         )
     except Exception as e:
         record({"event": "error", "error": f"{e.__class__.__name__}: {e}"[:500]})

@@ -110,6 +110,7 @@ def run_loop(
     clock: Callable[[], float] = time.monotonic,
     sim_overrides: dict[str, Any] | None = None,
     photo: Any = None,
+    history: list[Message] | None = None,
 ) -> LoopOutcome:
     """``sim_overrides``: simulation settings the user fixed (``--frames 16``); they replace
     whatever the planner chose, so no attempt is spent on them.
@@ -117,11 +118,12 @@ def run_loop(
     ``photo`` (a path or an RGB array) is sent to providers that see images. When the user
     named no objects, such a provider is also asked to ground them; a reply that does ends
     the loop with status ``grounded`` (the caller segments the grounded objects and plans
-    again on the new scene)."""
+    again on the new scene). ``history``: earlier turns of a conversation (the previous plan
+    as the assistant's turn, then the follow-up), appended to the base prompt."""
     image = photo_part(provider, settings, photo, record)
     ground = image is not None and needs_grounding(scene)
     wire = wire_schema("grounded_plan" if ground else "plan", provider.wire_provider)
-    base = render_messages(scene, instruction, wire, image=image, ground=ground)
+    base = render_messages(scene, instruction, wire, image=image, ground=ground) + list(history or [])
     t0 = clock()
     usage = Usage()
     attempts: list[Attempt] = []

@@ -192,9 +192,8 @@ class AnimationPlan(Model):
         chosen = {"insert": self.insert, "remove": self.remove, "control": self.control}
         if chosen[self.task_type] is None:
             raise ValueError(f"task_type is {self.task_type!r} but '{self.task_type}' is null; it is required")
-        others = [k for k, v in chosen.items() if k != self.task_type and v is not None]
-        if others:
-            raise ValueError(f"task_type is {self.task_type!r}; {', '.join(others)} must be null")
+        # Another task's part may come along: a follow-up's "also drop a ball" keeps the push
+        # of the turn before. task_type names the task the instruction leads with.
         ids = [o.object_id for o in self.objects]
         dup = {i for i in ids if ids.count(i) > 1}
         if dup:
