@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import base64
 import json
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -204,3 +205,39 @@ def test_grounding_flows_into_segmentation_and_planning(coffee, tmp_path):
     assert (run / "transcript-grounding.jsonl").is_file() and (run / "video.mp4").stat().st_size > 0
     events = [json.loads(line) for line in (run / "transcript-grounding.jsonl").read_text().splitlines()]
     assert any(e.get("event") == "grounding" for e in events) and any(e.get("event") == "image" for e in events)
+
+
+CASSETTES = Path(__file__).parent / "cassettes"
+NOTE = ("Recorded from the loopback fake server (physlayer_agent.testing.fake_llm) through the real SDK, with "
+        "skimage's coffee photo attached: scripted replies, not a real model. Re-record with PHYSLAYER_RECORD=1 "
+        "pytest tests/test_planning_vision.py; tools/record_grounding.py records the same calls from a real model.")
+
+
+def empty_scene():
+    """coffee's size and camera, no objects: the prompt does not depend on perception."""
+    from physlayer_agent.schema.scene import Scene
+
+    return Scene.model_validate({"image": {"path": "image.png", "width": 600, "height": 400}, "view": "top",
+                                 "camera": {"focal_px": 520.0, "horizon_row": -2000.0}})
+
+
+@pytest.mark.parametrize("shape", SHAPES)
+def test_grounding_cassette_replays(shape, coffee):
+    import os
+
+    from physlayer_agent.planning.providers import get_provider
+    from physlayer_agent.planning.providers.replay import ReplayProvider
+
+    path = CASSETTES / f"ground_{shape}_coffee.json"
+    if os.environ.get("PHYSLAYER_RECORD") == "1" or not path.exists():
+        with FakeLLMServer(shape, [grounding_reply(600, (175, 35, 445, 300))]) as srv:
+            rec = ReplayProvider(path, stands_for=shape, live=get_provider(shape), record=True, note=NOTE)
+            plan_scene(empty_scene(), "push the cup to the left", provider=rec, model="fake-model",
+                       settings=Settings(base_url=srv.base_url), photo=coffee)
+    data = json.loads(path.read_text())
+    (entry,) = data["entries"].values()
+    assert data["provider"] == shape and "fake server" in data["note"] and "grounding" in entry["text"]
+    rp = ReplayProvider(path, stands_for=shape, record=False)
+    out, _, _ = plan_scene(empty_scene(), "push the cup to the left", provider=rp, model="fake-model", photo=coffee)
+    assert out.status == "grounded" and out.grounding.objects[0].label == "white coffee cup"
+    assert rp.unused() == []

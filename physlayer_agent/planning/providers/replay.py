@@ -71,6 +71,11 @@ class ReplayProvider:
     def wire_provider(self) -> str:  # type: ignore[override]
         return self.inner_cls.wire_provider
 
+    @property
+    def vision(self) -> bool:
+        """As the provider it stands for: a recorded vision call replays with the same image."""
+        return bool(getattr(self.inner_cls, "vision", False))
+
     def _load(self) -> dict[str, Any]:
         if not self.path.exists():
             if self.record:
