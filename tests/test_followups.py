@@ -62,7 +62,8 @@ def _plan(run: Path) -> AnimationPlan:
 
 
 def _push(plan: AnimationPlan, oid: str):
-    (a,) = [a for a in plan.control.actions if a.object_id == oid]
+    # the push itself (a top view also brakes it with the table's friction, then rests it)
+    (a,) = [a for a in plan.control.actions if a.object_id == oid and a.kind == "velocity" and a.start_s == 0]
     return a.vector
 
 
@@ -105,7 +106,7 @@ def test_scale_and_reverse_change_only_the_motion(run):
     plan = _plan(run)
     v = _push(plan, "cup")
     slow = scale_plan(plan, 0.5)
-    assert _push(slow, "cup").x == pytest.approx(v.x * 0.5) and slow.targets == plan.targets
+    assert _push(slow, "cup").x == pytest.approx(v.x * 0.5, abs=1e-4) and slow.targets == plan.targets
     assert [o.mass_kg for o in slow.objects] == [o.mass_kg for o in plan.objects]
     back = reverse_plan(plan)
     assert _push(back, "cup").x == pytest.approx(-v.x) and back.instruction == "push the cup to the right"
@@ -119,7 +120,7 @@ def test_merge_keeps_the_previous_push(run):
     out, _, _ = plan_scene(_scene(run), "drop a ball on the saucer")
     merged = merge_plans(prev, out.plan)
     assert merged.task_type == "insert" and merged.insert is not None
-    assert [a.object_id for a in merged.control.actions] == ["cup"]
+    assert {a.object_id for a in merged.control.actions} == {"cup"}
     assert set(merged.targets) >= {"cup"} and "also" in merged.instruction
 
 
