@@ -58,7 +58,8 @@ def test_trajectory_and_checks_round_trip():
                                                  "observed": 120.0, "allowed": "<= 50 m/s", "hint": "lower the impulse"}])
     assert CheckReport.model_validate_json(rep.model_dump_json()) == rep
     fb = rep.violations[0].feedback()
-    assert fb == {"loc": "objects[cup]", "msg": "explosion at frame 3: lower the impulse", "observed": 120.0, "allowed": "<= 50 m/s"}
+    assert fb == {"loc": "objects[cup]", "msg": "explosion at frame 3: lower the impulse", "observed": 120.0, "allowed": "<= 50 m/s",
+                  "check": "explosion"}
 
 
 def test_scene_rejects_duplicate_object_ids():

@@ -219,6 +219,29 @@ def _apply(plan: AnimationPlan, how: Repair) -> AnimationPlan:
     return plan.model_copy(update={"simulation": sim, "rationale": (plan.rationale + note)[:4000]})
 
 
+def _foreign_repair(turn: Turn) -> tuple[AnimationPlan, Repair] | None:
+    """A plan this planner did not make (a follow-up's revision, a merge) that broke the
+    checks is repaired in place -- its motion scaled by the factor the violations' numbers
+    solve for, sub-steps and leaving the picture as for its own -- so the revision ("slower",
+    "the other way", "also drop a ball") survives every repair turn."""
+    base = next((t.plan for t in turn.history if not isinstance(t.raw, Repair) and t.plan is not None), None)
+    if base is None:
+        return None
+    from ..followup import scale_plan
+
+    tried = [
+        Tried(t.plan, t.violations, t.problems, t.raw if isinstance(t.raw, Repair) else Repair(1.0))
+        for t in turn.history
+        if t.plan is not None
+    ]
+    last = tried[-1].raw
+    how = repair(Turn(turn.scene, turn.instruction, turn.attempt, tried)) or Repair(
+        last.strength, last.substeps, last.allow_leave_frame
+    )
+    plan = scale_plan(base, how.strength) if how.strength != 1.0 else base
+    return _apply(plan, how), how
+
+
 class OfflineProvider:
     name: ClassVar[str] = "offline"
     wire_provider: ClassVar[str] = "json"
@@ -239,6 +262,9 @@ class OfflineProvider:
             raise ProviderError(
                 "offline: plans from the Scene object; run it through the agent loop (planning.plan_scene)"
             )
+        foreign = _foreign_repair(turn)
+        if foreign is not None:
+            return Reply(foreign[0].model_dump_json(), Usage(0, 0), raw=foreign[1])
         how = repair(turn) if turn.history else None
         how = how or Repair(self.start_strength)
         res = plan_instruction(turn.scene, turn.instruction, strength=how.strength, hold=how.hold)

@@ -8,7 +8,7 @@ turns go to the wrapped provider, which repairs the revised plan like any other.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import ClassVar
+from typing import Any, ClassVar
 
 from ...schema.wire import WireSchema
 from ..prompt import Message
@@ -26,8 +26,12 @@ class SeededProvider:
     def __init__(self, first_reply: str, inner: Provider):
         self.first_reply = first_reply
         self.inner = inner
+        self.reads_scene = getattr(inner, "reads_scene", False)  # the offline planner gets the Scene
 
-    def complete(self, messages: Sequence[Message], wire: WireSchema, settings: Settings) -> Reply:
+    def complete(self, messages: Sequence[Message], wire: WireSchema, settings: Settings, turn: Any = None) -> Reply:
         if sum(m.role == "user" for m in messages) == 1:  # the first attempt of the loop
             return Reply(self.first_reply, Usage(0, 0))
+        if turn is not None:
+            inner: Any = self.inner  # a provider that reads the Scene takes the turn too
+            return inner.complete(messages, wire, settings, turn=turn)
         return self.inner.complete(messages, wire, settings)
