@@ -8,7 +8,7 @@ runs, the outcome a video must show. These functions score one case at a time, s
 can tabulate per case and total per split:
 
 >>> corpus = load_corpus("tests/data/prompt_corpus.yaml")            # doctest: +SKIP
->>> case = corpus.cases[0]
+>>> case = corpus.cases[0]                                        # doctest: +SKIP
 >>> res = plan_instruction(corpus.scenes[case["scene"]], case["text"])  # doctest: +SKIP
 >>> score_plan(case, res.plan, res.unsupported, corpus.scenes[case["scene"]]).ok  # doctest: +SKIP
 True
