@@ -143,7 +143,7 @@ class Motion:
             self.actions.append(
                 Action(object_id=o.id, kind=ActionKind.spin, amount=round(max(-100.0, min(100.0, spin)), 4))
             )
-        self._expect(d, travel, aim)
+        self._expect(d, pl.travel.get(o.id, travel), aim)
         speed = math.hypot(*v[:2])
         self.summary = (
             f"{o.id} {mode} {how}"
@@ -287,10 +287,14 @@ class Motion:
             for u in sv.objects
             if u is not o and u.layer == o.layer and u.movable and _in_path(o, u, ux, uy, d_m * self.ppm)
         ]
+        for u in ahead:  # the pile stops in the picture and on its support, not only the object
+            room_u = S.room_ahead(sv, u, ux, uy, S.support_of(sv, u) if self.side else None, stay_on=True)
+            d_m = min(d_m, max(0.8 * room_u, 4.0) / self.ppm)
         loads = [(self.p.mass_kg, mu)]
         for u in ahead:
             pu = self.pl.physics(u)
             loads.append((pu.mass_kg, pu.friction * mu / max(self.p.friction, 1e-3)))
+        self.pl.travel[o.id] = d_m * self.ppm  # what the checks should expect of the pile
         total = sum(m for m, _ in loads)
         f = (sum(m * mu_u * S.G for m, mu_u in loads) + total * d_m / HOLD_S**2) * k
         fx, fy = f * ux, (f * uy if not self.side else 0.0)

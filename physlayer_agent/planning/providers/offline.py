@@ -138,7 +138,7 @@ def _verdict(t: Tried, scene: Any) -> tuple[str | None, float | None]:
 
 def _blocked(tried: list[Tried], scene: Any) -> bool:
     """Two shortfalls in a row where the stronger push got no farther than speed^2 predicts
-    by half: something is in the way (a shove cannot move it; a steady push can)."""
+    by 40%: something is in the way (a shove cannot move it; a steady push can)."""
     if len(tried) < 2:
         return False
     (a, b), (va, _), (vb, _) = tried[-2:], _verdict(tried[-2], scene), _verdict(tried[-1], scene)
@@ -155,7 +155,7 @@ def _blocked(tried: list[Tried], scene: Any) -> bool:
             or [0.0]
         )
 
-    return got(b) < 0.5 * max(got(a), 0.5) * (b.raw.strength / a.raw.strength) ** 2
+    return got(b) < 0.6 * max(got(a), 0.5) * (b.raw.strength / a.raw.strength) ** 2
 
 
 def _next_strength(tried: list[Tried], scene: Any, cur: float) -> float:
