@@ -380,6 +380,7 @@ SUB_BENCHES = [
     ["tools/bench_physics.py", "--quick"],
     ["tools/bench_render.py", "--repeat", "3"],
     ["tools/bench_server.py"],
+    ["tools/bench_batch.py", "--jobs", "8", "--repeat", "1"],
 ]
 
 
