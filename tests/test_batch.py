@@ -131,6 +131,7 @@ def test_jobs_file_yaml_and_jsonl_read_the_same(tmp_path, photos):
     ('{"id": "a", "photo": "a.png", "instruction": "x"}\n{"id": "a", "photo": "b.png", "instruction": "x"}\n',
      "line 2: field 'id': 'a' already names the different job on line 1"),
     ("[1, 2]\n", "line 1: expected an object"),
+    ('{"id": "summary.csv", "photo": "a.png", "instruction": "x"}\n', "'summary.csv' is the name of a batch summary"),
     ("", "no jobs in the file"),
 ])
 def test_bad_jobs_file_exits_2_naming_line_and_field(tmp_path, capsys, content, expected):

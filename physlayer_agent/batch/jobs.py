@@ -28,6 +28,7 @@ from ..errors import InputFileError, UserError
 
 __all__ = ["Job", "JobOptions", "load_jobs", "parse_jobs"]
 
+RESERVED_IDS = ("summary.csv", "summary.md", "manifest.json")  # files of the batch's own output folder
 _PATH_OPTIONS = ("depth", "depth_model", "sam_encoder", "sam_decoder", "inpaint_model")
 # Options that are flags of `animate` when false (--no-gif) or when true (--frames-png).
 _NEGATED = {"gif": "--no-gif", "relight": "--no-relight", "shadows": "--no-shadows", "quality": "--no-quality"}
@@ -214,6 +215,9 @@ def _assign_ids(jobs: list[Job], path: Path) -> None:
     for job in jobs:
         if job.id is None:
             continue
+        if job.id in RESERVED_IDS or job.id.startswith("contact_sheet"):
+            raise UserError(f"{path} line {job.line}: field 'id': {job.id!r} is the name of a batch summary file; "
+                            "choose another id")
         first = given.setdefault(job.id, job)
         if first is not job and first.spec() != job.spec():
             raise UserError(f"{path} line {job.line}: field 'id': {job.id!r} already names the different job "

@@ -49,7 +49,7 @@ class BatchResult:
 
     @property
     def failed(self) -> list[dict[str, Any]]:
-        return [r for r in self.records if r["status"] not in DONE_STATUSES[:1]]
+        return [r for r in self.records if r["status"] != "ok"]
 
 
 # -- one job, on a worker ----------------------------------------------------------------------
