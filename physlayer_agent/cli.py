@@ -23,6 +23,7 @@ COMMANDS = [
     "simulate",
     "render",
     "animate",
+    "refine",
     "batch",
     "demo",
     "import_physgen",
