@@ -365,7 +365,10 @@ def test_dask_worker_killed_mid_job_runs_again(tmp_path, photos, dask_cluster):
 
 # The inproc transport names itself by this host's IP, found with a UDP "connect" to 8.8.8.8
 # that sends nothing; the loopback guard refuses it and Dask falls back to the host name.
+# Its scheduler's HTTP port (health routes, even without a dashboard) finds 8787 taken by the
+# 2-process cluster above and takes another.
 @pytest.mark.filterwarnings("ignore:Couldn't detect a suitable IP address:RuntimeWarning")
+@pytest.mark.filterwarnings("ignore:Port 8787 is already in use:UserWarning")
 def test_dask_in_process_cluster(tmp_path, photos):
     distributed = pytest.importorskip("distributed")
     jobs = load_jobs(write_jobs(tmp_path / "jobs.jsonl", six_jobs(photos)))
