@@ -89,13 +89,14 @@ def main() -> None:
     configs = [("local, 1 worker", {"workers": 1}), ("local, 2 workers", {"workers": 2}),
                ("local, 1 worker, pinned", {"workers": 1, "threads_per_worker": max(1, cores // 1)}),
                ("local, 2 workers, pinned", {"workers": 2, "threads_per_worker": max(1, cores // 2)})]
-    results: dict[str, dict] = {}
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         jobs_file = make_jobs(folder, args.jobs, args.size)
-        for name, kw in configs:
-            runs = [measure(jobs_file, folder, f"r{k}", **kw) for k in range(args.repeat)]
-            results[name] = min(runs, key=lambda r: r["wall"])
+        runs: dict[str, list[dict]] = {name: [] for name, _ in configs}
+        for k in range(args.repeat):  # interleaved, so a change in the machine's load hits every configuration
+            for name, kw in configs:
+                runs[name].append(measure(jobs_file, folder, f"r{k}", **kw))
+        results = {name: min(r, key=lambda x: x["wall"]) for name, r in runs.items()}
         if not args.no_dask:
             from distributed import LocalCluster
 
@@ -103,9 +104,9 @@ def main() -> None:
                               dashboard_address=None) as cluster:
                 for name, kw in [("dask LocalCluster, 2 workers", {}),
                                  ("dask LocalCluster, 2 workers, pinned", {"threads_per_worker": 1})]:
-                    runs = [measure(jobs_file, folder, f"d{k}", scheduler=cluster.scheduler_address, **kw)
+                    dask_runs = [measure(jobs_file, folder, f"d{k}", scheduler=cluster.scheduler_address, **kw)
                             for k in range(args.repeat)]
-                    results[name] = min(runs, key=lambda r: r["wall"])
+                    results[name] = min(dask_runs, key=lambda x: x["wall"])
     import cv2
     import numpy as np
 
