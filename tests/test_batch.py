@@ -330,11 +330,15 @@ def test_local_pool_worker_killed_mid_job_runs_again(tmp_path, photos):
 
 
 # -- Dask ---------------------------------------------------------------------------------------------------
+# The scheduler serves HTTP (health routes) even without a dashboard, by default on 8787: any
+# free loopback port instead, so a cluster elsewhere on the machine does not collide with it.
+LOOPBACK_ANY_PORT = "127.0.0.1:0"
+
 @pytest.fixture(scope="module")
 def dask_cluster():
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, host="127.0.0.1",
-                                  dashboard_address=None) as cluster:
+                                  dashboard_address=LOOPBACK_ANY_PORT) as cluster:
         yield cluster
 
 
@@ -365,14 +369,12 @@ def test_dask_worker_killed_mid_job_runs_again(tmp_path, photos, dask_cluster):
 
 # The inproc transport names itself by this host's IP, found with a UDP "connect" to 8.8.8.8
 # that sends nothing; the loopback guard refuses it and Dask falls back to the host name.
-# Its scheduler's HTTP port (health routes, even without a dashboard) finds 8787 taken by the
-# 2-process cluster above and takes another.
 @pytest.mark.filterwarnings("ignore:Couldn't detect a suitable IP address:RuntimeWarning")
-@pytest.mark.filterwarnings("ignore:Port 8787 is already in use:UserWarning")
 def test_dask_in_process_cluster(tmp_path, photos):
     distributed = pytest.importorskip("distributed")
     jobs = load_jobs(write_jobs(tmp_path / "jobs.jsonl", six_jobs(photos)))
-    with distributed.LocalCluster(n_workers=2, processes=False, threads_per_worker=1, dashboard_address=None) as c:
+    with distributed.LocalCluster(n_workers=2, processes=False, threads_per_worker=1,
+                                  dashboard_address=LOOPBACK_ANY_PORT) as c:
         result = run_batch(jobs, tmp_path / "out", scheduler=c)
     assert_six_outcomes(tmp_path / "out")
     assert {r["worker"] for r in result.records} == {f"{os.uname().nodename}-{os.getpid()}"}

@@ -101,7 +101,7 @@ def main() -> None:
             from distributed import LocalCluster
 
             with LocalCluster(n_workers=2, processes=True, threads_per_worker=1, host="127.0.0.1",
-                              dashboard_address=None) as cluster:
+                              dashboard_address="127.0.0.1:0") as cluster:
                 for name, kw in [("dask LocalCluster, 2 workers", {}),
                                  ("dask LocalCluster, 2 workers, pinned", {"threads_per_worker": 1})]:
                     dask_runs = [measure(jobs_file, folder, f"d{k}", scheduler=cluster.scheduler_address, **kw)
