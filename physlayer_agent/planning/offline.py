@@ -45,6 +45,7 @@ class OfflineResult:
     plan: AnimationPlan | None = None
     unsupported: str | None = None
     notes: list[str] = field(default_factory=list)
+    refusal: Unsupported | None = None  # the typed refusal behind ``unsupported``
 
     @property
     def ok(self) -> bool:
@@ -52,7 +53,13 @@ class OfflineResult:
 
 
 class Unsupported(Exception):
-    pass
+    """A refusal. ``kind`` says what a person would ask back: ``ambiguous`` (which of
+    ``candidates``, object ids, is meant by ``subject``), ``missing`` (no ``subject`` in the
+    scene), ``task`` (no supported action) or ``other``."""
+
+    def __init__(self, message: str, kind: str = "other", subject: str = "", candidates: tuple[str, ...] = ()):
+        super().__init__(message)
+        self.kind, self.subject, self.candidates = kind, subject, tuple(candidates)
 
 
 # -- the scene as the planner sees it ---------------------------------------------------
@@ -321,7 +328,7 @@ def plan_instruction(scene: Scene | dict[str, Any], instruction: str, strength: 
     try:
         return _Planner(view_of(scene), instruction, strength).run()
     except Unsupported as e:
-        return OfflineResult(unsupported=str(e))
+        return OfflineResult(unsupported=str(e), refusal=e)
 
 
 class _Planner:
@@ -362,7 +369,8 @@ class _Planner:
         objs = [o for o in (pool or self.sv.objects) if np_.noun == "*" or np_.noun in o.nouns]
         if not objs:
             names = ", ".join(f"{o.id} ({o.label})" for o in self.sv.objects) or "none"
-            raise Unsupported(f"unsupported: there is no {np_.word!r} in the scene; its objects are: {names}")
+            raise Unsupported(f"unsupported: there is no {np_.word!r} in the scene; its objects are: {names}",
+                              "missing", np_.word)
         for m in np_.mods:
             attr = None
             if m in L.COLOURS:
@@ -391,7 +399,8 @@ class _Planner:
                 objs = [max(objs, key=key) if sign > 0 else min(objs, key=key)]
         if len(objs) > 1:
             which = " or ".join(f"{o.id} ({o.label}, x={o.cx:.0f})" for o in objs)
-            raise Unsupported(f"unsupported: {np_.word!r} is ambiguous: {which}; say which (e.g. 'the left {np_.word}')")
+            raise Unsupported(f"unsupported: {np_.word!r} is ambiguous: {which}; "
+                              f"say which (e.g. 'the left {np_.word}')", "ambiguous", np_.word, tuple(o.id for o in objs))
         return objs
 
     def verb(self) -> tuple[str, L.VerbSense, int]:
@@ -411,7 +420,7 @@ class _Planner:
             if stem is None:
                 continue
             if stem in L.UNSUPPORTED_VERBS and i not in self.p.consumed:
-                raise Unsupported(f"unsupported: '{w}': {L.UNSUPPORTED_VERBS[stem]}")
+                raise Unsupported(f"unsupported: '{w}': {L.UNSUPPORTED_VERBS[stem]}", "task", w)
             if stem in L.VERBS and (i not in self.p.consumed or stem in ("drop", "push", "roll", "spin", "fall")):
                 if self.p.noun_kind(i) is not None and self.p.noun_kind(i)[1] == "thing" and i > 0 and t[i - 1] in L.DETERMINERS:
                     continue  # "the drop": a noun here
@@ -419,7 +428,8 @@ class _Planner:
         if self.text.endswith("?") or (t and t[0] in ("what", "why", "how", "who", "where", "when", "which", "is", "are", "does", "do")):
             raise Unsupported("unsupported: this is a question, not an instruction to animate")
         raise Unsupported("unsupported: no action I know in this sentence; try push/pull/throw/lift/drop/spin/roll "
-                          "an object, add or drop a new object ('drop a ball on the book'), or remove an object")
+                          "an object, add or drop a new object ('drop a ball on the book'), or remove an object",
+                          "task")
 
     # the run ------------------------------------------------------------------------
     def run(self) -> OfflineResult:
@@ -450,7 +460,9 @@ class _Planner:
                        and _verb_stem(w) is None and w not in L.DIRECTIONS and w not in L.ADVERBS and w not in _ADJECTIVES
                        and w not in L.PARTICLES and w not in L.CAUSATIVE and w not in {p for q in L.PREPOSITIONS for p in q.split()}]
             if unknown:
-                raise Unsupported(f"unsupported: there is no {' '.join(unknown)!r} in the scene; its objects are: {names}")
+                what = " ".join(unknown)
+                raise Unsupported(f"unsupported: there is no {what!r} in the scene; its objects are: {names}",
+                                  "missing", what)
             raise Unsupported(f"unsupported: which object? name one of the scene's objects: {names}")
         out: list[Obj] = []
         for n in direct:

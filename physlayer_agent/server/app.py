@@ -51,12 +51,21 @@ class ServerState:
     limits: Limits
     heavy: Any = None  # anyio.CapacityLimiter, made lazily inside the event loop
     heavy_loop: Any = None  # the event loop it belongs to (tests run many loops)
+    client_log: Any = None  # logs.ClientLog: log thresholds per connection
+    subscriptions: Any = None  # subscriptions.Subscriptions: who listens to which run
 
     @classmethod
     def from_config(cls, config: ServerConfig) -> ServerState:
+        from mcp.server.subscriptions import InMemorySubscriptionBus
+
+        from .logs import ClientLog
+        from .subscriptions import Subscriptions
+
         roots = Roots(list(config.roots))
         runs_dir = Path(config.runs_dir) if config.runs_dir else roots.folders[0] / "runs"
-        return cls(config=config, roots=roots, runs=RunRegistry(runs_dir), limits=config.limits)
+        runs = RunRegistry(runs_dir)
+        return cls(config=config, roots=roots, runs=runs, limits=config.limits, client_log=ClientLog(),
+                   subscriptions=Subscriptions(runs, InMemorySubscriptionBus()))
 
     def limiter(self):
         import anyio
@@ -70,19 +79,33 @@ class ServerState:
 
 
 def build_server(config: ServerConfig | None = None) -> MCPServer:
+    from contextlib import asynccontextmanager
+
     from mcp.server.mcpserver import MCPServer
 
+    from .completions import register_completions
+    from .logs import register_logging
     from .prompts import register_prompts
     from .resources import register_resources
+    from .subscriptions import register_subscriptions
     from .tools import register_tools
 
     state = ServerState.from_config(config or ServerConfig())
+
+    @asynccontextmanager
+    async def lifespan(_app):  # handlers reach the state as ctx.request_context.lifespan_context
+        yield state
+
     app = MCPServer("physlayer", title="PhysLayer", version=__version__, instructions=INSTRUCTIONS,
-                    log_level="WARNING")
+                    log_level="WARNING", lifespan=lifespan, subscriptions=state.subscriptions.bus,
+                    middleware=[state.subscriptions.watch])
     app.physlayer_state = state  # type: ignore[attr-defined]  # for tests and the CLI banner
     register_tools(app, state)
     register_resources(app, state)
     register_prompts(app)
+    register_completions(app, state)
+    register_logging(app, state.client_log)
+    register_subscriptions(app, state.subscriptions)
     return app
 
 

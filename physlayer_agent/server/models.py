@@ -193,3 +193,9 @@ class AnimateResult(_Out):
     video_uri: str | None = None
     resources: dict[str, str] = Field(default_factory=dict)
     timings_ms: dict[str, float] = Field(default_factory=dict)
+    questions: list[dict[str, Any]] = Field(default_factory=list,
+                                            description="What the server asked (elicitation) and the answers.")
+    choices: list[dict[str, str]] = Field(default_factory=list, description=(
+        "When checks still fail and the user could not be asked: the values for on_checks_failed."))
+    choice: str | None = Field(default=None,
+                               description="The remedy applied after failed checks (keep | leave_frame | slower).")

@@ -1,4 +1,4 @@
-"""The ``animate-photo`` prompt: how an assistant should drive the tools, step by step."""
+"""The prompts: ``animate-photo`` (drive the tools step by step) and ``animate-object`` (one object of a run)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:  # pragma: no cover
     from mcp.server.mcpserver import MCPServer
 
-__all__ = ["register_prompts", "ANIMATE_PHOTO"]
+__all__ = ["register_prompts", "ANIMATE_PHOTO", "ANIMATE_OBJECT"]
 
 ANIMATE_PHOTO = """\
 Animate the photo {image} so that: "{instruction}".
@@ -35,9 +35,27 @@ in one call{planner_note}.
 """
 
 
+ANIMATE_OBJECT = """\
+In PhysLayer run {run_id}, animate the object {object}: "{instruction}".
+
+1. Read physlayer://runs/{run_id}/scene.json (or look at physlayer://runs/{run_id}/sheet.png)
+   to see where {object} is, what it rests on, and its depth layer.
+2. Call `animate` with `run_id` = "{run_id}" and an instruction that names {object}
+   (the server may ask you or the user which object, where it is, or what to do when the
+   physics checks keep failing -- answer from what you see).
+3. Give back the video link (physlayer://runs/{run_id}/video.mp4) and say what happens.
+"""
+
+
 def register_prompts(app: MCPServer) -> None:
     @app.prompt(name="animate-photo", title="Animate a photo with physics",
                 description="Guide through analyze_scene -> validate_plan -> simulate -> render for one instruction.")
     def animate_photo(image: str, instruction: str) -> str:
         note = "; it plans with the server's provider, or with your model through sampling"
         return ANIMATE_PHOTO.format(image=image.strip()[:1000], instruction=instruction.strip()[:2000], planner_note=note)
+
+    @app.prompt(name="animate-object", title="Animate one object of an analyzed run",
+                description="Animate one object of a run (run_id and object complete from the server's runs).")
+    def animate_object(run_id: str, object: str, instruction: str = "push it to the left") -> str:
+        return ANIMATE_OBJECT.format(run_id=run_id.strip()[:64], object=object.strip()[:200],
+                                     instruction=instruction.strip()[:2000])

@@ -204,7 +204,7 @@ def _problems(problems) -> list[ProblemOut]:
 # -- registration ---------------------------------------------------------------------------
 
 def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool reads best together
-    from mcp.server.mcpserver import Context, Resolve, Sample
+    from mcp.server.mcpserver import Context, ElicitationResult, Resolve, Sample
     from mcp_types import CallToolResult, CreateMessageResult, SamplingMessage, TextContent, ToolAnnotations
 
     limits = state.limits
@@ -567,28 +567,84 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
                  for m in messages if m.role in ("user", "assistant")]
         return system, turns
 
-    async def sample_plan(ctx: Context, instruction: str, image: str | None = None, image_base64: str | None = None,
+    async def request_scene(ctx, instruction, image, image_base64, run_id, objects, view):
+        """The scene a resolver reasons about: the run's, or the photo analyzed once per request
+        (remembered for the tool body and for the retried rounds of the 2026-07-28 protocol)."""
+        if run_id:
+            return load_scene(state.runs.get(run_id))
+        hints = [ObjectHint.model_validate(o) if isinstance(o, dict) else o for o in objects or []]
+        key = digest(image, image_base64, hints, view, instruction)
+        _, scene = await do_analyze(ctx, image, image_base64, hints, view, Span(0.0, 0.4), reuse_key=key)
+        return scene
+
+    def offline_plans(ctx, planner) -> bool:
+        auto_offline = planner == "auto" and state.config.provider == "offline" and not client_samples(ctx)
+        return planner == "offline" or auto_offline
+
+    async def ask_user(ctx: Context, instruction: str, image: str | None = None, image_base64: str | None = None,
+                       run_id: str | None = None, objects: list | None = None, view: str | None = None,
+                       planner: str = "auto"):
+        """Resolver: the question a person would ask before animating, when the client can answer."""
+        from .elicitation import can_elicit, question_for
+
+        if not can_elicit(ctx):
+            return None
+        try:
+            scene = await request_scene(ctx, instruction, image, image_base64, run_id, objects, view)
+        except Exception:  # the tool body reports the same problem cleanly
+            return None
+        q = question_for(scene, instruction.strip(), task_questions=offline_plans(ctx, planner))
+        return q.elicit() if q is not None else None
+
+    async def clarify(ctx: Context, answer: Annotated[ElicitationResult[Any], Resolve(ask_user)], instruction: str,
+                      image: str | None = None, image_base64: str | None = None, run_id: str | None = None,
+                      objects: list | None = None, view: str | None = None, planner: str = "auto"):
+        """Resolver: what the answer changes (a Clarification; nothing when nothing was asked)."""
+        from .elicitation import Clarification, answer_question, can_elicit, question_for
+
+        text = instruction.strip()
+        if not can_elicit(ctx) or getattr(answer, "data", "asked") is None:
+            return Clarification(text)
+        try:
+            scene = await request_scene(ctx, instruction, image, image_base64, run_id, objects, view)
+        except Exception:
+            return Clarification(text)
+        q = question_for(scene, text, task_questions=offline_plans(ctx, planner))
+        return answer_question(q, answer, scene, text)
+
+    def with_hint(objects, clarified):
+        """The request's object hints plus the one the user pointed at."""
+        return [*(objects or []), clarified.hint] if clarified.hint is not None else objects
+
+    async def sample_plan(ctx: Context, clarified: Annotated[Any, Resolve(clarify)], instruction: str,
+                          image: str | None = None, image_base64: str | None = None,
                           run_id: str | None = None, objects: list | None = None, view: str | None = None,
                           planner: str = "auto"):
         """Resolver: ask the client's model for the first plan when that is the planner to use.
 
-        The scene must exist to write the prompt, so an image is analyzed here; the run is
-        remembered for the tool body and for the retried round of the 2026-07-28 protocol.
+        The scene must exist to write the prompt, so an image is analyzed here (with the object
+        the user pointed at, if asked); the body and later rounds reuse that run.
         """
         if not wants_sampling(ctx, planner) or not client_samples(ctx):
             return None
         try:
             if run_id:
-                scene = load_scene(state.runs.get(run_id))
+                run = state.runs.get(run_id)
+                scene = await ensure_hint(ctx, run, load_scene(run), clarified.hint)
             else:
-                hints = [ObjectHint.model_validate(o) if isinstance(o, dict) else o for o in objects or []]
-                key = digest(image, image_base64, hints, view, instruction)
-                _, scene = await do_analyze(ctx, image, image_base64, hints, view, Span(0.0, 0.4), reuse_key=key)
-            system, turns = to_sampling(first_messages(scene, instruction.strip()))
+                scene = await request_scene(ctx, clarified.instruction, image, image_base64, None,
+                                            with_hint(objects, clarified), view)
+            system, turns = to_sampling(first_messages(scene, clarified.instruction))
         except Exception:  # the tool body reports the same problem cleanly
             return None
         return Sample(turns, system_prompt=system, max_tokens=4096, temperature=0.0,
                       metadata={"purpose": "physlayer animation plan"})
+
+    async def ensure_hint(ctx, run, scene, hint):
+        """An existing run with the object the user pointed at (analyzed once)."""
+        if hint is None or any(o.label == hint.label for o in scene.objects):
+            return scene
+        return await reanalyze(ctx, run, scene, [*hints_from(scene), hint])
 
     def sampling_provider(ctx, sampled):
         """A planning provider whose first reply is the resolver's sample. Later replies
@@ -634,6 +690,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
     async def animate(ctx: Context,
                       instruction: Annotated[str, Field(min_length=1, max_length=2000, description="What should happen, e.g. 'push the cup off the table'.")],
                       sampled: Annotated[CreateMessageResult | None, Resolve(sample_plan)],
+                      clarified: Annotated[Any, Resolve(clarify)],
                       image: ImagePath = None, image_base64: ImageB64 = None,
                       run_id: Annotated[str | None, Field(default=None, max_length=64, description="Reuse an analyzed run instead of an image.")] = None,
                       objects: Hints = None,
@@ -641,6 +698,10 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
                       planner: Annotated[Literal["auto", "provider", "sampling", "offline"], Field(default="auto", description="auto: the server's provider if configured, else your model via sampling if you support it, else offline.")] = "auto",
                       max_attempts: Annotated[int, Field(default=3, ge=1, le=5)] = 3,
                       render_video: Annotated[bool, Field(default=True, description="Render the video when a plan exists.")] = True,
+                      on_checks_failed: Annotated[Literal["ask", "keep", "leave_frame", "slower"], Field(
+                          default="ask", description="When the physics checks still fail after the retries: ask the "
+                          "user (where the client and protocol allow; else the result lists the choices), keep the "
+                          "best attempt, let objects leave the frame, or try slower.")] = "ask",
                       ) -> Annotated[CallToolResult, AnimateResult]:
         import time
 
@@ -653,12 +714,15 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
             raise UserError("planner='sampling' but this client does not offer sampling; use planner='auto' or 'offline'")
         t0 = time.perf_counter()
         timings = {}
+        asked = clarified.events()
+        instruction = clarified.instruction or instruction
         if run_id:
             if image is not None or image_base64 is not None:
                 raise UserError("give run_id or an image, not both")
             run = state.runs.get(run_id)
-            scene = load_scene(run)
+            scene = await ensure_hint(ctx, run, load_scene(run), clarified.hint)
         else:
+            objects = with_hint(objects, clarified)
             key = digest(image, image_base64, list(objects or []), view, instruction)
             run, scene = await do_analyze(ctx, image, image_base64, objects, view, Span(0.0, 0.4), reuse_key=key)
             with analyze_lock:
@@ -668,7 +732,11 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
 
         t1 = time.perf_counter()
         used, res, note = await plan_with(ctx, run, instruction.strip(), planner, sampled, max_attempts)
+        after = await settle_failure(ctx, run, res, on_checks_failed)
         timings["plan_and_simulate"] = round(1000 * (time.perf_counter() - t1), 1)
+        from .elicitation import record_dialogue
+
+        record_dialogue(run, asked, after.events)
         rep = res.report
         plan = res.plan
         status = {"ok": "rendered", "unsupported": "unsupported"}.get(res.status, "checks_failed")
@@ -678,7 +746,9 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
                                targets=list(plan.targets) if plan else [], rationale=plan.rationale if plan else None,
                                checks_passed=rep.passed if rep is not None else None,
                                violations=list(rep.violations) if rep is not None else [],
-                               resources={"scene": run_uri(run.id, "scene.json")})
+                               resources={"scene": run_uri(run.id, "scene.json")},
+                               questions=[q for q in (clarified.summary(), after.summary) if q],
+                               choices=after.choices, choice=after.choice)
         content = []
         if status != "unsupported" and render_video and run.exists("trajectory.json"):
             t2 = time.perf_counter()
@@ -697,9 +767,34 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         head = {"rendered": f"animated run {run.id} ({result.task_type} {', '.join(result.targets)}): {result.video_uri}",
                 "planned": f"run {run.id}: planned and simulated (render_video=false)",
                 "checks_failed": f"run {run.id}: physics checks still fail after {res.attempts} attempt(s); "
-                                 "see violations (each hint names the plan field to change)",
+                                 + ("choose one of choices and call animate again with run_id and on_checks_failed"
+                                    if after.choices else "see violations (each hint names the plan field to change)"),
                 "unsupported": f"run {run.id}: cannot animate this: {result.unsupported}"}[result.status]
         return _result(result, [_text(head), *content])
+
+    async def settle_failure(ctx, run, res, on_checks_failed):
+        """Physics still failing after the retries: ask (mid-call, where the protocol allows),
+        apply the chosen remedy, or list the choices in the result."""
+        from .elicitation import Settled, apply_failure_choice, can_elicit, mid_call_allowed, physics_question
+
+        if res.status != "failed" or res.plan is None or res.report is None:
+            return Settled()
+        q = physics_question(res.attempts, list(res.report.violations))
+        settled = Settled(question=q, choice=None if on_checks_failed == "ask" else on_checks_failed)
+        if settled.choice is None:
+            if not (can_elicit(ctx) and mid_call_allowed(ctx)):
+                return settled.offer()
+            outcome = await ctx.elicit(q.message, q.schema)
+            settled.answered(outcome)
+            if settled.choice is None:
+                return settled
+        plan = apply_failure_choice(res.plan, settled.choice)
+        check_plan_limits(plan)
+        run.write_json("plan.json", plan, stage="plan")
+        simulate_run = _stage("physics", "simulate_run")
+        _traj, rep = await run_stage(ctx, state.limiter(), simulate_run, run, plan, span=Span(0.6, 0.7))
+        res.plan, res.report, res.status = plan, rep, ("ok" if rep.passed else "failed")
+        return settled
 
     async def plan_with(ctx, run, instruction, planner, sampled, max_attempts):
         """The planning loop with the chosen planner -> (planner used, PlanResult, note)."""

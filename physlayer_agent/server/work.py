@@ -15,7 +15,7 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-__all__ = ["Cancelled", "Span", "run_stage"]
+__all__ = ["Cancelled", "Span", "run_stage", "report", "log_notes"]
 
 
 class Cancelled(Exception):
@@ -33,13 +33,37 @@ class Span:
         return self.lo + (self.hi - self.lo) * f
 
 
-async def report(ctx: Any, fraction: float, message: str) -> None:
+def _client_log(ctx: Any) -> Any:
+    """The server's ClientLog from the lifespan state (None outside a request)."""
+    try:
+        return getattr(ctx.request_context.lifespan_context, "client_log", None)
+    except (AttributeError, ValueError):
+        return None
+
+
+async def report(ctx: Any, fraction: float, message: str, level: str | None = None) -> None:
+    """Progress to the client, and the same message as a log entry (a stage's first and
+    last at ``info``, the steps between at ``debug``)."""
     if ctx is None:
         return
     try:
         await ctx.report_progress(round(100 * fraction, 1), 100.0, message)
     except Exception:  # a client that went away must not fail the work
         pass
+    client_log = _client_log(ctx)
+    if client_log is not None:
+        await client_log.send(ctx, level or ("info" if fraction in (0.0, 1.0) else "debug"), message)
+
+
+async def log_notes(ctx: Any, result: Any) -> None:
+    """What a stage's result says a user should know, as log messages at their level."""
+    client_log = _client_log(ctx)
+    if client_log is None:
+        return
+    from .logs import stage_notes
+
+    for level, message in stage_notes(result):
+        await client_log.send(ctx, level, message)
 
 
 async def run_stage(ctx: Any, limiter: Any, fn: Callable[..., Any], *args: Any, span: Span | None = None,
@@ -60,8 +84,9 @@ async def run_stage(ctx: Any, limiter: Any, fn: Callable[..., Any], *args: Any, 
         if fraction < 1.0 and now - last[0] < 0.1:  # at most ~10 notifications a second
             return
         last[0] = now
+        level = "info" if fraction <= 0.0 or fraction >= 1.0 else "debug"
         try:
-            anyio.from_thread.run(report, ctx, span.at(fraction), f"{stage}: {message}" if message else stage)
+            anyio.from_thread.run(report, ctx, span.at(fraction), f"{stage}: {message}" if message else stage, level)
         except Exception:
             pass
 
@@ -74,7 +99,9 @@ async def run_stage(ctx: Any, limiter: Any, fn: Callable[..., Any], *args: Any, 
 
     try:
         # abandon_on_cancel: the request returns at once on cancel; the flag stops the thread.
-        return await anyio.to_thread.run_sync(guarded, abandon_on_cancel=True, limiter=limiter)
+        result = await anyio.to_thread.run_sync(guarded, abandon_on_cancel=True, limiter=limiter)
     except anyio.get_cancelled_exc_class():
         cancelled.set()
         raise
+    await log_notes(ctx, result)
+    return result
