@@ -254,7 +254,7 @@ def test_animate_photo_prompt_walks_through_the_tools(app, mode):
             return prompts, got
 
     prompts, got = anyio.run(go)
-    assert [p.name for p in prompts] == ["animate-photo"]
+    assert [p.name for p in prompts] == ["animate-photo", "animate-object"]
     text = got.messages[0].content.text
     for step in ("analyze_scene", "validate_plan", "simulate", "render", "desk.png", "push the cup off the table"):
         assert step in text

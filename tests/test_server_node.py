@@ -168,16 +168,21 @@ def test_conformance_suite_against_the_physlayer_server(tmp_path):
     """The shipped server: every scenario that needs no fixture passes."""
     passed = _conformance([sys.executable, "-m", "physlayer_agent", "mcp", "--transport", "http", "--root", str(tmp_path)],
                           "conformance_baseline.yml", tmp_path)
-    assert {"server-initialize", "ping", "tools-list", "tools-call-error", "resources-list", "prompts-list",
+    assert {"server-initialize", "ping", "logging-set-level", "completion-complete", "tools-list", "tools-call-error",
+            "resources-list", "resources-subscribe", "resources-unsubscribe", "prompts-list",
             "server-sse-multiple-streams", "dns-rebinding-protection"} <= passed, sorted(passed)
 
 
 @needs_node
 def test_conformance_suite_with_fixtures(tmp_path):
-    """The same server plus the suite's fixture names: content types, progress, sampling,
-    resources and prompts pass too; the baseline lists the capabilities PhysLayer lacks."""
+    """The same server plus the suite's fixture names: every scenario of the active suite
+    passes -- content types, progress, sampling, logging, completions, elicitation (the
+    SEP-1034 defaults and SEP-1330 enums), subscriptions, resources and prompts."""
     passed = _conformance([sys.executable, str(REPO / "tools" / "conformance_server.py"), "--root", str(tmp_path)],
                           "conformance_fixture_baseline.yml", tmp_path)
     assert {"tools-list", "tools-call-image", "tools-call-with-progress", "tools-call-sampling", "tools-call-mixed-content",
-            "resources-read-binary", "resources-templates-read", "prompts-get-with-image", "prompts-list"} <= passed, sorted(passed)
-    assert len(passed) >= 22, sorted(passed)  # of the 30 active scenarios; the other 8 are the baseline
+            "resources-read-binary", "resources-templates-read", "prompts-get-with-image", "prompts-list",
+            "logging-set-level", "tools-call-with-logging", "completion-complete", "tools-call-elicitation",
+            "elicitation-sep1034-defaults", "elicitation-sep1330-enums", "resources-subscribe",
+            "resources-unsubscribe"} <= passed, sorted(passed)
+    assert len(passed) == 30, sorted(passed)  # the whole active suite of conformance 0.1.16

@@ -2,13 +2,11 @@
 # PhysLayer server as shipped, so `conformance server --expected-failures` still fails on
 # any *other* scenario. Every entry below calls a fixture the suite expects every server to
 # have (tool `test_image_content`, resource `test://static-text`, prompt
-# `test_simple_prompt`, ...) or a capability PhysLayer does not offer (logging/setLevel,
-# completion/complete, resource subscriptions). The applicable scenarios -- initialize,
-# ping, tools/list, tool errors, resources/list, prompts/list, SSE streams and DNS-rebinding
-# protection -- must pass. docs/mcp.md records the latest results.
+# `test_simple_prompt`, ...). The applicable scenarios -- initialize, ping, logging/setLevel,
+# completion/complete, tools/list, tool errors, resources/list, resource subscribe and
+# unsubscribe, prompts/list, SSE streams and DNS-rebinding protection -- must pass.
+# docs/mcp.md records the latest results.
 server:
-  - logging-set-level            # no logging capability (ctx logging is deprecated in the SDK)
-  - completion-complete          # no completions
   - tools-call-image             # fixture tool test_image_content
   - tools-call-audio             # fixture tool test_audio_content
   - tools-call-embedded-resource # fixture tool test_embedded_resource
@@ -22,8 +20,6 @@ server:
   - resources-read-text          # fixture resource test://static-text
   - resources-read-binary        # fixture resource test://static-binary
   - resources-templates-read     # fixture template test://template/{id}/data
-  - resources-subscribe          # no resource subscriptions
-  - resources-unsubscribe        # no resource subscriptions
   - prompts-get-simple           # fixture prompt test_simple_prompt
   - prompts-get-with-args        # fixture prompt test_prompt_with_arguments
   - prompts-get-embedded-resource # fixture prompt test_prompt_with_embedded_resource

@@ -103,6 +103,8 @@ def add_fixtures(app) -> None:
         text = reply.content.text if hasattr(reply.content, "text") else str(reply.content)
         return f"LLM response: {text}"
 
+    _add_logging_and_elicitation(app)
+
     @app.resource("test://static-text", mime_type="text/plain")
     def static_text() -> str:
         return "This is the content of the static text resource."
@@ -137,6 +139,83 @@ def add_fixtures(app) -> None:
         """Fixture: a prompt with an image."""
         return [UserMessage(content=ImageContent(type="image", data=png, mime_type="image/png")),
                 UserMessage(content=TextContent(type="text", text="Please analyze the image above."))]
+
+
+def _add_logging_and_elicitation(app) -> None:
+    """The logging and elicitation fixtures, through PhysLayer's own log path and the SDK's
+    portable ``Resolve`` elicitation (mid-call up to 2025-11-25, a resolve round after)."""
+    from typing import Any, Literal
+
+    import anyio
+    from mcp.server.mcpserver import Context, Elicit, ElicitationResult, Resolve
+    from mcp.server.mcpserver.exceptions import ToolError
+    from pydantic import BaseModel, Field, WithJsonSchema
+
+    from physlayer_agent.server.elicitation import can_elicit
+
+    client_log = app.physlayer_state.client_log
+
+    @app.tool(structured_output=False)
+    async def test_tool_with_logging(ctx: Context) -> str:
+        """Fixture: three info log messages ~50 ms apart."""
+        for i, text in enumerate(("Tool execution started", "Tool processing data", "Tool execution completed")):
+            if i:
+                await anyio.sleep(0.05)
+            await client_log.send(ctx, "info", text)
+        return "Logging test completed"
+
+    class UserInfo(BaseModel):
+        username: str = Field(description="User's response")
+        email: str = Field(description="User's email address")
+
+    def ask_user(message: str, ctx: Context):
+        if not can_elicit(ctx):
+            raise ToolError("this client does not support elicitation")
+        return Elicit(message, UserInfo)
+
+    @app.tool(structured_output=False)
+    async def test_elicitation(message: str, answer: Annotated[ElicitationResult[UserInfo], Resolve(ask_user)]) -> str:
+        """Fixture: asks the user for a name and an email."""
+        content = answer.data.model_dump() if answer.action == "accept" else None
+        return f"User response: action={answer.action}, content={json.dumps(content)}"
+
+    class Defaults(BaseModel):
+        name: str = "John Doe"
+        age: int = 30
+        score: float = 95.5
+        status: Literal["active", "inactive", "pending"] = "active"
+        verified: bool = True
+
+    def ask_defaults(ctx: Context):
+        return Elicit("Please review your information", Defaults)
+
+    @app.tool(structured_output=False)
+    async def test_elicitation_sep1034_defaults(answer: Annotated[ElicitationResult[Defaults], Resolve(ask_defaults)]) -> str:
+        """Fixture: a form whose fields carry defaults (SEP-1034)."""
+        content = answer.data.model_dump() if answer.action == "accept" else None
+        return f"Elicitation completed: action={answer.action}, content={json.dumps(content)}"
+
+    def titled(items: list[tuple[str, str]]) -> list[dict[str, Any]]:
+        return [{"const": v, "title": t} for v, t in items]
+
+    class Enums(BaseModel):
+        untitledSingle: Literal["option1", "option2", "option3"]
+        titledSingle: Annotated[str, WithJsonSchema({"type": "string", "oneOf": titled(
+            [("value1", "First Option"), ("value2", "Second Option"), ("value3", "Third Option")])})]
+        legacyEnum: Annotated[str, WithJsonSchema({"type": "string", "enum": ["opt1", "opt2", "opt3"],
+                                                   "enumNames": ["Option One", "Option Two", "Option Three"]})]
+        untitledMulti: list[Literal["option1", "option2", "option3"]]
+        titledMulti: Annotated[list[str], WithJsonSchema({"type": "array", "items": {"anyOf": titled(
+            [("value1", "First Choice"), ("value2", "Second Choice"), ("value3", "Third Choice")])}})]
+
+    def ask_enums(ctx: Context):
+        return Elicit("Please select options", Enums)
+
+    @app.tool(structured_output=False)
+    async def test_elicitation_sep1330_enums(answer: Annotated[ElicitationResult[Enums], Resolve(ask_enums)]) -> str:
+        """Fixture: the five enum shapes of SEP-1330."""
+        content = answer.data.model_dump() if answer.action == "accept" else None
+        return f"Elicitation completed: action={answer.action}, content={json.dumps(content)}"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -313,8 +313,9 @@ class Settled:
             return []
         if self.action is None and self.choice is None:
             return [self.question.event(), {"event": "choices", "kind": "physics", "choices": self.choices}]
-        answer = {"event": "answer", "kind": "physics", "action": self.action or "given", "content": {"choice": self.choice}}
-        return [self.question.event(), answer]
+        content = {"choice": self.choice}
+        return [self.question.event(), {"event": "answer", "kind": "physics", "action": self.action or "given",
+                                         "content": content}]
 
     @property
     def summary(self) -> dict[str, Any] | None:
