@@ -56,31 +56,57 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+class HttpServer:
+    """``physlayer mcp --transport http`` as a child process serving ``root``."""
+
+    def __init__(self, root, token: str = "s3cret-token"):
+        self.root, self.token, self.port = root, token, _free_port()
+        self.url = f"http://127.0.0.1:{self.port}/mcp"
+
+    def __enter__(self) -> HttpServer:
+        self.proc = subprocess.Popen([sys.executable, "-m", "physlayer_agent", "mcp", "--transport", "http", "--port",
+                                      str(self.port), "--root", str(self.root), "--token", self.token],
+                                     env=_env(), cwd=str(self.root), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"server exited: {self.proc.stderr.read().decode()[-2000:]}")
+            try:
+                with socket.create_connection(("127.0.0.1", self.port), timeout=0.2):
+                    return self
+            except OSError:
+                time.sleep(0.1)
+        self.proc.kill()  # pragma: no cover
+        raise RuntimeError("HTTP server did not start in 30 s")  # pragma: no cover
+
+    def __exit__(self, *exc) -> None:
+        self.proc.terminate()
+        try:
+            self.proc.wait(10)
+        except subprocess.TimeoutExpired:  # pragma: no cover
+            self.proc.kill()
+
+    def client(self, **kw):
+        """An ``mcp.Client`` over streamable HTTP with the bearer token (an async context manager)."""
+        from contextlib import asynccontextmanager
+
+        from mcp.client.streamable_http import streamable_http_client
+        from mcp.shared._httpx_utils import create_mcp_http_client
+
+        @asynccontextmanager
+        async def connect():
+            auth = {"Authorization": f"Bearer {self.token}"}
+            async with create_mcp_http_client(headers=auth) as http, \
+                    mcp.Client(streamable_http_client(self.url, http_client=http), **kw) as c:
+                yield c
+
+        return connect()
+
+
 @pytest.fixture
 def http_server(tmp_path):
-    port = _free_port()
-    token = "s3cret-token"
-    proc = subprocess.Popen([sys.executable, "-m", "physlayer_agent", "mcp", "--transport", "http", "--port", str(port),
-                             "--root", str(tmp_path), "--token", token],
-                            env=_env(), cwd=str(tmp_path), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 30
-    while time.monotonic() < deadline:
-        if proc.poll() is not None:
-            raise RuntimeError(f"server exited: {proc.stderr.read().decode()[-2000:]}")
-        try:
-            with socket.create_connection(("127.0.0.1", port), timeout=0.2):
-                break
-        except OSError:
-            time.sleep(0.1)
-    else:  # pragma: no cover
-        proc.kill()
-        raise RuntimeError("HTTP server did not start in 30 s")
-    yield f"http://127.0.0.1:{port}/mcp", token
-    proc.terminate()
-    try:
-        proc.wait(10)
-    except subprocess.TimeoutExpired:  # pragma: no cover
-        proc.kill()
+    with HttpServer(tmp_path) as server:
+        yield server.url, server.token
 
 
 @pytest.mark.parametrize("mode", MODES)

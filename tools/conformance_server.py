@@ -190,7 +190,8 @@ def _add_logging_and_elicitation(app) -> None:
         return Elicit("Please review your information", Defaults)
 
     @app.tool(structured_output=False)
-    async def test_elicitation_sep1034_defaults(answer: Annotated[ElicitationResult[Defaults], Resolve(ask_defaults)]) -> str:
+    async def test_elicitation_sep1034_defaults(
+            answer: Annotated[ElicitationResult[Defaults], Resolve(ask_defaults)]) -> str:
         """Fixture: a form whose fields carry defaults (SEP-1034)."""
         content = answer.data.model_dump() if answer.action == "accept" else None
         return f"Elicitation completed: action={answer.action}, content={json.dumps(content)}"

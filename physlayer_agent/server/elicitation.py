@@ -183,11 +183,11 @@ def nearest_tasks(scene: Any, instruction: str) -> dict[str, str]:
     side = str(scene.view) != "top"
     candidates = []
     for o in named:
-        the = o.label
+        the = name_for(scene, o)
         candidates += [f"push the {the} to the left", f"push the {the} to the right", f"spin the {the}",
                        f"remove the {the}"]
         if side:
-            candidates += [f"drop the {the}", f"drop a ball on the {the}", f"throw the {the} up"]
+            candidates += [f"drop a ball on the {the}", f"throw the {the} up"]
     ranked = sorted(candidates, key=lambda c: -difflib.SequenceMatcher(None, instruction.lower(), c).ratio())
     out: dict[str, str] = {}
     for c in ranked:
@@ -198,12 +198,25 @@ def nearest_tasks(scene: Any, instruction: str) -> dict[str, str]:
     return out
 
 
+def name_for(scene: Any, obj: Any) -> str:
+    """A phrase that names ``obj`` alone ('right ball' when two are labelled 'ball')."""
+    from ..planning.offline import plan_instruction
+
+    noun = obj.label.split()[-1] if obj.label.split() else obj.id
+    for phrase in _phrases(scene, obj, noun):
+        res = plan_instruction(scene, f"push the {phrase} to the left")
+        if res.plan is not None and list(res.plan.targets) == [obj.id]:
+            return phrase
+    return obj.label
+
+
 # -- what the answer changes ---------------------------------------------------------------
 
 def _phrases(scene: Any, chosen: Any, subject: str) -> list[str]:
     """Ways to name ``chosen`` the resolver understands, most natural first."""
     out = [chosen.label, chosen.id.replace("_", " ")]
-    peers = [o for o in scene.objects if o.id != chosen.id]
+    others = [o for o in scene.objects if o.id != chosen.id]
+    peers = [o for o in others if subject.lower() in o.label.lower().split()] or others  # the same kind first
     for word, key, pick in (("left", lambda o: o.centroid.x, min), ("right", lambda o: o.centroid.x, max),
                             ("top", lambda o: o.centroid.y, min), ("bottom", lambda o: o.centroid.y, max),
                             ("nearest", lambda o: o.depth, min), ("farthest", lambda o: o.depth, max)):

@@ -94,6 +94,12 @@ def stage_notes(result: Any) -> list[tuple[str, str]]:
     for item in items:
         if isinstance(item, Scene):
             notes += _scene_notes(item)
+        elif hasattr(item, "attempts") and hasattr(item, "report"):  # planning.PlanResult
+            notes.append(("info", f"plan: {item.status} after {item.attempts} attempt(s) ({item.provider})"))
+            if item.unsupported:
+                notes.append(("warning", f"plan: {item.unsupported}"))
+            if item.report is not None:
+                notes += stage_notes(item.report)
         elif hasattr(item, "violations") and hasattr(item, "passed"):
             notes += [("warning", f"check {v.check} {v.object_id or ''}: observed {v.observed}, allowed {v.allowed}")
                       for v in item.violations]
