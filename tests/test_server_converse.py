@@ -121,6 +121,12 @@ def test_declined_or_cancelled_question_keeps_the_clear_refusal(app, root, mode,
 
 
 @pytest.mark.parametrize("mode", MODES)
+def test_an_answer_outside_the_form_is_an_error(app, mode):
+    r = call(app, "animate", PUSH, mode, elicitation_callback=answering("accept", lambda p: {"object": "ball_9"}))
+    assert r.is_error and "does not match the requested schema" in r.content[0].text
+
+
+@pytest.mark.parametrize("mode", MODES)
 def test_without_elicitation_nothing_is_asked(app, mode):
     r = call(app, "animate", PUSH, mode)
     sc = r.structured_content
