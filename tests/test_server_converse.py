@@ -109,6 +109,24 @@ def test_ambiguous_ball_is_asked_and_the_chosen_one_is_pushed(app, root, mode):
     assert any(e.get("event") == "end" and e.get("status") == "ok" for e in events)  # the planner ran after it
 
 
+@pytest.mark.parametrize("mode", MODES)
+def test_the_answer_reaches_the_clients_model_when_it_plans(app, mode):
+    """Question first, then sampling with the clarified instruction (on 2026: two resolve rounds)."""
+    from mcp_types import CreateMessageResult, TextContent
+
+    prompts: list[str] = []
+
+    async def client_model(context, params):
+        prompts.append(params.messages[-1].content.text)
+        return CreateMessageResult(role="assistant", model="m", content=TextContent(type="text", text="no plan, sorry"))
+
+    r = call(app, "animate", {**PUSH, "max_attempts": 1}, mode, sampling_callback=client_model,
+             elicitation_callback=answering("accept", last_choice))
+    assert prompts and "push the right ball to the left" in prompts[0]
+    sc = r.structured_content
+    assert sc["planner"] == "offline" and sc["targets"] == ["ball_2"]  # the offline planner took over, same answer
+
+
 @pytest.mark.parametrize(("mode", "action"), [("legacy", "decline"), ("auto", "cancel"), ("auto", "decline")])
 def test_declined_or_cancelled_question_keeps_the_clear_refusal(app, root, mode, action):
     r = call(app, "animate", PUSH, mode, elicitation_callback=answering(action))
@@ -266,17 +284,26 @@ def test_handshake_subscription_hears_artifact_changes_and_run_list(app, root):
             got.clear()
             await c.call_tool("build_layers", {"run_id": rid, "count": 1})
             after_unsub = list(got)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                for rel in ("plan.json", "trajectory.json", "video.mp4"):  # not there yet: subscribing is fine
+                    await c.subscribe_resource(f"physlayer://runs/{rid}/{rel}")
+            got.clear()
+            await c.call_tool("animate", {"run_id": rid, "instruction": "push the right ball to the left"})
+            after_animate = list(got)
             got.clear()
             import shutil
 
             shutil.rmtree(root / "runs" / rid)  # pruned behind the server's back
             await c.call_tool("get_plan_schema", {})
-            return rid, after_layers, after_unsub, list(got)
+            return rid, after_layers, after_unsub, after_animate, list(got)
 
-    rid, after_layers, after_unsub, after_prune = anyio.run(go)
+    rid, after_layers, after_unsub, after_animate, after_prune = anyio.run(go)
     updated = [u for k, u in after_layers if k == "ResourceUpdatedNotification"]
     assert f"physlayer://runs/{rid}/scene.json" in updated and f"physlayer://runs/{rid}/manifest.json" in updated
     assert [u for k, u in after_unsub if k == "ResourceUpdatedNotification"] == [f"physlayer://runs/{rid}/manifest.json"]
+    animated = {u.rsplit("/", 1)[-1] for k, u in after_animate if k == "ResourceUpdatedNotification"}
+    assert {"manifest.json", "plan.json", "trajectory.json", "video.mp4"} <= animated
     assert ("ResourceListChangedNotification", "") in after_prune
 
 

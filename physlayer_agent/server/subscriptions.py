@@ -21,6 +21,7 @@ changes with every artifact.
 from __future__ import annotations
 
 import logging
+import os
 import weakref
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -62,6 +63,7 @@ class Subscriptions:
         self.bus = bus  # the SDK's SubscriptionBus (2026-07-28 listen streams)
         self.peers: dict[int, _Peer] = {}
         self.snapshot: dict[str, dict[str, tuple[Any, Any]]] | None = None
+        self._read: dict[str, tuple[tuple[int, int], dict[str, tuple[Any, Any]]]] = {}  # manifest cache
 
     # -- who is connected ------------------------------------------------------------
     def seen(self, session: Any) -> _Peer | None:
@@ -91,13 +93,24 @@ class Subscriptions:
 
     # -- what changed ----------------------------------------------------------------
     def _scan(self) -> dict[str, dict[str, tuple[Any, Any]]]:
+        """Every run's artifacts -> (bytes, written); a manifest is re-read only when its file changed."""
         out = {}
         for rid in self.runs.ids():
             try:
-                arts = self.runs.get(rid).manifest().get("artifacts", {})
-            except Exception:  # a run folder removed while scanning
-                continue
-            out[rid] = {rel: (a.get("bytes"), a.get("written")) for rel, a in arts.items()}
+                st = os.stat(self.runs.root / rid / "manifest.json")
+                sig: tuple[int, int] = (st.st_mtime_ns, st.st_size)
+            except OSError:
+                sig = (0, 0)  # no manifest yet
+            cached = self._read.get(rid)
+            if cached is None or cached[0] != sig:
+                try:
+                    arts = self.runs.get(rid).manifest().get("artifacts", {})
+                except Exception:  # a run folder removed while scanning
+                    continue
+                cached = self._read[rid] = (sig, {rel: (a.get("bytes"), a.get("written")) for rel, a in arts.items()})
+            out[rid] = cached[1]
+        for gone in set(self._read) - set(out):
+            del self._read[gone]
         return out
 
     def changes(self) -> tuple[bool, list[str]]:
