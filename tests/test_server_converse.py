@@ -94,8 +94,10 @@ def call(app, tool: str, args: dict, mode: str, **client_kw):
 @pytest.mark.parametrize("mode", MODES)
 def test_ambiguous_ball_is_asked_and_the_chosen_one_is_pushed(app, root, mode):
     seen: list = []
+    before = set(app.physlayer_state.runs.ids())
     r = call(app, "animate", PUSH, mode, elicitation_callback=answering("accept", last_choice, seen))
     assert not r.is_error, r.content[0].text
+    assert set(app.physlayer_state.runs.ids()) - before == {r.structured_content["run_id"]}  # one run
     prop = seen[0].requested_schema["properties"]["object"]
     assert seen[0].message == "Which ball do you mean?"
     assert [o["const"] for o in prop["oneOf"]] == ["ball", "ball_2"]
@@ -155,6 +157,7 @@ def test_without_elicitation_nothing_is_asked(app, mode):
 def test_missing_object_is_asked_for_where_it_is(app, root, mode):
     seen: list = []
     box = {"x0": 180, "y0": 10, "x1": 420, "y1": 220}  # the cup, drawn by the user
+    before = set(app.physlayer_state.runs.ids())
     r = call(app, "animate", {**PUSH, "instruction": "push the cup to the right"}, mode,
              elicitation_callback=answering("accept", lambda p: box, seen))
     assert seen[0].message.startswith("Where is the cup?")
@@ -164,6 +167,7 @@ def test_missing_object_is_asked_for_where_it_is(app, root, mode):
     sc = r.structured_content
     assert sc["status"] == "planned" and sc["targets"] == ["cup"], sc
     scene = json.loads((root / "runs" / sc["run_id"] / "scene.json").read_text())
+    assert set(app.physlayer_state.runs.ids()) - before == {sc["run_id"]}  # one analysis, the cup added to it
     cup = next(o for o in scene["objects"] if o["label"] == "cup")
     assert cup["box"]["x0"] >= 170 and cup["box"]["x1"] <= 430  # segmented inside the box the user gave
 

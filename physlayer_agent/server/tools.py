@@ -567,15 +567,16 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
                  for m in messages if m.role in ("user", "assistant")]
         return system, turns
 
-    async def request_scene(ctx, instruction, image, image_base64, run_id, objects, view):
-        """The scene a resolver reasons about: the run's, or the photo analyzed once per request
-        (remembered for the tool body and for the retried rounds of the 2026-07-28 protocol)."""
+    async def request_run(ctx, instruction, image, image_base64, run_id, objects, view):
+        """(run, scene) a resolver reasons about: the given run, or the photo analyzed once per
+        request -- keyed by the request as sent, so the questions, the sampling round, the
+        retried rounds of the 2026-07-28 protocol and the tool body share one analysis."""
         if run_id:
-            return load_scene(state.runs.get(run_id))
+            run = state.runs.get(run_id)
+            return run, load_scene(run)
         hints = [ObjectHint.model_validate(o) if isinstance(o, dict) else o for o in objects or []]
         key = digest(image, image_base64, hints, view, instruction)
-        _, scene = await do_analyze(ctx, image, image_base64, hints, view, Span(0.0, 0.4), reuse_key=key)
-        return scene
+        return await do_analyze(ctx, image, image_base64, hints, view, Span(0.0, 0.4), reuse_key=key)
 
     def offline_plans(ctx, planner) -> bool:
         auto_offline = planner == "auto" and state.config.provider == "offline" and not client_samples(ctx)
@@ -590,7 +591,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         if not can_elicit(ctx):
             return None
         try:
-            scene = await request_scene(ctx, instruction, image, image_base64, run_id, objects, view)
+            _, scene = await request_run(ctx, instruction, image, image_base64, run_id, objects, view)
         except Exception:  # the tool body reports the same problem cleanly
             return None
         q = question_for(scene, instruction.strip(), task_questions=offline_plans(ctx, planner))
@@ -606,15 +607,11 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         if not can_elicit(ctx) or getattr(answer, "data", "asked") is None:
             return Clarification(text)
         try:
-            scene = await request_scene(ctx, instruction, image, image_base64, run_id, objects, view)
+            _, scene = await request_run(ctx, instruction, image, image_base64, run_id, objects, view)
         except Exception:
             return Clarification(text)
         q = question_for(scene, text, task_questions=offline_plans(ctx, planner))
         return answer_question(q, answer, scene, text)
-
-    def with_hint(objects, clarified):
-        """The request's object hints plus the one the user pointed at."""
-        return [*(objects or []), clarified.hint] if clarified.hint is not None else objects
 
     async def sample_plan(ctx: Context, clarified: Annotated[Any, Resolve(clarify)], instruction: str,
                           image: str | None = None, image_base64: str | None = None,
@@ -628,12 +625,8 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         if not wants_sampling(ctx, planner) or not client_samples(ctx):
             return None
         try:
-            if run_id:
-                run = state.runs.get(run_id)
-                scene = await ensure_hint(ctx, run, load_scene(run), clarified.hint)
-            else:
-                scene = await request_scene(ctx, clarified.instruction, image, image_base64, None,
-                                            with_hint(objects, clarified), view)
+            run, scene = await request_run(ctx, instruction, image, image_base64, run_id, objects, view)
+            scene = await ensure_hint(ctx, run, scene, clarified.hint)
             system, turns = to_sampling(first_messages(scene, clarified.instruction))
         except Exception:  # the tool body reports the same problem cleanly
             return None
@@ -715,18 +708,19 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         t0 = time.perf_counter()
         timings = {}
         asked = clarified.events()
+        request_key = digest(image, image_base64, list(objects or []), view, instruction)  # the request as sent
         instruction = clarified.instruction or instruction
         if run_id:
             if image is not None or image_base64 is not None:
                 raise UserError("give run_id or an image, not both")
             run = state.runs.get(run_id)
-            scene = await ensure_hint(ctx, run, load_scene(run), clarified.hint)
+            scene = load_scene(run)
         else:
-            objects = with_hint(objects, clarified)
-            key = digest(image, image_base64, list(objects or []), view, instruction)
-            run, scene = await do_analyze(ctx, image, image_base64, objects, view, Span(0.0, 0.4), reuse_key=key)
+            run, scene = await do_analyze(ctx, image, image_base64, objects, view, Span(0.0, 0.4),
+                                          reuse_key=request_key)
             with analyze_lock:
-                analyzed.pop(key, None)  # this request has its run; a new request analyzes afresh
+                analyzed.pop(request_key, None)  # this request has its run; a new request analyzes afresh
+        scene = await ensure_hint(ctx, run, scene, clarified.hint)  # the object the user pointed at
         timings["analyze"] = round(1000 * (time.perf_counter() - t0), 1)
         await report(ctx, 0.4, "plan: starting")
 
