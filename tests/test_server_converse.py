@@ -273,6 +273,7 @@ def test_handshake_subscription_hears_artifact_changes_and_run_list(app, root):
     async def go():
         async with mcp.Client(app, mode="legacy", message_handler=on_message) as c:
             first = await c.call_tool("analyze_scene", {"image": "balls.png", "objects": BALLS})
+            appeared = list(got)
             rid = first.structured_content["run_id"]
             scene = f"physlayer://runs/{rid}/scene.json"
             with warnings.catch_warnings():
@@ -300,9 +301,10 @@ def test_handshake_subscription_hears_artifact_changes_and_run_list(app, root):
 
             shutil.rmtree(root / "runs" / rid)  # pruned behind the server's back
             await c.call_tool("get_plan_schema", {})
-            return rid, after_layers, after_unsub, after_animate, list(got)
+            return rid, appeared, after_layers, after_unsub, after_animate, list(got)
 
-    rid, after_layers, after_unsub, after_animate, after_prune = anyio.run(go)
+    rid, appeared, after_layers, after_unsub, after_animate, after_prune = anyio.run(go)
+    assert ("ResourceListChangedNotification", "") in appeared  # a new run
     updated = [u for k, u in after_layers if k == "ResourceUpdatedNotification"]
     assert f"physlayer://runs/{rid}/scene.json" in updated and f"physlayer://runs/{rid}/manifest.json" in updated
     assert [u for k, u in after_unsub if k == "ResourceUpdatedNotification"] == [f"physlayer://runs/{rid}/manifest.json"]
@@ -469,3 +471,22 @@ def test_conversation_over_http(root, mode):
     with HttpServer(root) as server:
         result = anyio.run(go, server)
     _check_conversation(result, seen, logs, notes)
+
+
+def test_stage_results_become_log_notes_at_their_level():
+    from physlayer_agent.planning import PlanResult
+    from physlayer_agent.server.logs import stage_notes
+    from tests.builders import good_plan, scene_with
+
+    data = good_plan().model_dump(mode="json")
+    data["objects"][0]["static"] = True
+    plan = type(good_plan()).model_validate(data)
+    notes = stage_notes(PlanResult(status="ok", plan=plan, attempts=2))
+    assert notes[0] == ("info", "plan: ok after 2 attempt(s) (offline)")
+    assert (("notice", f"object {plan.objects[0].object_id} made static at t=0 (plan: static=true)")) in notes
+    scene = scene_with("cup", "book").model_copy(update={"camera": scene_with("cup").camera.model_copy(
+        update={"horizon_source": "default"})})
+    levels = dict((m.split(" ")[0], lvl) for lvl, m in stage_notes(scene))
+    assert levels == {"analyze:": "info", "horizon": "notice"}
+    refused = stage_notes(PlanResult(status="unsupported", plan=None, attempts=1, unsupported="unsupported: 'x'"))
+    assert ("warning", "plan: unsupported: 'x'") in refused

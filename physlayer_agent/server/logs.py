@@ -98,6 +98,9 @@ def stage_notes(result: Any) -> list[tuple[str, str]]:
             notes.append(("info", f"plan: {item.status} after {item.attempts} attempt(s) ({item.provider})"))
             if item.unsupported:
                 notes.append(("warning", f"plan: {item.unsupported}"))
+            if item.plan is not None:
+                notes += [("notice", f"object {o.object_id} made static at t=0 (plan: static=true)")
+                          for o in item.plan.objects if o.static]
             if item.report is not None:
                 notes += stage_notes(item.report)
         elif hasattr(item, "violations") and hasattr(item, "passed"):

@@ -126,6 +126,8 @@ class Subscriptions:
             changed = [rel for rel, sig in arts.items() if before.get(rel) != sig]
             if changed:
                 uris += [run_uri(rid, rel) for rel in sorted(changed)] + [run_uri(rid, "manifest.json")]
+        if listed or uris:  # the runs listing shows every run's artifacts
+            uris.append(RUNS_URI)
         return listed, uris
 
     async def publish(self) -> None:
