@@ -23,6 +23,8 @@ COMMANDS = [
     "simulate",
     "render",
     "animate",
+    "refine",
+    "batch",
     "demo",
     "import_physgen",
     "mcp",
