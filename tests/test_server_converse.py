@@ -203,6 +203,13 @@ def test_physics_failure_is_asked_mid_call_in_the_handshake_era(app, root):
     assert [(e["event"], e["kind"]) for e in dialogue] == [("question", "physics"), ("answer", "physics")]
 
 
+def test_a_physics_answer_outside_the_form_is_an_error(app):
+    args = {**PUSH, "instruction": "drop the left ball", "max_attempts": 1}
+    r = call(app, "animate", args, "legacy", elicitation_callback=answering("accept", lambda p: {"choice": "faster"}))
+    text = r.content[0].text
+    assert r.is_error and "does not fit its form" in text and "keep, leave_frame, slower" in text
+
+
 def test_physics_failure_comes_back_as_choices_on_the_2026_protocol(app, root):
     seen: list = []
     args = {**PUSH, "instruction": "drop the left ball", "max_attempts": 1}

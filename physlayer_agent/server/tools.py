@@ -778,7 +778,11 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         if settled.choice is None:
             if not (can_elicit(ctx) and mid_call_allowed(ctx)):
                 return settled.offer()
-            outcome = await ctx.elicit(q.message, q.schema)
+            try:
+                outcome = await ctx.elicit(q.message, q.schema)
+            except ValueError as e:  # an answer outside the form: nothing is simulated from it
+                raise UserError(f"the answer to {q.message!r} does not fit its form ({e}); "
+                                f"choices: {', '.join(q.options)}") from None
             settled.answered(outcome)
             if settled.choice is None:
                 return settled
