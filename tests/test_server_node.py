@@ -132,7 +132,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def _conformance(cmd: list[str], baseline: str, tmp_path: Path) -> set[str]:
+def _conformance(cmd: list[str], baseline: str, tmp_path: Path, scenarios: str = "active") -> set[str]:
     """Start an HTTP server with ``cmd`` + --port, run the whole active suite against it with
     ``baseline`` as the expected failures; return the scenarios whose checks all passed."""
     port = _free_port()
@@ -149,7 +149,7 @@ def _conformance(cmd: list[str], baseline: str, tmp_path: Path) -> set[str]:
         suite = NODE_DIR / "node_modules" / "@modelcontextprotocol" / "conformance" / "dist" / "index.js"
         out = tmp_path / "results"
         run = subprocess.run([str(NODE_DIR / "bin" / "node"), str(suite), "server", "--url", f"http://127.0.0.1:{port}/mcp",
-                              "--expected-failures", str(REPO / "tools" / baseline), "-o", str(out)],
+                              "--expected-failures", str(REPO / "tools" / baseline), "-o", str(out), "--suite", scenarios],
                              capture_output=True, text=True, timeout=300, env=_env())
     finally:
         proc.terminate()
@@ -179,10 +179,15 @@ def test_conformance_suite_with_fixtures(tmp_path):
     passes -- content types, progress, sampling, logging, completions, elicitation (the
     SEP-1034 defaults and SEP-1330 enums), subscriptions, resources and prompts."""
     passed = _conformance([sys.executable, str(REPO / "tools" / "conformance_server.py"), "--root", str(tmp_path)],
-                          "conformance_fixture_baseline.yml", tmp_path)
+                          "conformance_fixture_baseline.yml", tmp_path, scenarios="all")
     assert {"tools-list", "tools-call-image", "tools-call-with-progress", "tools-call-sampling", "tools-call-mixed-content",
             "resources-read-binary", "resources-templates-read", "prompts-get-with-image", "prompts-list",
             "logging-set-level", "tools-call-with-logging", "completion-complete", "tools-call-elicitation",
             "elicitation-sep1034-defaults", "elicitation-sep1330-enums", "resources-subscribe",
             "resources-unsubscribe"} <= passed, sorted(passed)
-    assert len(passed) == 30, sorted(passed)  # the whole active suite of conformance 0.1.16
+    # The whole active suite of conformance 0.1.16 (30) and, of the two pending scenarios,
+    # json-schema-2020-12 (server-sse-polling is the baseline's one entry).
+    assert "json-schema-2020-12" in passed and len(passed) == 31, sorted(passed)
+    pin = re.search(r'CONFORMANCE_VERSION:-([0-9.]+)', (REPO / "tools" / "node_tools.sh").read_text()).group(1)
+    pkg = NODE_DIR / "node_modules" / "@modelcontextprotocol" / "conformance" / "package.json"
+    assert json.loads(pkg.read_text())["version"] == pin  # the version CI installs is the one tested

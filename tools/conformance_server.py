@@ -5,8 +5,9 @@ tools, resources and prompts by fixed names (``test_image_content``, ``test://st
 ``test_simple_prompt``, ...). This script adds them to the *real* PhysLayer server -- same
 ``build_server``, same HTTP app with DNS-rebinding protection -- so the scenarios that
 exercise what PhysLayer relies on (image content, progress, sampling, embedded resources,
-binary resources and templates, prompts with images) run against our configuration, not a
-separate toy. ``tools/conformance_fixture_baseline.yml`` lists what it still does not do.
+binary resources and templates, prompts with images, logging, elicitation) run against our
+configuration, not a separate toy. ``tools/conformance_fixture_baseline.yml`` lists what it
+still does not do (nothing in the active suite).
 
     python tools/conformance_server.py --port 8799 [--root DIR]
 """
@@ -104,6 +105,7 @@ def add_fixtures(app) -> None:
         return f"LLM response: {text}"
 
     _add_logging_and_elicitation(app)
+    _add_json_schema_2020_12(app)
 
     @app.resource("test://static-text", mime_type="text/plain")
     def static_text() -> str:
@@ -217,6 +219,27 @@ def _add_logging_and_elicitation(app) -> None:
         """Fixture: the five enum shapes of SEP-1330."""
         content = answer.data.model_dump() if answer.action == "accept" else None
         return f"Elicitation completed: action={answer.action}, content={json.dumps(content)}"
+
+
+def _add_json_schema_2020_12(app) -> None:
+    """Fixture (pending suite, SEP-1613): a tool whose listed input schema is hand-written
+    2020-12 with ``$schema``, ``$defs`` and ``additionalProperties`` kept as written."""
+
+    @app.tool(name="json_schema_2020_12_tool", description="Tool with JSON Schema 2020-12 features",
+              structured_output=False)
+    def json_schema_tool(name: str | None = None, address: dict | None = None) -> str:
+        return json.dumps({"name": name, "address": address})
+
+    # MCPServer derives a tool's schema from its signature; the listing is what the suite
+    # checks, so the fixture replaces it (arguments are still validated by the signature).
+    app._tool_manager.get_tool("json_schema_2020_12_tool").parameters = {
+        "$schema": "https://json-schema.org/draft/2020-12/schema",
+        "type": "object",
+        "$defs": {"address": {"type": "object", "properties": {"street": {"type": "string"},
+                                                                "city": {"type": "string"}}}},
+        "properties": {"name": {"type": "string"}, "address": {"$ref": "#/$defs/address"}},
+        "additionalProperties": False,
+    }
 
 
 def main(argv: list[str] | None = None) -> int:
