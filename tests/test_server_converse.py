@@ -172,6 +172,30 @@ def test_missing_object_is_asked_for_where_it_is(app, root, mode):
     assert cup["box"]["x0"] >= 170 and cup["box"]["x1"] <= 430  # segmented inside the box the user gave
 
 
+@pytest.mark.parametrize(("instruction", "mode", "action", "refusal"), [
+    ("push the cup to the right", "auto", "decline", "there is no 'cup' in the scene"),
+    ("push the cup to the right", "legacy", "cancel", "there is no 'cup' in the scene"),
+    ("paint the left ball red", "legacy", "decline", "changing colour or appearance is an image edit"),
+    ("paint the left ball red", "auto", "cancel", "changing colour or appearance is an image edit"),
+])
+def test_declined_where_and_which_task_questions_keep_the_refusal(app, root, instruction, mode, action, refusal):
+    r = call(app, "animate", {**PUSH, "instruction": instruction}, mode, elicitation_callback=answering(action))
+    sc = r.structured_content
+    assert sc["status"] == "unsupported" and refusal in sc["unsupported"]
+    assert [q["action"] for q in sc["questions"]] == [action]
+    assert [e["action"] for e in transcript(root, sc["run_id"]) if e["event"] == "answer"] == [action]
+
+
+def test_declined_physics_question_leaves_the_best_attempt(app, root):
+    args = {**PUSH, "instruction": "drop the left ball", "max_attempts": 1}
+    r = call(app, "animate", args, "legacy", elicitation_callback=answering("decline"))
+    sc = r.structured_content
+    assert sc["status"] == "checks_failed" and sc["choice"] is None and sc["violations"]
+    assert sc["questions"][-1]["kind"] == "physics" and sc["questions"][-1]["action"] == "decline"
+    plan = json.loads((root / "runs" / sc["run_id"] / "plan.json").read_text())
+    assert plan["simulation"]["allow_leave_frame"] is False  # nothing was changed
+
+
 def test_unsupported_task_offers_the_nearest_supported_ones(app):
     seen: list = []
 
