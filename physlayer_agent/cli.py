@@ -56,11 +56,15 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.run(args) or 0)
     except UserError as e:
-        print(f"physlayer {args.command}: error: {e}", file=sys.stderr)
+        print(f"physlayer {args.command}: error: {_bounded(str(e))}", file=sys.stderr)
         return e.exit_code
     except PhysLayerError as e:
-        print(f"physlayer {args.command}: {e}", file=sys.stderr)
+        print(f"physlayer {args.command}: {_bounded(str(e))}", file=sys.stderr)
         return e.exit_code
+    except RecursionError:
+        print(f"physlayer {args.command}: error: an input is nested too deeply; allowed: at most 64 levels",
+              file=sys.stderr)
+        return 2
     except BrokenPipeError:  # `physlayer schema plan | head`: the reader left, not an error
         import os
 
@@ -69,6 +73,13 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"physlayer {args.command}: interrupted", file=sys.stderr)
         return 130
+
+
+def _bounded(text: str, limit: int = 2000) -> str:
+    """A message is read by a person: a huge echoed value is cut, with its length said."""
+    if len(text) <= limit:
+        return text
+    return f"{text[: limit - 60]}... (message cut; {len(text)} characters)"
 
 
 if __name__ == "__main__":  # pragma: no cover

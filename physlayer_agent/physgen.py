@@ -300,36 +300,22 @@ class PhysGenScene:
 
 
 def _read_rgb(path: Path, hw: tuple[int, int] | None, ref: str) -> np.ndarray:
-    import cv2
-
     if not path.is_file():
         raise InputFileError(path, "no such file; a PhysGen scene folder needs " + ", ".join(REQUIRED_FILES))
-    img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if img is None:
-        raise InputFileError(path, "cannot be decoded as an image (expected an RGB PNG)")
-    if img.dtype == np.uint16:
-        img = (img >> 8).astype(np.uint8)
-    if img.dtype != np.uint8:
-        raise InputFileError(path, f"pixel type {img.dtype} is not supported; expected 8-bit RGB")
-    if img.ndim == 2:
-        img = cv2.cvtColor(img, cv2.COLOR_GRAY2RGB)
-    elif img.shape[2] == 4:
-        img = cv2.cvtColor(img, cv2.COLOR_BGRA2RGB)
-    else:
-        img = cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+    from .imageio import read_image
+
+    img = read_image(path, "rgb", exif=False)
     if hw is not None and img.shape[:2] != hw:
         raise InputFileError(path, f"size {img.shape[1]}x{img.shape[0]} does not match {ref} {hw[1]}x{hw[0]}")
     return np.ascontiguousarray(img)
 
 
 def _read_mask(path: Path, hw: tuple[int, int]) -> np.ndarray:
-    import cv2
-
     if not path.is_file():
         raise InputFileError(path, "no such file; a PhysGen scene folder needs " + ", ".join(REQUIRED_FILES))
-    m = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if m is None:
-        raise InputFileError(path, "cannot be decoded as an image (expected a uint8 PNG of segment ids)")
+    from .imageio import read_image
+
+    m = read_image(path, "unchanged", exif=False)
     if m.ndim == 3:  # PhysGen reads one channel; a grey mask saved as RGB(A) has equal channels
         if any(not np.array_equal(m[:, :, 0], m[:, :, c]) for c in range(1, min(3, m.shape[2]))):
             raise InputFileError(path, "has colour channels that differ; expected one channel of segment ids (0 = background)")

@@ -56,15 +56,31 @@ def animate(
     render_options: Any = None,
     progress: Progress | None = None,
     planner_kwargs: dict[str, Any] | None = None,
+    wait: float | None = 0,
 ) -> AnimateSummary:
     """Run every stage into ``out``. Raises UserError for bad input or an unsupported
     instruction, PhysicsCheckFailed (with the summary) when the checks still fail after the
-    retries -- the best attempt is rendered and every report is written in that case too."""
-    from . import perception, planning, render
+    retries -- the best attempt is rendered and every report is written in that case too.
 
+    The run is one transaction on ``out`` (its lock, ``wait`` seconds for a busy folder):
+    a refused run leaves the folder's results as they were."""
     if not instruction or not instruction.strip():
         raise UserError("instruction: empty; say what should happen, e.g. 'push the cup to the left'")
     run = out if isinstance(out, RunDir) else RunDir(out)
+    with run.transaction("animate", wait=wait, command="animate"):
+        summary, failure = _animate_in(run, image, instruction, analyze_options, provider, model, max_attempts,
+                                       render_options, progress, planner_kwargs)
+    if failure is not None:  # exit 3: the best attempt is committed, then reported
+        raise failure
+    return summary
+
+
+def _animate_in(run: RunDir, image: Any, instruction: str, analyze_options: Any, provider: str, model: str | None,
+                max_attempts: int, render_options: Any, progress: Progress | None,
+                planner_kwargs: dict[str, Any] | None) -> tuple[AnimateSummary, PhysicsCheckFailed | None]:
+    """The stages inside the run's transaction. A UserError leaves the results untouched."""
+    from . import perception, planning, render
+
     summary = AnimateSummary(run_dir=str(run.path), instruction=instruction)
     t = time.perf_counter()
     perception.analyze(image, run, analyze_options, progress=_stage(progress, "analyze"))
@@ -76,14 +92,12 @@ def animate(
     summary.timings_s["plan+simulate"] = round(time.perf_counter() - t, 3)
     summary.attempts = result.attempts
     if result.status == "unsupported":
-        summary.unsupported = result.unsupported
-        run.write_json("summary.json", summary, stage="animate")
         raise UserError(f"instruction {instruction!r} is not supported: {result.unsupported}")
     if result.plan is None:  # no attempt produced a valid plan (an LLM kept breaking the schema)
         summary.violations = list(result.problems)
         run.write_json("summary.json", summary, stage="animate")
-        raise PhysicsCheckFailed(f"no valid plan after {result.attempts} attempt(s): {result.reason}; "
-                                 f"see {run.file('transcript.jsonl')}", report=summary)
+        return summary, PhysicsCheckFailed(f"no valid plan after {result.attempts} attempt(s): {result.reason}; "
+                                           f"see {run.path / 'transcript.jsonl'}", report=summary)
     summary.task_type = str(result.plan.task_type)
     summary.targets = list(result.plan.targets)
     report = result.report
@@ -95,15 +109,14 @@ def animate(
     rendered = render.render_run(run, render_options, progress=_stage(progress, "render"))
     summary.timings_s["render"] = round(time.perf_counter() - t, 3)
     summary.timings_s["total"] = round(sum(summary.timings_s.values()), 3)
-    summary.outputs = {k: str(run.file(v)) for k, v in _outputs(rendered).items()}
+    summary.outputs = {k: str(run.path / v) for k, v in _outputs(rendered).items()}
     summary.quality = _quality(rendered)
     run.write_json("summary.json", summary, stage="animate")
     if not summary.checks_passed:
-        raise PhysicsCheckFailed(
+        return summary, PhysicsCheckFailed(
             f"physics checks still fail after {summary.attempts} attempt(s); best attempt written to {run.path}",
-            report=summary,
-        )
-    return summary
+            report=summary)
+    return summary, None
 
 
 def _outputs(rendered: Any) -> dict[str, str]:

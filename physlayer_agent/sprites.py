@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -93,13 +94,18 @@ def shade(normals: np.ndarray, light=None, gloss: float = 0.18) -> np.ndarray:
     return (light.intensity * ndotl + light.ambient + spec).astype(np.float32)
 
 
-def _scene_light(run_path: Path | None):
-    if run_path is None or not (run_path / "scene.json").is_file():
+def _in(run: Any, rel: str) -> Path:
+    """``rel`` inside a run: a RunDir (whose transaction may hold a newer staged copy) or a path."""
+    return run.file(rel) if hasattr(run, "file") else Path(run) / rel
+
+
+def _scene_light(run_path: Any):
+    if run_path is None or not _in(run_path, "scene.json").is_file():
         return None
     from .schema.scene import Scene
 
     try:
-        return Scene.model_validate_json((run_path / "scene.json").read_text()).light
+        return Scene.model_validate_json(_in(run_path, "scene.json").read_text()).light
     except ValueError:
         return None  # an unreadable scene is reported by the stage that needs it
 
@@ -126,24 +132,17 @@ def _primitive(spec: InsertSpec, light=None) -> Sprite:
     return Sprite(rgba, shape)
 
 
-def _from_file(spec: InsertSpec, base: Path | None) -> Sprite:
+def _from_file(spec: InsertSpec, base: Any) -> Sprite:
     import cv2
 
-    path = Path(spec.image_file or "")
-    if base is not None and not path.is_absolute():
-        path = base / path
-    if not path.is_file():
-        raise InputFileError(path, "insert.image_file: no such image")
-    img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if img is None or img.size == 0:
-        raise InputFileError(path, "insert.image_file: not a readable image")
-    if img.ndim == 2:
-        img = cv2.cvtColor(img, cv2.COLOR_GRAY2BGRA)
-    elif img.shape[2] == 3:
-        img = cv2.cvtColor(img, cv2.COLOR_BGR2BGRA)
-    rgba = cv2.cvtColor(img, cv2.COLOR_BGRA2RGBA)
-    if rgba.dtype != np.uint8:
-        rgba = (rgba / 257).astype(np.uint8)
+    from .imageio import read_image
+    from .roots import current_roots
+
+    # A plan may come from a model: the file it names is confined like every other input.
+    extra = [Path(base.path if hasattr(base, "path") else base)] if base is not None else []
+    path = current_roots().resolve(spec.image_file or "", "insert.image_file", relative_to=extra)
+    rgba = read_image(path, "rgba", what=f"insert.image_file {spec.image_file!r}",
+                      max_pixels=current_roots().max_pixels)
     scale = spec.size_px / rgba.shape[1]
     size = (max(2, round(rgba.shape[1] * scale)), max(2, round(rgba.shape[0] * scale)))
     rgba = cv2.resize(rgba, size, interpolation=cv2.INTER_AREA)
@@ -152,19 +151,20 @@ def _from_file(spec: InsertSpec, base: Path | None) -> Sprite:
     return Sprite(rgba, "polygon")
 
 
-def _cutout(spec: InsertSpec, run_path: Path) -> Sprite:
+def _cutout(spec: InsertSpec, run_path: Any) -> Sprite:
     import cv2
 
+    from .imageio import read_image
     from .schema.scene import Scene
 
-    scene = Scene.model_validate_json((run_path / "scene.json").read_text())
+    scene = Scene.model_validate_json(_in(run_path, "scene.json").read_text())
     try:
         obj = scene.object(spec.source_object_id or "")
     except KeyError:
         raise UserError(f"insert.source_object_id: {spec.source_object_id!r} is not in the scene; "
                         f"one of {', '.join(scene.object_ids)}") from None
-    photo = cv2.cvtColor(cv2.imread(str(run_path / scene.image.path)), cv2.COLOR_BGR2RGB)
-    mask = cv2.imread(str(run_path / obj.mask), cv2.IMREAD_GRAYSCALE)
+    photo = read_image(_in(run_path, scene.image.path), "rgb", exif=False)
+    mask = read_image(_in(run_path, obj.mask), "gray", exif=False)
     x0, y0, x1, y1 = (int(v) for v in (obj.box.x0, obj.box.y0, np.ceil(obj.box.x1), np.ceil(obj.box.y1)))
     rgba = np.dstack([photo[y0:y1, x0:x1], mask[y0:y1, x0:x1]])
     scale = spec.size_px / rgba.shape[1]
@@ -172,10 +172,10 @@ def _cutout(spec: InsertSpec, run_path: Path) -> Sprite:
     return Sprite(cv2.resize(rgba, size, interpolation=cv2.INTER_AREA), "polygon")
 
 
-def make_sprite(spec: InsertSpec, run_path: str | Path | None = None, light=None) -> Sprite:
+def make_sprite(spec: InsertSpec, run_path: Any = None, light=None) -> Sprite:
     """The inserted object's picture; ``run_path`` resolves cut-outs and relative files and
     gives the scene's light for primitives (``light``, a schema Light, overrides it)."""
-    base = Path(run_path) if run_path is not None else None
+    base = run_path if hasattr(run_path, "file") else (Path(run_path) if run_path is not None else None)
     if spec.sprite == "image":
         return _from_file(spec, base)
     if spec.sprite == "cutout":

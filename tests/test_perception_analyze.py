@@ -180,7 +180,7 @@ def test_bad_inputs_are_clear_errors_and_write_nothing(tmp_path, case):
         expect = "photo.png.*not an image"
     elif case == "too_big":
         opts.max_pixels = 1000
-        expect = r"photo.png.*80x60.*limit.*--max-pixels"
+        expect = r"photo.png.*80x60.*limit"
     elif case == "box_outside":
         opts.objects = [ObjectHint("cup", box=(70, 10, 120, 40))]
         expect = r"cup.*outside the image.*80"

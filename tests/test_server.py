@@ -34,7 +34,7 @@ def root(tmp_path):
 
 @pytest.fixture
 def app(root, tmp_path):
-    return build_server(ServerConfig(roots=[root], runs_dir=tmp_path / "runs", limits=Limits(max_image_bytes=200_000, max_image_pixels=1_000_000)))
+    return build_server(ServerConfig(roots=[root], runs_dir=tmp_path / "runs", limits=Limits(max_image_bytes=200_000, max_file_bytes=200_000, max_image_pixels=1_000_000)))
 
 
 def scene_run(app, *ids: str) -> RunDir:
@@ -137,8 +137,8 @@ def test_server_limits_apply_to_plans(app):
 
 BAD_CALLS = [
     ("analyze_scene", {"image": "../outside.png"}, "'..'"),
-    ("analyze_scene", {"image": "/etc/hostname"}, "outside the allowed roots"),
-    ("analyze_scene", {"image": "missing.png"}, "no such file"),
+    ("analyze_scene", {"image": "/etc/hostname"}, "not a readable file under the allowed roots"),
+    ("analyze_scene", {"image": "missing.png"}, "not a readable file under the allowed roots"),
     ("analyze_scene", {}, "exactly one of image"),
     ("analyze_scene", {"image_base64": "***not base64***"}, "not valid base64"),
     ("analyze_scene", {"image_base64": base64.b64encode(b"hello, not an image").decode()}, "not a readable image"),

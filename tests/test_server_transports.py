@@ -129,12 +129,12 @@ def test_cli_rejects_token_on_stdio(tmp_path):
 
 
 def test_token_from_the_environment_guards_http_but_not_stdio(tmp_path, monkeypatch):
-    from physlayer_agent.server.app import TOKEN_ENV, BearerAuth, ServerConfig, http_app
+    from physlayer_agent.server.app import TOKEN_ENV, ServerConfig, http_app
 
     monkeypatch.setenv(TOKEN_ENV, "from-env")
-    assert isinstance(http_app(ServerConfig(roots=[tmp_path])), BearerAuth)
+    assert http_app(ServerConfig(roots=[tmp_path])).token == b"from-env"
     monkeypatch.delenv(TOKEN_ENV)
-    assert not isinstance(http_app(ServerConfig(roots=[tmp_path])), BearerAuth)
+    assert http_app(ServerConfig(roots=[tmp_path])).token is None
 
 
 def test_cli_refuses_a_missing_root(tmp_path):

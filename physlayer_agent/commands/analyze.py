@@ -7,6 +7,8 @@ import json
 import sys
 from pathlib import Path
 
+from .checks import add_wait_argument, check_args, check_label
+
 
 def register(sub) -> None:
     p = sub.add_parser(
@@ -20,6 +22,7 @@ def register(sub) -> None:
     p.add_argument("-o", "--out", metavar="RUN_DIR", help="run folder (default: runs/<image name>)")
     add_perception_arguments(p)
     p.add_argument("--json", action="store_true", help="print the scene as JSON instead of a summary")
+    add_wait_argument(p)
     p.set_defaults(run=run)
 
 
@@ -51,7 +54,10 @@ def analyze_options(args: argparse.Namespace):
     from ..perception import AnalyzeOptions, parse_object_hint
     from ..perception.io import load_supports_file
 
+    check_args(args, args.image if getattr(args, "image", None) else None)
     hints = [parse_object_hint(t) for t in args.objects]
+    for h in hints:
+        check_label(h.label)
     supports = load_supports_file(args.supports) if args.supports else None
     options = AnalyzeOptions(
         objects=hints, depth_file=args.depth, depth_model=args.depth_model, depth_normalize=args.depth_normalize,
@@ -65,10 +71,13 @@ def analyze_options(args: argparse.Namespace):
 
 def run(args: argparse.Namespace) -> int:
     from ..perception import analyze
+    from ..rundir import RunDir
 
-    options = analyze_options(args)
+    options = analyze_options(args)  # every input checked before the folder is touched
     out = Path(args.out) if args.out else Path("runs") / (Path(args.image).stem or "run")
-    scene = analyze(args.image, out, options)  # a path: the folder is made only once the inputs pass
+    run = RunDir(out)
+    with run.transaction("analyze", wait=args.wait, command="analyze"):
+        scene = analyze(args.image, run, options)
     if args.json:
         print(scene.model_dump_json(indent=2))
         return 0

@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 from . import analyze as _analyze
+from . import checks as _checks
 from . import render as _render
 
 
@@ -29,6 +30,7 @@ def register(sub) -> None:
     _render.add_render_arguments(r)
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.add_argument("--json", action="store_true", help="print summary.json instead of the text summary")
+    _checks.add_wait_argument(p)
     p.set_defaults(run=run)
 
 
@@ -75,8 +77,9 @@ def run(args: argparse.Namespace) -> int:
     from ..errors import PhysicsCheckFailed
     from ..pipeline import animate
 
-    options = _analyze.analyze_options(args)
+    options = _analyze.analyze_options(args)  # every option, the instruction and the key: before the folder
     render_options = _render.render_options(args)
+    render_options.check()
     out = Path(args.out) if args.out else Path("runs") / (Path(args.image).stem or "run")
     progress = ProgressLines(not args.quiet and not args.json)
     planner = {"base_url": args.base_url}
@@ -86,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         summary = animate(args.image, args.instruction, out, analyze_options=options, provider=args.provider,
                           model=args.model, max_attempts=args.max_attempts, render_options=render_options,
-                          progress=progress, planner_kwargs=planner)
+                          progress=progress, planner_kwargs=planner, wait=args.wait)
         code = 0
     except PhysicsCheckFailed as e:
         summary, code = e.report, 3

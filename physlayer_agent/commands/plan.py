@@ -7,6 +7,8 @@ import argparse
 import json
 import sys
 
+from .checks import add_wait_argument, check_args
+
 PROVIDER_CHOICES = ["offline", "openai", "anthropic", "gemini", "replay"]
 
 
@@ -32,7 +34,14 @@ def register(sub) -> None:
     p.add_argument("--temperature", type=float, default=0.0)
     p.add_argument("--no-simulate", action="store_true", help="validate only; skip the physics checks")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
+    add_wait_argument(p)
     p.set_defaults(run=run)
+
+
+class _Refused(Exception):
+    def __init__(self, result):
+        super().__init__(result.reason or result.unsupported or "refused")
+        self.result = result
 
 
 def run(args: argparse.Namespace) -> int:
@@ -41,16 +50,24 @@ def run(args: argparse.Namespace) -> int:
     from ..errors import PhysicsCheckFailed, UserError
     from ..planning import Settings, plan_run
     from ..planning.providers import get_provider
+    from ..rundir import RunDir
 
-    if not 0.0 <= args.temperature <= 2.0:
-        raise UserError(f"--temperature {args.temperature} is outside 0 to 2")
+    check_args(args)
     provider = args.provider
     if provider == "replay":
         provider = get_provider("replay", cassette=args.cassette, stands_for=args.replay_as)
     settings = Settings(model=args.model or os.environ.get("PHYSLAYER_MODEL"), base_url=args.base_url,
                         temperature=args.temperature)
-    res = plan_run(args.run_dir, args.instruction, provider=provider, model=settings.model, max_attempts=args.max_attempts,
-                   base_url=args.base_url, simulate=not args.no_simulate, settings=settings)
+    run = RunDir(args.run_dir, create=False)
+    try:
+        with run.transaction("plan", wait=args.wait, command="plan"):
+            res = plan_run(run, args.instruction, provider=provider, model=settings.model,
+                           max_attempts=args.max_attempts, base_url=args.base_url, simulate=not args.no_simulate,
+                           settings=settings)
+            if res.status == "unsupported" or (res.status != "ok" and (res.report is None or res.report.passed)):
+                raise _Refused(res)  # exit 2: the folder's results stay as they were
+    except _Refused as e:
+        res = e.result
     if args.json:
         print(json.dumps(res.to_dict(), indent=2, default=str))
     if res.status == "unsupported":

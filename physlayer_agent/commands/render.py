@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from .checks import add_wait_argument, check_args
+
 
 def register(sub) -> None:
     p = sub.add_parser("render", help="trajectory -> video: composite, relight, shadows, encode",
@@ -14,6 +16,7 @@ def register(sub) -> None:
     p.add_argument("run_dir", metavar="RUN_DIR", help="run folder with scene.json and trajectory.json")
     add_render_arguments(p)
     p.add_argument("--json", action="store_true", help="print render.json")
+    add_wait_argument(p)
     p.set_defaults(run=run)
 
 
@@ -48,14 +51,19 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     from ..render import render_run
+    from ..rundir import RunDir
 
+    check_args(args)
     opts = render_options(args)
+    opts.check()
 
     def progress(stage: str, fraction: float, message: str) -> None:
         if not args.json and sys.stderr.isatty():
             print(f"\r{stage}: {message}   ", end="", file=sys.stderr, flush=True)
 
-    rep = render_run(args.run_dir, opts, progress)
+    run = RunDir(args.run_dir, create=False)
+    with run.transaction("render", wait=args.wait, command="render"):
+        rep = render_run(run, opts, progress)
     if args.json:
         print(json.dumps(rep.model_dump(mode="json"), indent=2))
         return 0

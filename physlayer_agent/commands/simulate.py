@@ -11,6 +11,8 @@ from __future__ import annotations
 import argparse
 import json
 
+from .checks import add_wait_argument, check_args
+
 
 def register(sub) -> None:
     p = sub.add_parser("simulate", help="plan -> trajectory + physics checks (layered pymunk)",
@@ -20,6 +22,7 @@ def register(sub) -> None:
     p.add_argument("run_dir", metavar="RUN_DIR", help="run folder written by 'physlayer analyze' (holds scene.json)")
     p.add_argument("plan", metavar="PLAN.json", help="the AnimationPlan to simulate")
     p.add_argument("--json", action="store_true", help="print the check report and timings as JSON")
+    add_wait_argument(p)
     p.set_defaults(run=run)
 
 
@@ -31,12 +34,14 @@ def run(args: argparse.Namespace) -> int:
     from ..rundir import RunDir
     from ..schema.scene import Scene
 
+    check_args(args)
     rd = RunDir(args.run_dir, create=False)
     scene = rd.read_model("scene.json", Scene)
     plan = load_plan(args.plan, scene)
-    traj, report = simulate_run(rd, plan)
-    if Path(args.plan).resolve() != rd.file("plan.json").resolve():
-        rd.write_json("plan.json", plan, stage="simulate")
+    with rd.transaction("simulate", wait=args.wait, command="simulate"):
+        if Path(args.plan).resolve() != (rd.path / "plan.json").resolve():
+            rd.write_json("plan.json", plan, stage="plan")
+        traj, report = simulate_run(rd, plan)
     if args.json:
         print(json.dumps({"passed": report.passed, "trajectory": str(rd.file("trajectory.json")),
                           "checks": str(rd.file("checks.json")), "frames": len(traj.frames), "events": len(traj.events),

@@ -28,7 +28,7 @@ def _check_pixels(source, width: int, height: int, max_pixels: int) -> None:
         raise InputFileError(
             source,
             f"image is {width}x{height} = {width * height / 1e6:.1f} MP, over the limit of "
-            f"{max_pixels / 1e6:.1f} MP (raise it with --max-pixels)",
+            f"{max_pixels / 1e6:.1f} MP; downscale it first",
         )
 
 
@@ -57,45 +57,20 @@ def as_rgb(array, source: str = "<array>", max_pixels: int = DEFAULT_MAX_PIXELS)
 
 
 def load_image(path: str | Path, max_pixels: int = DEFAULT_MAX_PIXELS) -> np.ndarray:
-    """Read a photo as HxWx3 uint8 RGB.
+    """Read a photo as HxWx3 uint8 RGB, upright (EXIF orientation applied).
 
-    The size is checked from the header before decoding (a 100 MP PNG is refused without
-    allocating it), and decoding is forced so a truncated file fails here rather than
-    yielding a half-grey picture.
+    The size and the memory it needs are checked from the header before decoding (see
+    :mod:`physlayer_agent.imageio`), and decoding is forced so a truncated file fails here
+    rather than yielding a half-grey picture.
     """
-    from PIL import Image, UnidentifiedImageError
+    from ..imageio import read_header, read_image
 
     p = Path(path)
-    if not p.exists():
-        raise InputFileError(p, "no such image file")
-    if not p.is_file():
-        raise InputFileError(p, "is not a file (expected a PNG/JPEG/... photo)")
-    if p.stat().st_size == 0:
-        raise InputFileError(p, "image file is empty (0 bytes)")
-    old_limit = Image.MAX_IMAGE_PIXELS
-    # Our own limit replaces Pillow's bomb guard, so the message names --max-pixels.
-    Image.MAX_IMAGE_PIXELS = None
-    try:
-        try:
-            im = Image.open(p)
-        except UnidentifiedImageError:
-            raise InputFileError(p, "is not an image format that can be read (PNG, JPEG, BMP, TIFF, WebP...)") from None
-        except OSError as e:
-            raise InputFileError(p, f"cannot read the image ({e})") from None
-        with im:
-            _check_pixels(p, im.width, im.height, max_pixels)
-            try:
-                im.load()
-            except (OSError, SyntaxError, ValueError) as e:
-                raise InputFileError(p, f"image data is truncated or corrupt ({e})") from None
-            if im.mode not in ("RGB", "L", "RGBA", "I;16", "I"):
-                im = im.convert("RGBA" if "A" in im.mode else "RGB")
-            arr = np.asarray(im)
-    finally:
-        Image.MAX_IMAGE_PIXELS = old_limit
-    if arr.dtype != np.uint8 and arr.ndim == 2:  # 16-bit grey
-        arr = (arr.astype(np.float64) / max(1.0, float(arr.max())) * 255).astype(np.uint8)
-    return as_rgb(arr, str(p), max_pixels)
+    rgb = read_image(p, "rgb", max_pixels=max_pixels)
+    if rgb.shape[0] < MIN_SIDE or rgb.shape[1] < MIN_SIDE:
+        h = read_header(p)
+        _check_pixels(p, h.width, h.height, max_pixels)
+    return as_rgb(rgb, str(p), max_pixels)
 
 
 def load_depth_file(path: str | Path, shape: tuple[int, int]) -> np.ndarray:
@@ -104,8 +79,6 @@ def load_depth_file(path: str | Path, shape: tuple[int, int]) -> np.ndarray:
     Returns float32 HxW; invalid pixels (<= 0, NaN, inf) are filled from the nearest valid
     ones so downstream stages see a dense map. The shape must equal the photo's.
     """
-    import cv2
-
     p = Path(path)
     if not p.is_file():
         raise InputFileError(p, "no such depth file")
@@ -125,9 +98,9 @@ def load_depth_file(path: str | Path, shape: tuple[int, int]) -> np.ndarray:
             raise InputFileError(p, f"depth array must be numeric, got dtype {d.dtype}")
         d = d.astype(np.float32)
     elif suffix == ".png":
-        d = cv2.imread(str(p), cv2.IMREAD_UNCHANGED)
-        if d is None:
-            raise InputFileError(p, "is not a readable PNG")
+        from ..imageio import read_image
+
+        d = read_image(p, "unchanged", exif=False, max_pixels=max(DEFAULT_MAX_PIXELS, shape[0] * shape[1]))
         if d.ndim == 3:
             raise InputFileError(p, f"depth PNG must be single-channel 16-bit, got {d.shape[2]} channels")
         if d.dtype != np.uint16:

@@ -52,19 +52,15 @@ def simulate(scene, plan, masks: Mapping[str, Any], sprites: Mapping[str, Any] |
 
 def load_masks(run, scene) -> dict[str, Any]:
     """Every scene object's mask from the run folder (InputFileError when missing/unreadable)."""
-    import cv2
-
     from ..errors import InputFileError
+    from ..imageio import read_image
 
     out = {}
     for o in scene.objects:
         p = run.file(o.mask)
         if not p.is_file():
             raise InputFileError(p, f"mask of object {o.id!r} is missing")
-        m = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
-        if m is None:
-            raise InputFileError(p, f"mask of object {o.id!r} is not a readable image")
-        out[o.id] = m
+        out[o.id] = read_image(p, "gray", exif=False, what=f"{p} (mask of object {o.id!r})")
     return out
 
 
@@ -83,7 +79,7 @@ def simulate_run(run, plan, progress=None):
     scene = run.read_model("scene.json", Scene)
     plan = load_plan(plan, scene)
     masks = load_masks(run, scene)
-    traj, report, diag, setup = simulate(scene, plan, masks, run_path=run.path, progress=progress, return_diagnostics=True)
+    traj, report, diag, setup = simulate(scene, plan, masks, run_path=run, progress=progress, return_diagnostics=True)
     if setup.inserted is not None and setup.sprite is not None:
         sprite = setup.sprite
         run.write_image(f"sprites/{setup.inserted}.png", sprite.rgba, stage="simulate")

@@ -219,8 +219,9 @@ def render(inputs: RenderInputs, run: RunDir, options: RenderOptions | None = No
                         progress("render", (k + 1) / n, f"frame {k + 1}/{n}")
                     t = time.perf_counter()
                 t = time.perf_counter()
+                poll = (lambda: progress("render", 0.999, "encoding")) if progress is not None else None
                 for wr in writers:
-                    wr.close()
+                    wr.close(poll)
                 timings["encode_wait"] = (time.perf_counter() - t) * 1e3
             except BaseException:
                 for wr in writers:
@@ -240,6 +241,8 @@ def render(inputs: RenderInputs, run: RunDir, options: RenderOptions | None = No
     finally:
         if frames_tmp is not None:
             shutil.rmtree(frames_tmp, ignore_errors=True)
+    if progress is not None:  # a cancel during the encode or before the sheet stops here
+        progress("render", 1.0, "encoded")
     if options.sheet and keyframes:
         t = time.perf_counter()
         paths = _paths(prep)

@@ -114,24 +114,33 @@ class Background:
         while True:
             frame = self._q.get()
             if frame is None:
-                return
+                break
             if self._error is None:
                 try:
                     self.writer.write(frame)
                 except BaseException as e:  # kept for the caller's thread
                     self._error = e
+        if self._error is None:  # the final encode runs here too, so the caller can still stop it
+            try:
+                self.writer.close()
+            except BaseException as e:
+                self._error = e
 
     def write(self, frame: np.ndarray) -> None:
         if self._error is not None:
             raise self._error
         self._q.put(frame)
 
-    def close(self) -> None:
+    def close(self, poll=None) -> None:
+        """Finish the video. ``poll()`` is called while waiting for the encoder; it may raise
+        (a cancelled request), and the caller then aborts the writer."""
         self._q.put(None)
-        self._thread.join()
+        while self._thread.is_alive():
+            self._thread.join(0.05)
+            if poll is not None and self._thread.is_alive():
+                poll()
         if self._error is not None:
             raise self._error
-        self.writer.close()
 
     def abort(self) -> None:
         self._error = self._error or PhysLayerError("aborted")

@@ -93,40 +93,25 @@ class RenderInputs:
 
 
 def read_rgb(path: Path) -> np.ndarray:
-    import cv2
+    from ..imageio import read_image
 
     if not path.is_file():
         raise InputFileError(path, "no such image")
-    img = cv2.imread(str(path), cv2.IMREAD_COLOR)
-    if img is None:
-        raise InputFileError(path, "is not a readable image")
-    return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+    return read_image(path, "rgb", exif=False)
 
 
 def read_mask(path: Path) -> np.ndarray:
-    import cv2
+    from ..imageio import read_image
 
     if not path.is_file():
         raise InputFileError(path, "no such mask")
-    m = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
-    if m is None:
-        raise InputFileError(path, "is not a readable mask image")
-    return m
+    return read_image(path, "gray", exif=False)
 
 
 def _read_rgba(path: Path) -> np.ndarray:
-    import cv2
+    from ..imageio import read_image
 
-    img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if img is None:
-        raise InputFileError(path, "is not a readable sprite image")
-    if img.ndim == 2:
-        img = cv2.cvtColor(img, cv2.COLOR_GRAY2BGRA)
-    elif img.shape[2] == 3:
-        img = cv2.cvtColor(img, cv2.COLOR_BGR2BGRA)
-    if img.dtype != np.uint8:
-        img = (img / 257).astype(np.uint8)
-    return cv2.cvtColor(img, cv2.COLOR_BGRA2RGBA)
+    return read_image(path, "rgba", exif=False)
 
 
 def _read_npy(path: Path, what: str) -> np.ndarray:
@@ -170,7 +155,7 @@ def load_inputs(run: RunDir) -> RenderInputs:
         elif spec is not None:
             from ..sprites import make_sprite
 
-            sprites[tr.id] = make_sprite(spec, run.path).rgba
+            sprites[tr.id] = make_sprite(spec, run).rgba
     inputs = RenderInputs(scene=scene, trajectory=traj, photo=photo, background=background, masks=masks,
                           plan=plan, normals=normals, sprites=sprites, sprite_kinds=kinds, source=str(run.path))
     inputs.validate()

@@ -20,7 +20,7 @@ from .plan import AnimationPlan
 from .registry import json_schema
 from .scene import Scene
 
-__all__ = ["load_json", "validate_plan", "pointer", "pydantic_problems"]
+__all__ = ["load_json", "validate_plan", "pointer", "pydantic_problems", "nesting_depth", "cut", "MAX_DEPTH"]
 
 
 def load_json(path: str | Path) -> Any:
@@ -40,6 +40,29 @@ def load_json(path: str | Path) -> Any:
         return json.loads(text)
     except json.JSONDecodeError as e:
         raise InputFileError(p, f"is not valid JSON: {e.msg} at line {e.lineno} column {e.colno}") from None
+    except RecursionError:
+        raise InputFileError(p, f"is nested too deeply; allowed: at most {MAX_DEPTH} levels") from None
+
+
+MAX_DEPTH = 64  # a plan is about 5 levels deep
+
+
+def nesting_depth(data: Any, stop: int = MAX_DEPTH + 1) -> int:
+    """How deep lists and objects nest (iterative: a 100000-level document costs no stack)."""
+    deepest, todo = 0, [(data, 1)]
+    while todo:
+        node, depth = todo.pop()
+        if isinstance(node, (dict, list)):
+            deepest = max(deepest, depth)
+            if deepest >= stop:
+                return deepest
+            todo.extend((v, depth + 1) for v in (node.values() if isinstance(node, dict) else node))
+    return deepest
+
+
+def cut(text: str, limit: int = 200) -> str:
+    """A message or value cut to ``limit`` characters, saying how long it was."""
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
 
 
 def pointer(parts) -> str:
@@ -58,7 +81,7 @@ def _validator(name: str):
 
 def _short(value: Any) -> Any:
     text = json.dumps(value, default=str)
-    return value if len(text) <= 80 else text[:77] + "..."
+    return value if len(text) <= 80 else f"{text[:77]}... ({len(text)} characters)"
 
 
 def _allowed(err) -> str | None:
@@ -102,9 +125,9 @@ def _schema_problems(data: Any, name: str) -> list[Problem]:
             continue
         if err.validator == "anyOf" and err.context:  # report the most specific branch error
             best = min(err.context, key=lambda e: len(e.schema_path))
-            probs.append(Problem(loc, best.message, _short(err.instance), _allowed(best)))
+            probs.append(Problem(loc, cut(best.message), _short(err.instance), _allowed(best)))
             continue
-        probs.append(Problem(loc, err.message, _short(err.instance), _allowed(err)))
+        probs.append(Problem(loc, cut(err.message), _short(err.instance), _allowed(err)))
     return probs
 
 
@@ -112,7 +135,7 @@ def pydantic_problems(exc: ValidationError) -> list[Problem]:
     probs = []
     for e in exc.errors():
         loc = pointer([p for p in e["loc"]])
-        msg = e["msg"].removeprefix("Value error, ")
+        msg = cut(e["msg"].removeprefix("Value error, "))
         probs.append(Problem(loc, msg, _short(e.get("input")) if e["type"] != "missing" else None, None, "model"))
     return probs
 
@@ -182,15 +205,47 @@ def validate_plan(data: Any, scene: Scene | None = None) -> tuple[AnimationPlan 
         data = load_json(data)
     if not isinstance(data, dict):
         return None, [Problem("/", "a plan is a JSON object", type(data).__name__, "an object")]
+    depth = nesting_depth(data)
+    if depth > MAX_DEPTH:
+        return None, [Problem("/", "the plan is nested too deeply", f"{depth}+ levels", f"at most {MAX_DEPTH} levels")]
     probs = _non_finite(data) + _schema_problems(data, "plan")
     try:
         plan = AnimationPlan.model_validate(data)
     except ValidationError as e:
         seen = {p.loc for p in probs}
         probs += [p for p in pydantic_problems(e) if p.loc not in seen]
-        return None, probs
-    if probs:
-        return None, probs
-    if scene is not None:
-        probs = _semantic(plan, scene)
+        plan = None
+    if scene is not None:  # every problem in one pass: a bad mass does not hide an unknown target
+        seen = {p.loc for p in probs}
+        found = _semantic(plan, scene) if plan is not None else _semantic_raw(data, scene)
+        probs += [p for p in found if p.loc not in seen]
     return (plan if not probs else None), probs
+
+
+def _obj(value: Any) -> dict[str, Any]:
+    return value if isinstance(value, dict) else {}
+
+
+def _semantic_raw(data: dict[str, Any], scene: Scene) -> list[Problem]:
+    """The id checks of :func:`_semantic` on a plan that failed the model (what can be read)."""
+    scene_ids = set(scene.object_ids)
+    ins = _obj(data.get("insert"))
+    inserted = ins.get("object_id") if isinstance(ins.get("object_id"), str) else None
+    known = scene_ids | ({inserted} if inserted else set())
+    listing = ", ".join(sorted(scene_ids)) or "(none)"
+    refs: list[tuple[str, Any, set[str]]] = []
+
+    def items(value: Any) -> list[Any]:
+        return value if isinstance(value, list) else []
+
+    refs += [(f"/targets/{i}", t, known) for i, t in enumerate(items(data.get("targets")))]
+    for key, field in (("objects", "object_id"), ("expectations", "object_id"), ("expectations", "other_id")):
+        refs += [(f"/{key}/{i}/{field}", o.get(field), known) for i, o in enumerate(items(data.get(key)))
+                 if isinstance(o, dict)]
+    for sub, key, pool in (("remove", "object_ids", scene_ids), ("control", "actions", known)):
+        block = _obj(data.get(sub))
+        for i, v in enumerate(items(block.get(key))):
+            oid = v.get("object_id") if isinstance(v, dict) else v
+            refs.append((f"/{sub}/{key}/{i}" + ("/object_id" if isinstance(v, dict) else ""), oid, pool))
+    return [Problem(loc, f"object id {oid!r} is not in the scene", oid, f"one of {listing}", "semantic")
+            for loc, oid, pool in refs if isinstance(oid, str) and oid not in pool]

@@ -8,6 +8,7 @@ inside the tools on first use, so a client gets its ``tools/list`` answer fast.
 from __future__ import annotations
 
 import hmac
+import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +21,7 @@ from .safety import Limits, Roots
 if TYPE_CHECKING:  # pragma: no cover
     from mcp.server.mcpserver import MCPServer
 
-__all__ = ["ServerConfig", "ServerState", "build_server", "serve_stdio", "serve_http", "http_app", "TOKEN_ENV"]
+__all__ = ["ServerConfig", "ServerState", "Guard", "build_server", "serve_stdio", "serve_http", "http_app", "TOKEN_ENV"]
 
 TOKEN_ENV = "PHYSLAYER_MCP_TOKEN"
 
@@ -90,25 +91,46 @@ def serve_stdio(config: ServerConfig) -> None:
     build_server(config).run()
 
 
-class BearerAuth:
-    """ASGI middleware: every request needs ``Authorization: Bearer <token>``.
+class Guard:
+    """ASGI middleware in front of the MCP endpoint: an optional bearer token and a body cap.
 
-    A shared secret for a local server; compared in constant time. OAuth is the SDK's
-    ``auth=`` path and out of scope for a loopback tool.
+    The token is a shared secret for a local server, compared in constant time; the scheme
+    name is case-insensitive (RFC 9110). A 401 carries no ``WWW-Authenticate: Bearer``: that
+    header sends clients such as the Inspector into an OAuth flow a static-token server can't
+    complete. A body over the transport's 4 MiB cap gets a JSON-RPC error that says so
+    instead of the SDK's bare 413.
     """
 
-    def __init__(self, app, token: str):
+    def __init__(self, app, token: str | None, max_body: int):
         self.app = app
-        self.expected = f"Bearer {token}".encode()
+        self.token = token.encode() if token else None
+        self.max_body = max_body
+
+    async def _send_json(self, send, status: int, body: dict) -> None:
+        data = json.dumps(body).encode()
+        await send({"type": "http.response.start", "status": status,
+                    "headers": [(b"content-type", b"application/json"), (b"content-length", str(len(data)).encode())]})
+        await send({"type": "http.response.body", "body": data})
+
+    def _authorized(self, headers: dict) -> bool:
+        if self.token is None:
+            return True
+        scheme, _, value = headers.get(b"authorization", b"").partition(b" ")
+        return scheme.lower() == b"bearer" and hmac.compare_digest(value.strip(), self.token)
 
     async def __call__(self, scope, receive, send):
         if scope["type"] == "http":
-            got = dict(scope.get("headers") or []).get(b"authorization", b"")
-            if not hmac.compare_digest(got, self.expected):
-                body = b'{"error":"unauthorized","error_description":"send Authorization: Bearer <token> (see --token)"}'
-                await send({"type": "http.response.start", "status": 401,
-                            "headers": [(b"content-type", b"application/json"), (b"www-authenticate", b"Bearer")]})
-                await send({"type": "http.response.body", "body": body})
+            headers = dict(scope.get("headers") or [])
+            if not self._authorized(headers):
+                await self._send_json(send, 401, {"error": "unauthorized", "error_description":
+                                                  "send the header 'Authorization: Bearer <token>' with this server's token"})
+                return
+            length = headers.get(b"content-length", b"0")
+            if length.isdigit() and int(length) > self.max_body:
+                await self._send_json(send, 413, {"jsonrpc": "2.0", "id": None, "error": {
+                    "code": -32600, "message": f"request body is {int(length)} bytes, over this server's limit of "
+                    f"{self.max_body} bytes; send images as a path under the server's roots, or base64 of at most "
+                    f"{self.max_body * 3 // 4 - 200_000} bytes"}})
                 return
         await self.app(scope, receive, send)
 
@@ -129,7 +151,7 @@ def http_app(config: ServerConfig, host: str = "127.0.0.1", token: str | None = 
     security = TransportSecuritySettings(enable_dns_rebinding_protection=True, allowed_hosts=hosts, allowed_origins=origins)
     asgi = app.streamable_http_app(transport_security=security, host=host)
     token = token or os.environ.get(TOKEN_ENV) or None
-    return BearerAuth(asgi, token) if token else asgi
+    return Guard(asgi, token, config.limits.max_request_bytes)
 
 
 def serve_http(config: ServerConfig, host: str = "127.0.0.1", port: int = 8000, token: str | None = None,

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import InputFileError
 from ..rundir import RunDir
 
@@ -21,9 +23,13 @@ def thumbnail(path: Path, max_side: int = 512, quality: int = 85) -> tuple[bytes
     """(encoded bytes, mime type) of the picture at ``path``, longest side <= max_side."""
     import cv2
 
-    img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if img is None:
-        raise InputFileError(path, "cannot be read as an image")
+    from ..imageio import read_image
+
+    img = read_image(path, "unchanged", exif=False)
+    if img.dtype != np.uint8:
+        img = (img >> 8).astype(np.uint8)
+    if img.ndim == 3:  # RGB(A) -> OpenCV's BGR(A) for the encoder
+        img = cv2.cvtColor(img, cv2.COLOR_RGBA2BGRA if img.shape[2] == 4 else cv2.COLOR_RGB2BGR)
     h, w = img.shape[:2]
     s = max_side / max(h, w)
     if s < 1:
@@ -40,7 +46,6 @@ def thumbnail(path: Path, max_side: int = 512, quality: int = 85) -> tuple[bytes
 def depth_preview(run: RunDir, depth_rel: str = "depth.npy") -> Path:
     """Write (once per depth file) a colour picture of the depth map: near = warm, far = cool."""
     import cv2
-    import numpy as np
 
     src = run.file(depth_rel)
     out = run.file(DEPTH_PREVIEW)
@@ -57,5 +62,5 @@ def depth_preview(run: RunDir, depth_rel: str = "depth.npy") -> Path:
         scaled = (np.clip(depth, lo, hi) - lo) / max(float(hi - lo), 1e-9)
         norm = (255 * (1 - np.where(finite, scaled, 1))).astype(np.uint8)  # near = bright
     colour = cv2.applyColorMap(norm, cv2.COLORMAP_TURBO)
-    run.write_image(DEPTH_PREVIEW, cv2.cvtColor(colour, cv2.COLOR_BGR2RGB), stage="server")
+    run.write_image(DEPTH_PREVIEW, cv2.cvtColor(colour, cv2.COLOR_BGR2RGB), stage="preview")
     return out

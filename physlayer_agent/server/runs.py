@@ -41,16 +41,21 @@ class RunRegistry:
             raise UserError(f"run_id {run_id!r} is not a run id; ids look like 'run-20261213-120000-a1b2c3' "
                             "(letters, digits, '_', '.', '-'); call analyze_scene to make one")
         path = self.root / run_id
+        if path.is_symlink() or (path.exists() and path.resolve().parent != self.root):
+            # A link would let reads and writes escape the runs folder.
+            raise UserError(f"run_id {run_id!r}: not a run folder of this server (a symbolic link is not accepted); "
+                            "call analyze_scene to make a run")
         if not path.is_dir():
             known = self.ids()[-5:]
             hint = f"; recent runs: {', '.join(known)}" if known else "; call analyze_scene first to create one"
-            raise UserError(f"run_id {run_id!r}: no such run under {self.root}{hint}")
+            raise UserError(f"run_id {run_id!r}: no such run on this server{hint}")
         return RunDir(path, create=False)
 
     def ids(self) -> list[str]:
         """Run ids, oldest first."""
         try:
-            entries = [e for e in os.scandir(self.root) if e.is_dir() and _RUN_ID.match(e.name)]
+            entries = [e for e in os.scandir(self.root)
+                       if e.is_dir(follow_symlinks=False) and _RUN_ID.match(e.name)]
         except OSError:
             return []
         entries.sort(key=lambda e: (e.stat().st_mtime, e.name))
@@ -63,7 +68,7 @@ class RunRegistry:
             raise UserError(f"artifact {rel!r}: expected a relative path inside the run like 'scene.json' or 'masks/cup.png'")
         real = (run.path / rel).resolve()
         base = run.path.resolve()
-        if base not in real.parents:
+        if base not in real.parents or base.parent != self.root:
             raise UserError(f"artifact {rel!r} leaves run {run_id!r}")
         if must_exist and not real.is_file():
             have = sorted(run.manifest().get("artifacts", {}))[:20]

@@ -1,9 +1,8 @@
 """What the server lets a client touch: files under the configured roots, bounded inputs.
 
 An MCP client is a program driven by a model; it may send any path or any number. So
-every image path is resolved (symlinks followed) and must land inside one of the roots;
-a ``..`` component is refused outright, even when it would stay inside, so the rule is
-easy to state. Image sizes are checked from the header before anything is decoded, so a
+every path goes through :class:`physlayer_agent.roots.Roots` (symlinks followed, inside a
+root, one message for outside and missing). Image sizes are checked from the header before anything is decoded, so a
 decompression bomb costs nothing. Every refusal is a :class:`UserError` that names the
 value and what is allowed; the tool layer turns it into an ``isError`` result.
 """
@@ -12,12 +11,12 @@ from __future__ import annotations
 
 import base64
 import binascii
-import os
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import InputFileError, UserError
+from ..roots import Roots
 
 __all__ = ["Limits", "Roots", "ImageInput", "decode_base64_image", "check_image_bytes", "read_image_file", "IMAGE_SUFFIXES"]
 
@@ -29,7 +28,11 @@ _DATA_URL = re.compile(r"^data:(image/[A-Za-z0-9.+-]+);base64,", re.IGNORECASE)
 class Limits:
     """Upper bounds on what one request may ask for (defaults fit a laptop)."""
 
-    max_image_bytes: int = 25 * 1024 * 1024
+    # base64 grows bytes by 4/3 and the HTTP transport refuses bodies over 4 MiB
+    # (mcp.server.transport_security.DEFAULT_MAX_REQUEST_BODY_SIZE): 3 MB is what fits.
+    max_image_bytes: int = 3_000_000
+    max_request_bytes: int = 4 * 1024 * 1024
+    max_file_bytes: int = 64 * 1024 * 1024  # a photo named by path (no transport limit)
     max_image_pixels: int = 40_000_000  # e.g. 8000 x 5000
     max_image_side: int = 12_000
     max_objects: int = 32
@@ -39,52 +42,9 @@ class Limits:
     max_instruction_chars: int = 2000
     max_attempts: int = 5
 
-    def check_count(self, what: str, value: int, limit: int) -> None:
-        if value > limit:
-            raise UserError(f"{what}={value} is over this server's limit of {limit}; ask for {limit} or fewer")
-
-
-@dataclass
-class Roots:
-    """The folders whose files a client may name. Relative paths resolve against the first."""
-
-    folders: list[Path] = field(default_factory=lambda: [Path.cwd()])
-
-    def __post_init__(self) -> None:
-        if not self.folders:
-            self.folders = [Path.cwd()]
-        resolved = []
-        for f in self.folders:
-            p = Path(f).expanduser()
-            if not p.is_dir():
-                raise InputFileError(p, "is not a folder; --root must name an existing folder")
-            resolved.append(p.resolve())
-        self.folders = resolved
-
-    def describe(self) -> str:
-        return ", ".join(str(f) for f in self.folders)
-
-    def resolve(self, path: str, what: str = "image") -> Path:
-        """The real path of ``path`` if it is an existing file under a root, else UserError."""
-        if not isinstance(path, str) or not path.strip():
-            raise UserError(f"{what}: expected a file path, got {path!r}")
-        if "\x00" in path:
-            raise UserError(f"{what}: the path contains a NUL byte")
-        raw = Path(os.path.expanduser(path))
-        if ".." in raw.parts:
-            raise UserError(f"{what}: {path!r} contains '..'; give a path under the allowed roots ({self.describe()}) without '..'")
-        candidate = raw if raw.is_absolute() else self.folders[0] / raw
-        # resolve() follows every symlink, so a link pointing outside is caught below.
-        real = candidate.resolve()
-        if not any(real == r or r in real.parents for r in self.folders):
-            hint = " (a symlink there points outside)" if candidate.absolute() != real else ""
-            raise UserError(f"{what}: {path!r} is outside the allowed roots{hint}; allowed: files under {self.describe()} "
-                            "(start the server with --root DIR to allow another folder)")
-        if not real.exists():
-            raise InputFileError(path, f"no such file under the allowed roots ({self.describe()})")
-        if not real.is_file():
-            raise InputFileError(path, "is not a regular file")
-        return real
+    def check_count(self, what: str, value: int, limit: int, low: int = 0) -> None:
+        if value > limit or value < low:
+            raise UserError(f"{what}={value} is outside this server's limits; allowed: {low} to {limit}")
 
 
 @dataclass(frozen=True)
@@ -101,26 +61,21 @@ class ImageInput:
         return {"JPEG": ".jpg", "PNG": ".png", "BMP": ".bmp", "TIFF": ".tif", "WEBP": ".webp"}.get(self.format, ".png")
 
 
-def check_image_bytes(data: bytes, limits: Limits, what: str = "image") -> ImageInput:
+def check_image_bytes(data: bytes, limits: Limits, what: str = "image", max_bytes: int | None = None) -> ImageInput:
     """Check size and pixel count from the header, without decoding the pixels."""
+    cap = limits.max_image_bytes if max_bytes is None else max_bytes
     if len(data) == 0:
         raise UserError(f"{what}: the image is empty (0 bytes)")
-    if len(data) > limits.max_image_bytes:
-        raise UserError(f"{what}: {len(data)} bytes is over the limit of {limits.max_image_bytes} bytes; send a smaller or compressed image")
-    import io
-    import warnings
-
-    from PIL import Image, UnidentifiedImageError
+    if len(data) > cap:
+        raise UserError(f"{what}: {len(data)} bytes is over the limit of {cap} bytes; send a smaller or compressed image, "
+                        "or a path under the server's roots")
+    from ..imageio import read_header
 
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("error", Image.DecompressionBombWarning)
-            with Image.open(io.BytesIO(data)) as im:  # lazy: reads only the header
-                width, height, fmt = im.size[0], im.size[1], im.format or "PNG"
-    except (UnidentifiedImageError, Image.DecompressionBombError, Image.DecompressionBombWarning, OSError, ValueError) as e:
-        if isinstance(e, (Image.DecompressionBombError, Image.DecompressionBombWarning)):
-            raise UserError(f"{what}: the image declares too many pixels; allowed: at most {limits.max_image_pixels} pixels") from None
+        h = read_header(data, what)
+    except InputFileError:
         raise UserError(f"{what}: not a readable image (PNG, JPEG, BMP, TIFF or WebP expected)") from None
+    width, height, fmt = h.width, h.height, h.format
     if width < 1 or height < 1:
         raise UserError(f"{what}: image size {width}x{height} is empty")
     if max(width, height) > limits.max_image_side or width * height > limits.max_image_pixels:
@@ -147,10 +102,10 @@ def decode_base64_image(text: str, limits: Limits, what: str = "image_base64") -
 def read_image_file(path: Path, limits: Limits, what: str = "image") -> ImageInput:
     """Read a file already confined by :meth:`Roots.resolve`, with the same checks."""
     size = path.stat().st_size
-    if size > limits.max_image_bytes:
-        raise UserError(f"{what}: {path.name} is {size} bytes, over the limit of {limits.max_image_bytes} bytes")
+    if size > limits.max_file_bytes:
+        raise UserError(f"{what}: {path.name} is {size} bytes, over the limit of {limits.max_file_bytes} bytes")
     try:
         data = path.read_bytes()
     except OSError as e:
         raise InputFileError(path, f"cannot be read ({e.strerror})") from None
-    return check_image_bytes(data, limits, what)
+    return check_image_bytes(data, limits, what, limits.max_file_bytes)

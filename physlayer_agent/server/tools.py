@@ -14,6 +14,7 @@ import functools
 import hashlib
 import json
 import logging
+import re
 import threading
 from typing import Annotated, Any, Literal
 
@@ -51,7 +52,24 @@ Hints = Annotated[list[ObjectHint] | None, Field(default=None, max_length=64, de
 Provider = Literal["canonical", "openai", "anthropic", "gemini", "json"]
 
 
-def _guard(fn):
+# What a CLI message calls a flag is a parameter here (a client has no command line).
+_FLAGS = {"--object": "objects", "--horizon": "horizon_row", "--depth-model": "the server's depth model",
+          "--depth": "depth_file", "--max-pixels": "the server's pixel limit", "--frames": "simulation.frames",
+          "--steps": "simulation.steps", "--size": "size", "--view": "view", "--provider": "the server's provider",
+          "--max-attempts": "max_attempts", "--wait": "a later call"}
+_FLAG = re.compile("|".join(sorted(map(re.escape, _FLAGS), key=len, reverse=True)) + r"(?![A-Za-z-])")
+MAX_MESSAGE = 2000
+
+
+def client_message(text: str) -> str:
+    """A stage's message as a client should read it: parameter names, bounded length."""
+    text = _FLAG.sub(lambda m: _FLAGS[m.group(0)], text)
+    if len(text) > MAX_MESSAGE:
+        text = text[: MAX_MESSAGE - 60] + f"... (message cut; {len(text)} characters)"
+    return text
+
+
+def _guard(fn, roots=None):
     name = fn.__name__
 
     @functools.wraps(fn)
@@ -59,28 +77,35 @@ def _guard(fn):
         from mcp.server.mcpserver.exceptions import ToolError
         from mcp.shared.exceptions import MCPError
 
+        from ..roots import using_roots
+
         try:
-            return await fn(*args, **kwargs)
+            if roots is None:
+                return await fn(*args, **kwargs)
+            with using_roots(roots):  # every file a stage reads in this call is confined to them
+                return await fn(*args, **kwargs)
         except (ToolError, MCPError):
             raise
         except InvalidPlan as e:
-            raise ToolError(str(e)) from None
+            raise ToolError(client_message(str(e))) from None
         except UserError as e:
-            raise ToolError(str(e)) from None
+            raise ToolError(client_message(str(e))) from None
+        except RecursionError:
+            raise ToolError("input is nested too deeply; allowed: at most 64 levels of JSON nesting") from None
         except ValidationError as e:
             from ..schema.validate import pydantic_problems
 
             probs = "; ".join(str(p) for p in pydantic_problems(e)[:8])
-            raise ToolError(f"invalid input: {probs}") from None
+            raise ToolError(client_message(f"invalid input: {probs}")) from None
         except Cancelled as e:
             raise ToolError(str(e)) from None
         except PhysLayerError as e:
-            raise ToolError(str(e)) from None
+            raise ToolError(client_message(str(e))) from None
         except MemoryError:
             raise ToolError("ran out of memory; use a smaller image or fewer steps/frames") from None
         except Exception as e:  # a bug: keep the traceback in the server log, tell the client what failed
             log.exception("tool %s failed", name)
-            raise ToolError(f"internal error ({type(e).__name__}: {e}); the server is still running. "
+            raise ToolError(f"internal error ({type(e).__name__}: {str(e)[:300]}); the server is still running. "
                             "This is a bug in PhysLayer; the server log has the traceback.") from e
 
     return wrapper
@@ -208,6 +233,8 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
     from mcp_types import CallToolResult, CreateMessageResult, SamplingMessage, TextContent, ToolAnnotations
 
     limits = state.limits
+    state.roots.max_pixels = limits.max_image_pixels
+    guard = functools.partial(_guard, roots=state.roots)
     analyze_lock = threading.Lock()
     analyzed: dict[str, str] = {}  # input digest -> run id: a retried round reuses the analysis
 
@@ -282,8 +309,22 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
             depth_file = run.file(scene.files.depth)
         options = analyze_options(hints, str(scene.view), horizon_row, depth_file)
         analyze = _stage("perception", "analyze")
-        new = await run_stage(ctx, state.limiter(), analyze, str(run.file(scene.image.path)), run, options)
-        return apply_movable(run, new, hints)
+
+        def redo(*args, progress=None):
+            return apply_movable(run, analyze(*args, progress=progress), hints)
+
+        return await run_stage(ctx, state.limiter(), in_tx(run, "analyze", redo), str(run.file(scene.image.path)), run,
+                               options)
+
+    def in_tx(run, stage, fn):
+        """``fn`` inside a transaction on ``run``, opened in the worker thread: a cancelled or
+        refused call leaves the run's results as they were, and the lock is held until the
+        thread really stops (a cancel returns to the client at once)."""
+        def call(*args, **kwargs):
+            with run.transaction(stage, wait=0, command=f"mcp {stage}"):
+                return fn(*args, **kwargs)
+
+        return call
 
     def hints_from(scene):
         return [ObjectHint(label=o.label, box=o.box, movable=None if o.movable else False) for o in scene.objects]
@@ -316,8 +357,12 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
             if src is None:  # base64: the checked bytes become a file in the run, analyze copies it
                 src = run.write_bytes(f"upload{img.suffix}", img.data, stage="server")
             analyze = _stage("perception", "analyze")
-            scene = await run_stage(ctx, state.limiter(), analyze, str(src), run, options, span=span)
-            scene = apply_movable(run, scene, objects)
+
+            def first(*args, progress=None):
+                return apply_movable(run, analyze(*args, progress=progress), objects)
+
+            scene = await run_stage(ctx, state.limiter(), in_tx(run, "analyze", first), str(src), run, options,
+                                    span=span)
         except BaseException:
             import shutil
 
@@ -348,7 +393,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         "background. Give the image as a path under the server's roots or as base64. Ground the objects yourself when "
         "you can see the photo: objects=[{label, box:{x0,y0,x1,y1}} or {label, point:{x,y}}]. Returns a run id, the objects (ids, "
         "boxes, depths, layers) and a preview picture."))
-    @_guard
+    @guard
     async def analyze_scene(ctx: Context, image: ImagePath = None, image_base64: ImageB64 = None, objects: Hints = None,
                             view: Annotated[Literal["side", "top"] | None, Field(default=None, description="side (default): gravity down the image; top: looking down at a table.")] = None,
                             horizon_row: Annotated[float | None, Field(default=None, ge=-100000, le=100000, description="Known horizon row in image px; null = estimate.")] = None,
@@ -363,7 +408,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         "Add or re-segment one object in a run from a box or a point (image px). Replaces the object with the same "
         "label (or the one named by replace); depths, layers, supports and the background are redone to match. "
         "Returns the object and a picture of its mask over the photo."))
-    @_guard
+    @guard
     async def segment_object(ctx: Context, run_id: RunId,
                              label: Annotated[str, Field(min_length=1, max_length=200, description="What it is; the object id is made from it.")],
                              box: Annotated[Box | None, Field(default=None, description="{x0, y0, x1, y1} in image px.")] = None,
@@ -390,7 +435,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         "(Re-)estimate the depth map of a run: from a depth file (npy float or 16-bit PNG in mm, under the roots) or "
         "from the ground-plane geometry (optionally with a known horizon row). Object depths, layers and supports are "
         "updated with it. Returns depth statistics and a colour preview (near = warm)."))
-    @_guard
+    @guard
     async def estimate_depth(ctx: Context, run_id: RunId,
                              depth_file: Annotated[str | None, Field(default=None, max_length=4096, description="A depth map file under the roots (.npy float, or 16-bit .png).")] = None,
                              horizon_row: Annotated[float | None, Field(default=None, ge=-100000, le=100000, description="Known horizon row in image px.")] = None,
@@ -417,7 +462,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
     @app.tool(annotations=writes, description=(
         "Split a run's objects into depth layers (L = clamp(ceil(N/2), 1, 8), boundaries from the object depths); "
         "objects collide only within their layer. Optionally force a number of layers. Updates scene.json."))
-    @_guard
+    @guard
     async def build_layers(ctx: Context, run_id: RunId,
                            count: Annotated[int | None, Field(default=None, ge=1, le=8, description="Number of layers; null = from the object count.")] = None,
                            ) -> LayersResult:
@@ -425,7 +470,8 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         scene = load_scene(run)
         before = {o.id: o.layer for o in scene.objects}
         scene = _relayer(scene, count)
-        run.write_json("scene.json", scene, stage="layering")
+        with run.transaction("layering", wait=0, command="mcp build_layers"):
+            run.write_json("scene.json", scene, stage="layering")
         return LayersResult(run_id=run.id, layers=[LayerSummary(index=l.index, depth_min=l.depth_min, depth_max=l.depth_max,
                                                                 object_ids=l.object_ids) for l in scene.layers],
                             changed=[o.id for o in scene.objects if before.get(o.id) != o.layer])
@@ -435,7 +481,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         "The JSON Schema of an AnimationPlan (or another contract document): canonical (Draft 2020-12, with ranges) or "
         "the wire form a provider's structured output accepts (closed objects, all fields required, ranges in the "
         "descriptions). Also readable as physlayer://schemas/<name>.json."))
-    @_guard
+    @guard
     async def get_plan_schema(form: Annotated[Provider, Field(default="canonical")] = "canonical",
                               name: Annotated[Literal["plan", "scene", "trajectory", "checks", "render"], Field(default="plan")] = "plan",
                               ) -> SchemaResult:
@@ -447,11 +493,10 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         "Validate an AnimationPlan: JSON Schema (every error with a JSON pointer), model rules, this server's limits, "
         "and -- with run_id -- object ids and positions against the run's scene. A valid plan is saved as the run's "
         "plan.json (save=false to only check). Each problem names the field, the value and what is allowed."))
-    @_guard
+    @guard
     async def validate_plan(plan: Annotated[dict[str, Any], Field(description="The AnimationPlan as a JSON object.")],
                             run_id: Annotated[str | None, Field(default=None, max_length=64)] = None,
                             save: bool = True) -> ValidationResult:
-        from ..errors import Problem
         from ..schema.validate import validate_plan as check
         from ..schema.wire import normalize_reply
 
@@ -460,17 +505,43 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         if len(json.dumps(plan, default=str)) > 1_000_000:
             raise UserError("plan is over 1 MB of JSON; a plan is a few kB")
         good, problems = check(normalize_reply(plan), scene)
-        if good is not None:
-            try:
-                check_plan_limits(good)
-            except UserError as e:
-                good, problems = None, [Problem("/simulation", str(e), None, None, "server")]
+        problems = list(problems) + server_problems(plan, run)
+        if problems:
+            good = None
         saved = None
         if good is not None and run is not None and save:
-            run.write_json("plan.json", good, stage="plan")
+            with run.transaction("plan", wait=0, command="mcp validate_plan"):
+                run.write_json("plan.json", good, stage="plan")
             saved = run_uri(run.id, "plan.json")
         return ValidationResult(valid=good is not None, task_type=str(good.task_type) if good else None,
                                 targets=list(good.targets) if good else [], problems=_problems(problems), saved=saved)
+
+    def server_problems(plan, run) -> list:
+        """This server's limits and roots, reported with the plan's other problems in one pass."""
+        from ..errors import Problem
+        from ..roots import current_roots
+
+        out = []
+        sim = plan.get("simulation") if isinstance(plan, dict) else None
+        sim = sim if isinstance(sim, dict) else {}
+        for key, limit in (("steps", limits.max_steps), ("frames", limits.max_frames), ("size", limits.max_video_size)):
+            v = sim.get(key)
+            if isinstance(v, int) and not isinstance(v, bool) and v > limit:
+                out.append(Problem(f"/simulation/{key}", f"over this server's limit of {limit}", v, f"at most {limit}",
+                                   "server"))
+        objs = plan.get("objects") if isinstance(plan, dict) else None
+        if isinstance(objs, list) and len(objs) > limits.max_objects:
+            out.append(Problem("/objects", f"{len(objs)} objects", len(objs), f"at most {limits.max_objects}",
+                               "server"))
+        ins = plan.get("insert") if isinstance(plan, dict) else None
+        f = ins.get("image_file") if isinstance(ins, dict) else None
+        if f is not None:
+            try:
+                current_roots().resolve(f, "insert.image_file", relative_to=[run.path] if run else [])
+            except UserError as e:
+                out.append(Problem("/insert/image_file", str(e).split(": ", 1)[-1], None,
+                                   f"a file under the server's roots ({state.roots.describe()})", "server"))
+        return out
 
     # -- simulate -------------------------------------------------------------------------------
     def parse_plan(run, scene, plan):
@@ -482,7 +553,8 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
                 raise UserError(f"run {run.id!r} has no plan.json; pass plan, or call validate_plan with run_id first")
             plan = run.read_json("plan.json")
         good, problems = check(normalize_reply(plan), scene)
-        if good is None:
+        problems = list(problems) + server_problems(plan, run)
+        if problems:
             raise InvalidPlan(problems, source="plan")
         check_plan_limits(good)
         return good
@@ -491,16 +563,20 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         "Simulate a run's plan with layered rigid-body physics (pymunk) and run the physics checks. Uses the given plan "
         "(validated and saved) or the run's plan.json. Returns per-object motion and the check report; each violation "
         "has a hint naming the plan field to change."))
-    @_guard
+    @guard
     async def simulate(ctx: Context, run_id: RunId,
                        plan: Annotated[dict[str, Any] | None, Field(default=None, description="An AnimationPlan; null = the run's plan.json.")] = None,
                        ) -> SimulationSummary:
         run = state.runs.get(run_id)
         scene = load_scene(run)
         good = parse_plan(run, scene, plan)
-        run.write_json("plan.json", good, stage="plan")
         simulate_run = _stage("physics", "simulate_run")
-        traj, rep = await run_stage(ctx, state.limiter(), simulate_run, run, good)
+
+        def plan_and_simulate(good, progress=None):
+            run.write_json("plan.json", good, stage="plan")
+            return simulate_run(run, good, progress=progress)
+
+        traj, rep = await run_stage(ctx, state.limiter(), in_tx(run, "simulate", plan_and_simulate), good)
         summary = _sim_summary(run, traj, rep)
         return summary
 
@@ -508,7 +584,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
     async def do_render(ctx, run, size, gif, frames, span):
         render_run = _stage("render", "render_run")
         opts = _stage("render", "RenderOptions")(size=size, gif=gif, frames_png=frames)
-        rep = await run_stage(ctx, state.limiter(), render_run, run, opts, span=span)
+        rep = await run_stage(ctx, state.limiter(), in_tx(run, "render", render_run), run, opts, span=span)
         res = {}
         for key, rel in (("video", "video.mp4"), ("gif", "preview.gif"), ("sheet", "sheet.png"), ("report", "render.json")):
             if run.exists(rel):
@@ -530,7 +606,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
     @app.tool(annotations=writes, description=(
         "Render a simulated run: composite the moving layers over the inpainted background with relighting and "
         "shadows, encode an H.264 video (and a GIF). Returns a resource link to the video and a keyframe picture."))
-    @_guard
+    @guard
     async def render(ctx: Context, run_id: RunId,
                      size: Annotated[int | None, Field(default=None, ge=16, le=4096, description="Longest side in px; null = the plan's.")] = None,
                      gif: Annotated[bool, Field(default=True, description="Also write preview.gif.")] = True,
@@ -630,7 +706,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         "The whole loop in one call: photo (path or base64, or an existing run_id) + one sentence -> analysis, a plan "
         "(from the server's provider, your model through sampling, or the offline planner), physics with checks and "
         "retries, and the rendered video (a resource link) with a keyframe picture."))
-    @_guard
+    @guard
     async def animate(ctx: Context,
                       instruction: Annotated[str, Field(min_length=1, max_length=2000, description="What should happen, e.g. 'push the cup off the table'.")],
                       sampled: Annotated[CreateMessageResult | None, Resolve(sample_plan)],
@@ -708,20 +784,27 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         note = None
         if sampled is not None:
             try:
-                res = await run_stage(ctx, state.limiter(), plan_run, run, instruction, span=Span(0.4, 0.7),
-                                      provider=sampling_provider(ctx, sampled), max_attempts=max_attempts)
+                res = await run_stage(ctx, state.limiter(), in_tx(run, "plan", plan_run), run, instruction,
+                                      span=Span(0.4, 0.7), provider=sampling_provider(ctx, sampled),
+                                      max_attempts=max_attempts)
                 if res.status in ("ok", "unsupported"):
                     return "sampling", res, None
                 note = (f"the client's plans did not pass ({res.status}: {res.reason or 'checks failed'}); the offline "
                         "planner took over (transcript_sampling.jsonl has the client's attempts)")
             except UserError as e:  # ProviderError: no more samples on this protocol
                 note = f"client sampling stopped ({e}); the offline planner took over"
-            if run.exists("transcript.jsonl"):  # keep the client's attempts beside the offline ones
-                run.write_bytes("transcript_sampling.jsonl", run.file("transcript.jsonl").read_bytes(), stage="plan")
+            # Keep the client's attempts beside the offline ones (a refused turn's transcript is
+            # in the run's history; a failed one is the run's transcript).
+            kept = (run.history() or [{}])[-1].get("transcript") if note.startswith("client sampling stopped") else None
+            source = run.path / kept if kept else run.file("transcript.jsonl")
+            if source.is_file():
+                with run.transaction("plan", wait=0, command="mcp animate"):
+                    run.write_bytes("transcript_sampling.jsonl", source.read_bytes(), stage="sampling")
         use_provider = planner in ("auto", "provider") and configured != "offline" and sampled is None
         provider = configured if use_provider else "offline"
-        res = await run_stage(ctx, state.limiter(), plan_run, run, instruction, span=Span(0.4, 0.7), provider=provider,
-                              model=state.config.model if use_provider else None, max_attempts=max_attempts)
+        res = await run_stage(ctx, state.limiter(), in_tx(run, "plan", plan_run), run, instruction, span=Span(0.4, 0.7),
+                              provider=provider, model=state.config.model if use_provider else None,
+                              max_attempts=max_attempts)
         return ("provider" if use_provider else "offline"), res, note
 
 
@@ -767,9 +850,14 @@ def _mask_overlay(run, scene, obj) -> list:
     import cv2
     import numpy as np
 
-    img = cv2.imread(str(run.file(scene.image.path)), cv2.IMREAD_COLOR)
-    mask = cv2.imread(str(run.file(obj.mask)), cv2.IMREAD_GRAYSCALE)
-    if img is None or mask is None or mask.shape != img.shape[:2]:
+    from ..imageio import read_image
+
+    try:
+        img = cv2.cvtColor(read_image(run.file(scene.image.path), "rgb", exif=False), cv2.COLOR_RGB2BGR)
+        mask = read_image(run.file(obj.mask), "gray", exif=False)
+    except UserError:
+        return []
+    if mask.shape != img.shape[:2]:
         return []
     tint = img.copy()
     tint[mask > 127] = (0.5 * tint[mask > 127] + 0.5 * np.array([40, 40, 220])).astype(np.uint8)
