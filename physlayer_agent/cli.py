@@ -28,6 +28,7 @@ COMMANDS = [
     "mcp",
     "schema",
     "validate",
+    "runs",
 ]
 
 

@@ -159,8 +159,9 @@ class Transaction:
 class RunDir:
     """A run folder. Paths given to methods are relative to it."""
 
-    def __init__(self, path: str | Path, create: bool = True):
+    def __init__(self, path: str | Path, create: bool = True, max_bytes: int | None = None):
         self.path = Path(path)
+        self.max_bytes = max_bytes if max_bytes is not None else max_run_bytes()
         self._tx: Transaction | None = None
         self._lock_fd: int | None = None
         self._lock_depth = 0
@@ -254,7 +255,7 @@ class RunDir:
         return self.path / rel
 
     def _check_cap(self, rel: str | Path, size: int) -> None:
-        cap = max_run_bytes()
+        cap = self.max_bytes
         arts = self.manifest().get("artifacts", {})
         key = Path(rel).as_posix()
         total = sum(int(a.get("bytes") or 0) for k, a in arts.items() if k != key)
@@ -263,7 +264,7 @@ class RunDir:
         if total + size > cap:
             raise UserError(f"run folder {self.path}: writing {key} ({size} bytes) would bring it to "
                             f"{total + size} bytes, "
-                            f"over the cap of {cap} bytes per run (set {_MAX_RUN_BYTES_ENV} to change it)")
+                            f"over the cap of {cap} bytes per run")
 
     # -- reading ------------------------------------------------------------------------
     def read_json(self, rel: str | Path) -> Any:
@@ -501,6 +502,8 @@ class RunDir:
             os.replace(transcript, dest)
             kept = dest.relative_to(self.path).as_posix()
         shutil.rmtree(tx.staging, ignore_errors=True)
+        with contextlib.suppress(OSError):
+            (self.path / STAGING).rmdir()
         m = self.manifest()
         if self.created and not m.get("artifacts") and kept is None:
             shutil.rmtree(self.path, ignore_errors=True)  # it did not exist before this run: leave nothing
@@ -543,3 +546,5 @@ class RunDir:
                 (self.path / rel).unlink()
         self._write_manifest(journal["final"])
         shutil.rmtree(staging, ignore_errors=True)
+        with contextlib.suppress(OSError):
+            (self.path / STAGING).rmdir()  # only when no other staging area is in it

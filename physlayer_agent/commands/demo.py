@@ -18,7 +18,7 @@ def register(sub) -> None:
     p = sub.add_parser("demo", help="run the built-in demo scene for insert, remove and control",
                        description="Render the built-in table-top photo and animate one instruction per task type "
                        "(insert: drop a red rubber ball on the book; remove: remove the book; control: push the cup "
-                       "to the left) on the embedded defaults. Writes ./physlayer-demo/<task>/video.mp4 and reports.")
+                       "to the right) on the embedded defaults. Writes ./physlayer-demo/<task>/video.mp4 and reports.")
     p.add_argument("-o", "--out", default="physlayer-demo", metavar="DIR", help="output folder (default ./physlayer-demo)")
     p.add_argument("--task", dest="tasks", action="append", choices=TASKS, help="run only this task (repeatable)")
     p.add_argument("--size", type=int, default=512, metavar="N", help="demo photo size in px (default 512)")

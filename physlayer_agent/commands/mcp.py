@@ -26,6 +26,11 @@ def register(sub) -> None:
                    help="planner for the animate tool (default offline: the client's model through sampling when it "
                    "supports it, else the offline planner)")
     p.add_argument("--model", help="model name for --provider")
+    g = p.add_argument_group("retention (run folders under --runs-dir; the oldest go first, never one in progress)")
+    g.add_argument("--keep-runs", type=int, default=200, metavar="N", help="keep at most N runs (default 200)")
+    g.add_argument("--max-runs-bytes", default="5G", metavar="SIZE", help="keep at most SIZE of runs (default 5G)")
+    g.add_argument("--max-run-age", type=float, metavar="HOURS", help="delete runs older than HOURS (default: no limit)")
+    g.add_argument("--max-run-bytes", default="1G", metavar="SIZE", help="refuse a run that would exceed SIZE (default 1G)")
     p.set_defaults(run=run)
 
 
@@ -45,9 +50,18 @@ def run(args: argparse.Namespace) -> int:
     if args.transport == "http" and args.host not in ("127.0.0.1", "localhost", "::1") and not token:
         print(f"physlayer mcp: warning: serving on {args.host} without --token; anyone who can reach it can use it",
               file=sys.stderr)
+    from ..retention import Retention
+    from .checks import check_range
+    from .runs import parse_size
+
+    check_range("--keep-runs", args.keep_runs, 1, 10_000_000)
+    check_range("--max-run-age", args.max_run_age, 0.001, 1e6, "hours")
+    retention = Retention(max_runs=args.keep_runs, max_bytes=parse_size(args.max_runs_bytes, "--max-runs-bytes"),
+                          max_age_s=args.max_run_age * 3600 if args.max_run_age is not None else None)
     config = ServerConfig(roots=[Path(r) for r in (args.roots or [os.getcwd()])],
                           runs_dir=Path(args.runs_dir) if args.runs_dir else None,
-                          provider=args.provider, model=args.model)
+                          provider=args.provider, model=args.model, retention=retention,
+                          max_run_bytes=parse_size(args.max_run_bytes, "--max-run-bytes"))
     if args.transport == "stdio":
         serve_stdio(config)
     else:

@@ -25,6 +25,10 @@ class ObjectHint:
     def __post_init__(self) -> None:
         if not self.label or not self.label.strip():
             raise UserError("object hint: the label is empty; write LABEL=x0,y0,x1,y1 or LABEL@x,y")
+        if "/" in self.label or "\\" in self.label or len(self.label) > 100:
+            # The label becomes the object id and a file name: a slash would change what it names.
+            shown = self.label if len(self.label) <= 60 else f"{self.label[:60]}... ({len(self.label)} characters)"
+            raise UserError(f"object label {shown!r}: allowed at most 100 characters without '/' or '\\'")
         if (self.box is None) == (self.point is None):
             raise UserError(f"object {self.label!r}: give exactly one of a box or a point")
         if self.box is not None:

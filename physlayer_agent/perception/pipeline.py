@@ -306,8 +306,9 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     for rel, data in encoded.items():
         run.write_bytes(rel, data, stage=STAGE)
     run.write_npy("depth.npy", depth_map.astype(np.float32), stage=STAGE)
-    run.write_npy("normals.npy", normals.astype(np.float32), stage=STAGE)
-    run.write_npy("shading.npy", shading.astype(np.float32), stage=STAGE)
+    # Unit normals and shading need no more than float16 (1e-3): half the disk of float32.
+    run.write_npy("normals.npy", normals.astype(np.float16), stage=STAGE)
+    run.write_npy("shading.npy", shading.astype(np.float16), stage=STAGE)
     timer.done("write", 0.98)
     scene.timings_ms = dict(timer.times)
     scene.timings_ms["total"] = round(sum(timer.times.values()), 2)

@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .. import __version__
+from ..retention import Retention
 from .runs import RunRegistry
 from .safety import Limits, Roots
 
@@ -42,6 +43,9 @@ class ServerConfig:
     model: str | None = None
     limits: Limits = field(default_factory=Limits)
     heavy_concurrency: int = 2  # stage calls at once; more wait, so a flood cannot exhaust memory
+    # Disk: the oldest runs go first once there are more than 200 or 5 GiB; 1 GiB at most per run.
+    retention: Retention = field(default_factory=lambda: Retention(max_runs=200, max_bytes=5 << 30))
+    max_run_bytes: int = 1 << 30
 
 
 @dataclass
@@ -57,7 +61,8 @@ class ServerState:
     def from_config(cls, config: ServerConfig) -> ServerState:
         roots = Roots(list(config.roots))
         runs_dir = Path(config.runs_dir) if config.runs_dir else roots.folders[0] / "runs"
-        return cls(config=config, roots=roots, runs=RunRegistry(runs_dir), limits=config.limits)
+        runs = RunRegistry(runs_dir, config.retention, config.max_run_bytes)
+        return cls(config=config, roots=roots, runs=runs, limits=config.limits)
 
     def limiter(self):
         import anyio

@@ -15,9 +15,12 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from .app import ServerState
 
-__all__ = ["run_uri", "schema_uri", "register_resources"]
+__all__ = ["run_uri", "schema_uri", "part_uris", "register_resources", "PART_BYTES"]
 
 SCHEME = "physlayer"
+# The official client's legacy HTTP mode refuses SSE events over 1 MiB (max_sse_event_size);
+# a 512 KiB part is ~700 KB of base64 and fits with the JSON around it.
+PART_BYTES = 512 * 1024
 
 
 def run_uri(run_id: str, rel: str) -> str:
@@ -26,6 +29,13 @@ def run_uri(run_id: str, rel: str) -> str:
 
 def schema_uri(name: str, provider: str | None = None) -> str:
     return f"{SCHEME}://schemas/{name}.json" if not provider else f"{SCHEME}://schemas/{provider}/{name}.json"
+
+
+def part_uris(run_id: str, rel: str, size: int) -> list[str]:
+    """Links to ``rel`` in parts a default client can read on every transport (empty when one read fits)."""
+    if size <= PART_BYTES:
+        return []
+    return [run_uri(run_id, f"part/{i}/{rel}") for i in range((size + PART_BYTES - 1) // PART_BYTES)]
 
 
 def _bytes(state: ServerState, run_id: str, rel: str) -> bytes:
@@ -68,6 +78,24 @@ def register_resources(app: MCPServer, state: ServerState) -> None:
                   description="The rendered H.264 video.")
     def video(run_id: str) -> bytes:
         return _bytes(state, run_id, "video.mp4")
+
+    @app.resource(run_uri("{run_id}", "part/{index}/{name}"), name="artifact-part", mime_type="application/octet-stream",
+                  description=f"Bytes [index*{PART_BYTES}, (index+1)*{PART_BYTES}) of a large artifact (video.mp4, "
+                  "preview.gif): concatenate the parts in order. Every part fits a default client's 1 MiB SSE event.")
+    def part(run_id: str, index: str, name: str) -> bytes:
+        if not index.isdigit() or len(index) > 6:
+            raise ResourceError(f"part index {index[:20]!r}: expected a number 0, 1, 2, ...")
+        try:
+            path = state.runs.artifact(run_id, name)
+        except UserError as e:
+            raise ResourceError(str(e)) from None
+        size = path.stat().st_size
+        count = max(1, (size + PART_BYTES - 1) // PART_BYTES)
+        if int(index) >= count:
+            raise ResourceError(f"part {int(index)} of {name!r}: allowed 0 to {count - 1} ({size} bytes in {count} parts)")
+        with path.open("rb") as f:
+            f.seek(int(index) * PART_BYTES)
+            return f.read(PART_BYTES)
 
     @app.resource(run_uri("{run_id}", "preview.gif"), name="preview-gif", mime_type="image/gif",
                   description="The rendered animation as a GIF.")

@@ -14,6 +14,7 @@ import time
 from pathlib import Path, PurePosixPath
 
 from ..errors import UserError
+from ..retention import Retention, prune
 from ..rundir import RunDir
 
 __all__ = ["RunRegistry", "RUN_ID_PATTERN"]
@@ -26,15 +27,19 @@ _ARTIFACT = re.compile(r"^[A-Za-z0-9_.-]+(/[A-Za-z0-9_.-]+)*$")
 class RunRegistry:
     """Creates and finds run folders under ``root``."""
 
-    def __init__(self, root: str | Path):
+    def __init__(self, root: str | Path, retention: Retention | None = None, max_run_bytes: int | None = None):
         self.root = Path(root).expanduser().resolve()
         self.root.mkdir(parents=True, exist_ok=True)
+        self.retention = retention or Retention()
+        self.max_run_bytes = max_run_bytes
 
     def new(self, prefix: str = "run") -> RunDir:
+        # Retention first: the disk never holds more than the policy plus the runs in progress.
+        prune(self.root, self.retention)
         # Sortable by time, unguessable enough that two clients never collide.
         stamp = time.strftime("%Y%m%d-%H%M%S")
         run_id = f"{prefix}-{stamp}-{secrets.token_hex(3)}"
-        return RunDir(self.root / run_id)
+        return RunDir(self.root / run_id, max_bytes=self.max_run_bytes)
 
     def get(self, run_id: str) -> RunDir:
         if not isinstance(run_id, str) or not _RUN_ID.match(run_id) or run_id in (".", ".."):
@@ -49,7 +54,7 @@ class RunRegistry:
             known = self.ids()[-5:]
             hint = f"; recent runs: {', '.join(known)}" if known else "; call analyze_scene first to create one"
             raise UserError(f"run_id {run_id!r}: no such run on this server{hint}")
-        return RunDir(path, create=False)
+        return RunDir(path, create=False, max_bytes=self.max_run_bytes)
 
     def ids(self) -> list[str]:
         """Run ids, oldest first."""

@@ -595,7 +595,14 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
     def render_content(run, summary: RenderSummary) -> list:
         from .previews import thumbnail
 
+        from .resources import part_uris
+
         out = [_link(summary.video_uri, f"{run.id}/video.mp4", "video/mp4", "The rendered video (H.264).")]
+        for rel in ("video.mp4", "preview.gif"):
+            parts = part_uris(run.id, rel, run.file(rel).stat().st_size) if run.exists(rel) else []
+            for i, uri in enumerate(parts):  # a client whose transport caps one message reads these
+                out.append(_link(uri, f"{run.id}/{rel} part {i + 1} of {len(parts)}", "application/octet-stream",
+                                 f"{rel} bytes from {i * 512 * 1024}; concatenate the parts in order"))
         if "gif" in summary.resources:
             out.append(_link(summary.resources["gif"], f"{run.id}/preview.gif", "image/gif", "The animation as a GIF."))
         if run.exists("sheet.png"):
