@@ -43,14 +43,15 @@ class RunInfo:
     artifacts: int
 
     def to_dict(self) -> dict:
+        when = time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(self.modified))
         return {"id": self.id, "path": str(self.path), "bytes": self.bytes, "status": self.status,
-                "artifacts": self.artifacts, "modified": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(self.modified))}
+                "artifacts": self.artifacts, "modified": when}
 
 
 def list_runs(folder: str | Path) -> list[RunInfo]:
     """The run folders directly under ``folder``, oldest first (symlinks are not followed)."""
     base = Path(folder)
-    out = []
+    out: list[RunInfo] = []
     if not base.is_dir():
         return out
     for entry in sorted(base.iterdir()):

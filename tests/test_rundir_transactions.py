@@ -69,11 +69,10 @@ def test_staged_files_appear_only_at_commit_and_reads_see_them_inside(run):
 def test_a_refused_rerun_changes_no_result_and_is_in_the_history(run):
     first_run(run)
     before = hashes(run)
-    with pytest.raises(UserError, match="no 'sofa'"):
-        with run.transaction("animate"):
-            run.write_json("scene.json", {"v": 2}, stage="analyze")
-            run.write_text("transcript.jsonl", '{"event": "attempt"}\n', stage="plan")
-            raise UserError("instruction 'push the sofa': there is no 'sofa' in the scene")
+    with pytest.raises(UserError, match="no 'sofa'"), run.transaction("animate"):
+        run.write_json("scene.json", {"v": 2}, stage="analyze")
+        run.write_text("transcript.jsonl", '{"event": "attempt"}\n', stage="plan")
+        raise UserError("instruction 'push the sofa': there is no 'sofa' in the scene")
     assert hashes(run) == before
     consistent(run)
     last = run.history()[-1]
@@ -122,19 +121,17 @@ def test_files_follow_the_umask(run):
 
 def test_a_refused_first_run_leaves_no_folder(tmp_path):
     run = RunDir(tmp_path / "new")
-    with pytest.raises(UserError):
-        with run.transaction("analyze"):
-            run.write_json("scene.json", {}, stage="analyze")
-            raise UserError("bad photo")
+    with pytest.raises(UserError), run.transaction("analyze"):
+        run.write_json("scene.json", {}, stage="analyze")
+        raise UserError("bad photo")
     assert not (tmp_path / "new").exists()
 
 
 def test_the_byte_cap_refuses_a_run_that_grows_too_big(tmp_path):
     run = RunDir(tmp_path / "r", max_bytes=1000)
-    with pytest.raises(UserError, match=r"over the cap of 1000 bytes"):
-        with run.transaction("analyze"):
-            run.write_bytes("depth.npy", b"x" * 600, stage="analyze")
-            run.write_bytes("normals.npy", b"x" * 600, stage="analyze")
+    with pytest.raises(UserError, match=r"over the cap of 1000 bytes"), run.transaction("analyze"):
+        run.write_bytes("depth.npy", b"x" * 600, stage="analyze")
+        run.write_bytes("normals.npy", b"x" * 600, stage="analyze")
     assert not (tmp_path / "r").exists()
 
 
@@ -160,9 +157,8 @@ def test_a_busy_folder_is_refused_naming_the_holder_or_waited_for(run):
     first_run(run)
     proc = _holder(run.path, 1.0)
     try:
-        with pytest.raises(RunBusy) as e:
-            with run.transaction("plan", wait=0):
-                pass
+        with pytest.raises(RunBusy) as e, run.transaction("plan", wait=0):
+            pass
         msg = str(e.value)
         assert f"pid {proc.pid}" in msg and "host " in msg and "since 20" in msg and "animate (test holder)" in msg
         assert e.value.exit_code == 2

@@ -64,7 +64,14 @@ def check_range(flag: str, value: float | None, low: float, high: float, unit: s
     if value is None:
         return
     if not (isinstance(value, (int, float)) and math.isfinite(value) and low <= value <= high):
-        raise UserError(f"{flag} {value!r}: outside the allowed range {low:g} to {high:g}{' ' + unit if unit else ''}")
+        raise UserError(f"{flag} {_fmt(value)}: outside the allowed range {_fmt(low)} to {_fmt(high)}"
+                        f"{' ' + unit if unit else ''}")
+
+
+def _fmt(v: float) -> str:
+    if isinstance(v, float) and math.isfinite(v) and v.is_integer() and abs(v) < 1e16:
+        return str(int(v))
+    return f"{v:g}" if isinstance(v, float) else str(v)
 
 
 def horizon_range(height: int) -> tuple[float, float]:

@@ -29,8 +29,10 @@ def register(sub) -> None:
     g = p.add_argument_group("retention (run folders under --runs-dir; the oldest go first, never one in progress)")
     g.add_argument("--keep-runs", type=int, default=200, metavar="N", help="keep at most N runs (default 200)")
     g.add_argument("--max-runs-bytes", default="5G", metavar="SIZE", help="keep at most SIZE of runs (default 5G)")
-    g.add_argument("--max-run-age", type=float, metavar="HOURS", help="delete runs older than HOURS (default: no limit)")
-    g.add_argument("--max-run-bytes", default="1G", metavar="SIZE", help="refuse a run that would exceed SIZE (default 1G)")
+    g.add_argument("--max-run-age", type=float, metavar="HOURS",
+                   help="delete runs older than HOURS (default: no limit)")
+    g.add_argument("--max-run-bytes", default="1G", metavar="SIZE",
+                   help="refuse a run that would exceed SIZE (default 1G)")
     p.set_defaults(run=run)
 
 

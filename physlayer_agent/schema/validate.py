@@ -127,6 +127,11 @@ def _schema_problems(data: Any, name: str) -> list[Problem]:
             best = min(err.context, key=lambda e: len(e.schema_path))
             probs.append(Problem(loc, cut(best.message), _short(err.instance), _allowed(best)))
             continue
+        if err.validator in ("maxLength", "maxItems") and hasattr(err.instance, "__len__"):
+            # jsonschema's message repeats the whole value: say its size instead
+            unit = "characters" if err.validator == "maxLength" else "items"
+            probs.append(Problem(loc, f"too long: {len(err.instance)} {unit}", None, f"at most {err.validator_value}"))
+            continue
         probs.append(Problem(loc, cut(err.message), _short(err.instance), _allowed(err)))
     return probs
 

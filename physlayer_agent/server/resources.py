@@ -49,6 +49,26 @@ def _bytes(state: ServerState, run_id: str, rel: str) -> bytes:
         raise ResourceError(str(e)) from None
 
 
+def _read_part(state: ServerState, run_id: str, index: str, name: str) -> bytes:
+    from mcp.server.mcpserver.exceptions import ResourceError
+
+    from ..errors import UserError
+
+    if not index.isdigit() or len(index) > 6:
+        raise ResourceError(f"part index {index[:20]!r}: expected a number 0, 1, 2, ...")
+    try:
+        path = state.runs.artifact(run_id, name)
+    except UserError as e:
+        raise ResourceError(str(e)) from None
+    size = path.stat().st_size
+    count = max(1, (size + PART_BYTES - 1) // PART_BYTES)
+    if int(index) >= count:
+        raise ResourceError(f"part {int(index)} of {name!r}: allowed 0 to {count - 1} ({size} bytes, {count} parts)")
+    with path.open("rb") as f:
+        f.seek(int(index) * PART_BYTES)
+        return f.read(PART_BYTES)
+
+
 def register_resources(app: MCPServer, state: ServerState) -> None:
     from mcp.server.mcpserver.exceptions import ResourceError
 
@@ -79,23 +99,12 @@ def register_resources(app: MCPServer, state: ServerState) -> None:
     def video(run_id: str) -> bytes:
         return _bytes(state, run_id, "video.mp4")
 
-    @app.resource(run_uri("{run_id}", "part/{index}/{name}"), name="artifact-part", mime_type="application/octet-stream",
+    @app.resource(run_uri("{run_id}", "part/{index}/{name}"), name="artifact-part",
+                  mime_type="application/octet-stream",
                   description=f"Bytes [index*{PART_BYTES}, (index+1)*{PART_BYTES}) of a large artifact (video.mp4, "
                   "preview.gif): concatenate the parts in order. Every part fits a default client's 1 MiB SSE event.")
     def part(run_id: str, index: str, name: str) -> bytes:
-        if not index.isdigit() or len(index) > 6:
-            raise ResourceError(f"part index {index[:20]!r}: expected a number 0, 1, 2, ...")
-        try:
-            path = state.runs.artifact(run_id, name)
-        except UserError as e:
-            raise ResourceError(str(e)) from None
-        size = path.stat().st_size
-        count = max(1, (size + PART_BYTES - 1) // PART_BYTES)
-        if int(index) >= count:
-            raise ResourceError(f"part {int(index)} of {name!r}: allowed 0 to {count - 1} ({size} bytes in {count} parts)")
-        with path.open("rb") as f:
-            f.seek(int(index) * PART_BYTES)
-            return f.read(PART_BYTES)
+        return _read_part(state, run_id, index, name)
 
     @app.resource(run_uri("{run_id}", "preview.gif"), name="preview-gif", mime_type="image/gif",
                   description="The rendered animation as a GIF.")

@@ -594,7 +594,6 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
 
     def render_content(run, summary: RenderSummary) -> list:
         from .previews import thumbnail
-
         from .resources import part_uris
 
         out = [_link(summary.video_uri, f"{run.id}/video.mp4", "video/mp4", "The rendered video (H.264).")]
