@@ -407,19 +407,30 @@ class RunDir:
 
             self._lock_fd = None
             with contextlib.suppress(OSError):
-                os.ftruncate(fd, 0)  # an empty lock file: released cleanly
+                os.ftruncate(fd, 0)  # released cleanly: a waiter that got this inode sees no dead holder
+                (self.path / LOCK).unlink()  # while still held; a waiter re-checks the inode it locked
             fcntl.flock(fd, fcntl.LOCK_UN)
             os.close(fd)
 
     def _acquire(self, wait: float | None) -> int:
         import fcntl
 
-        fd = os.open(self.path / LOCK, os.O_RDWR | os.O_CREAT, 0o666)
+        path = self.path / LOCK
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
         deadline = None if wait is None else time.monotonic() + max(0.0, wait)
         while True:
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-                return fd
+                try:
+                    same = os.fstat(fd).st_ino == os.stat(path).st_ino
+                except FileNotFoundError:
+                    same = False
+                if same:
+                    return fd
+                # The holder removed the file as it let go: lock the file that is there now.
+                os.close(fd)
+                fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+                continue
             except OSError:
                 if deadline is not None and time.monotonic() >= deadline:
                     os.close(fd)
