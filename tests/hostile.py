@@ -113,7 +113,8 @@ def folder_hashes(folder: Path) -> dict[str, str]:
     out = {}
     for p in sorted(folder.rglob("*")):
         rel = p.relative_to(folder).as_posix()
-        if p.is_file() and not rel.startswith(("history", ".lock")) and rel != "manifest.json":
+        debris = rel.startswith(".staging/") or p.name.startswith(".tmp-")  # a killed run's, not a result
+        if p.is_file() and not debris and not rel.startswith(("history", ".lock")) and rel != "manifest.json":
             out[rel] = hashlib.sha256(p.read_bytes()).hexdigest()
     manifest = folder / "manifest.json"
     if manifest.exists():
