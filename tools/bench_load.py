@@ -44,8 +44,9 @@ def _rss_kb(pid: int, key: str = "VmHWM") -> int:
 def _server(root: Path, port: int, keep: int) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     env.pop("PHYSLAYER_MCP_TOKEN", None)
-    proc = subprocess.Popen([sys.executable, "-m", "physlayer_agent", "mcp", "--transport", "http", "--host", "127.0.0.1",
-                             "--port", str(port), "--root", str(root), "--keep-runs", str(keep)],
+    cmd = [sys.executable, "-m", "physlayer_agent", "mcp", "--transport", "http", "--host", "127.0.0.1",
+           "--port", str(port), "--root", str(root), "--keep-runs", str(keep)]
+    proc = subprocess.Popen(cmd,
                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
