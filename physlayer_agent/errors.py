@@ -73,8 +73,14 @@ class InvalidPlan(UserError):
 
     def __init__(self, problems: list[Problem], source: str = "plan"):
         self.problems = list(problems)
-        lines = "\n".join(f"  {p}" for p in self.problems)
-        super().__init__(f"{source}: {len(self.problems)} problem(s)\n{lines}")
+        lines: list[str] = []
+        for i, p in enumerate(self.problems):
+            line = f"  {str(p)[:400]}"
+            if sum(map(len, lines)) + len(line) > 1700:  # bounded: a person and a model both read it
+                lines.append(f"  ... and {len(self.problems) - i} more")
+                break
+            lines.append(line)
+        super().__init__(f"{source}: {len(self.problems)} problem(s)\n" + "\n".join(lines))
 
 
 class PhysicsCheckFailed(PhysLayerError):

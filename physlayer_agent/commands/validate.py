@@ -42,9 +42,14 @@ def run(args: argparse.Namespace) -> int:
     elif plan is not None:
         print(f"{args.plan}: valid {plan.task_type} plan for {', '.join(plan.targets)}")
     else:
-        print(f"{args.plan}: {len(problems)} problem(s)")
-        for p in problems:
+        lines = [f"{args.plan}: {len(problems)} problem(s)"]
+        for i, p in enumerate(problems):
             allowed = f"  allowed: {p.allowed}" if p.allowed else ""
             value = f"  value: {json.dumps(p.value, default=str)}" if p.value is not None else ""
-            print(f"  {p.loc}: {p.message}{value}{allowed}")
+            line = f"  {p.loc}: {p.message}{value}{allowed}"
+            if sum(map(len, lines)) + len(line) > 1800:  # a screenful a person can read; --json has them all
+                lines.append(f"  ... and {len(problems) - i} more (--json lists every problem)")
+                break
+            lines.append(line)
+        print("\n".join(lines))
     return 0 if plan is not None else 2

@@ -69,6 +69,24 @@ def client_message(text: str) -> str:
     return text
 
 
+def _check_text(value: Any, where: str = "") -> None:
+    """JSON can carry lone surrogates ("\\udcff") that no file or log can hold: refuse them by name."""
+    if isinstance(value, str):
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError as e:
+            raise UserError(f"{where or 'argument'}: not valid UTF-8 (character {e.start} of {len(value)}); "
+                            "allowed: UTF-8 text") from None
+    elif isinstance(value, dict):
+        for k, v in value.items():
+            _check_text(v, f"{where}.{k}" if where else str(k))
+    elif isinstance(value, (list, tuple)):
+        for i, v in enumerate(value):
+            _check_text(v, f"{where}[{i}]")
+    elif hasattr(value, "model_dump") and not hasattr(value, "session"):
+        _check_text(value.model_dump(), where)
+
+
 def _guard(fn, roots=None):
     name = fn.__name__
 
@@ -80,6 +98,7 @@ def _guard(fn, roots=None):
         from ..roots import using_roots
 
         try:
+            _check_text(kwargs)
             if roots is None:
                 return await fn(*args, **kwargs)
             with using_roots(roots):  # every file a stage reads in this call is confined to them
@@ -335,10 +354,28 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
             h.update(repr([o.model_dump() if hasattr(o, "model_dump") else o for o in p] if isinstance(p, list) else p).encode())
         return h.hexdigest()
 
+    key_locks: dict[str, Any] = {}
+
     async def do_analyze(ctx, image, image_base64, objects, view, span: Span, horizon_row=None, reuse_key=None):
         """Analyze a photo into a new run. With ``reuse_key`` (animate: the whole request),
         a second round of the same request -- the sampling resolver runs again when the
-        client retries -- reuses the run instead of analyzing twice."""
+        client retries -- reuses the run instead of analyzing twice. Two identical requests
+        at once take turns here, so the second finds the first's run instead of racing it."""
+        if reuse_key is None:
+            return await analyze_once(ctx, image, image_base64, objects, view, span, horizon_row, None)
+        import anyio
+
+        with analyze_lock:
+            lock = key_locks.setdefault(reuse_key, anyio.Lock())
+        try:
+            async with lock:
+                return await analyze_once(ctx, image, image_base64, objects, view, span, horizon_row, reuse_key)
+        finally:
+            with analyze_lock:
+                if not lock.locked() and lock.statistics().tasks_waiting == 0:
+                    key_locks.pop(reuse_key, None)
+
+    async def analyze_once(ctx, image, image_base64, objects, view, span: Span, horizon_row, reuse_key):
         if reuse_key is not None:
             with analyze_lock:
                 known = analyzed.get(reuse_key)
