@@ -36,6 +36,7 @@ class AnimateSummary(Model):
     timings_s: dict[str, float] = Field(default_factory=dict)
     outputs: dict[str, str] = Field(default_factory=dict)
     quality: dict[str, Any] = Field(default_factory=dict)
+    grounded: list[str] = Field(default_factory=list, description="Objects a vision planner named (no --object given).")
 
 
 def _stage(progress: Progress | None, name: str) -> Progress | None:
@@ -89,8 +90,21 @@ def _animate_in(run: RunDir, image: Any, instruction: str, analyze_options: Any,
     t = time.perf_counter()
     result = planning.plan_run(run, instruction, provider=provider, model=model, max_attempts=max_attempts,
                                progress=_stage(progress, "plan"), **(planner_kwargs or {}))
+    if result.status == "grounded" and result.grounding is not None:
+        # The vision model named the objects (the user gave none): segment them like user
+        # boxes and plan again on that scene; the grounding turn's transcript is kept.
+        summary.grounded = [o.label for o in result.grounding.objects]
+        run.write_text("transcript-grounding.jsonl", run.file("transcript.jsonl").read_text(), stage="plan")
+        perception.analyze(image, run, grounded_options(analyze_options, result.grounding),
+                           progress=_stage(progress, "analyze"))
+        result = planning.plan_run(run, instruction, provider=provider, model=model, max_attempts=max_attempts,
+                                   progress=_stage(progress, "plan"), **(planner_kwargs or {}))
     summary.timings_s["plan+simulate"] = round(time.perf_counter() - t, 3)
     summary.attempts = result.attempts
+    if result.status == "grounded":  # grounded twice: the model keeps naming instead of planning
+        run.write_json("summary.json", summary, stage="animate")
+        return summary, PhysicsCheckFailed("the planner named objects twice without planning; see "
+                                           f"{run.path / 'transcript.jsonl'}", report=summary)
     if result.status == "unsupported":
         raise UserError(f"instruction {instruction!r} is not supported: {result.unsupported}")
     if result.plan is None:  # no attempt produced a valid plan (an LLM kept breaking the schema)
@@ -117,6 +131,20 @@ def _animate_in(run: RunDir, image: Any, instruction: str, analyze_options: Any,
             f"physics checks still fail after {summary.attempts} attempt(s); best attempt written to {run.path}",
             report=summary)
     return summary, None
+
+
+def grounded_options(options: Any, grounding: Any) -> Any:
+    """Analyze options with the grounded objects as user hints (the user's own stay first)."""
+    from dataclasses import replace
+
+    from .perception.options import AnalyzeOptions, ObjectHint
+
+    base = options or AnalyzeOptions()
+    taken = {h.label for h in base.objects}
+    hints = [ObjectHint(label=o.label, box=(o.box.x0, o.box.y0, o.box.x1, o.box.y1) if o.box else None,
+                        point=(o.point.x, o.point.y) if o.point else None)
+             for o in grounding.objects if o.label not in taken]
+    return replace(base, objects=[*base.objects, *hints])
 
 
 def _outputs(rendered: Any) -> dict[str, str]:
