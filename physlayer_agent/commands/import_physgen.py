@@ -31,9 +31,18 @@ def register(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..physgen import import_physgen
+    from pathlib import Path
 
-    res = import_physgen(args.scene_dir, args.out, layers=args.layers, substeps=args.substeps, semantics=args.semantics)
+    from ..errors import InputFileError
+    from ..physgen import import_physgen
+    from ..rundir import RunDir
+
+    if not Path(args.scene_dir).is_dir():  # checked before the output folder is touched
+        raise InputFileError(args.scene_dir, "no such PhysGen scene folder")
+    run = RunDir(args.out)
+    with run.transaction("import-physgen", command="import-physgen"):
+        res = import_physgen(args.scene_dir, run, layers=args.layers, substeps=args.substeps,
+                             semantics=args.semantics)
     if args.json:
         print(json.dumps(res.run.read_json("physgen_import.json"), indent=2))
         return 0
