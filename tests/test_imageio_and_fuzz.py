@@ -136,3 +136,22 @@ def test_generated_plans_through_the_mcp_tool_get_a_verdict(tmp_path, plans):
         text = r.content[0].text
         assert not r.is_error, text
         assert "Traceback" not in text and len(json.dumps(r.structured_content)) < 200_000
+
+
+def test_normals_are_stored_at_a_working_resolution_and_scaled_back_up():
+    """An 11000x3600 photo left 475 MB of float32 normals; stored at <= 2048 px a side in
+    float16 they take 1/50 of that or less, and the renderer gets unit normals at full size again."""
+    from physlayer_agent.perception.pipeline import ARRAY_SIDE, _working
+    from physlayer_agent.render.inputs import _full_size
+
+    h, w = 3600, 11000
+    yy, xx = np.mgrid[0:h:4, 0:w:4].astype(np.float32)  # a smooth dome at a quarter of the size (fast)
+    n = np.dstack([np.sin(xx / w * 3), np.cos(yy / h * 3), -np.ones_like(xx)])
+    n /= np.linalg.norm(n, axis=2, keepdims=True)
+    stored = _working(n).astype(np.float16)
+    assert max(stored.shape[:2]) == ARRAY_SIDE and stored.dtype == np.float16
+    full = _full_size(stored.astype(np.float32), n.shape[0], n.shape[1])
+    assert full.shape == n.shape
+    assert np.allclose(np.linalg.norm(full, axis=2), 1.0, atol=1e-3)
+    assert np.abs(full - n).max() < 0.02
+    assert stored.nbytes * 50 < h * w * 3 * 4  # against float32 at the photo's full size

@@ -81,6 +81,24 @@ def _object_depth(depth: np.ndarray, mask: np.ndarray, contact_row: int, x0: int
     return med, "median"
 
 
+ARRAY_SIDE = 2048  # longest side of the stored normals and shading
+
+
+def _working(a: np.ndarray) -> np.ndarray:
+    """``a`` downscaled so its longest side is at most ARRAY_SIDE (normals renormalised)."""
+    import cv2
+
+    h, w = a.shape[:2]
+    s = ARRAY_SIDE / max(h, w)
+    if s >= 1:
+        return a
+    size = (max(1, round(w * s)), max(1, round(h * s)))
+    small = np.asarray(cv2.resize(a.astype(np.float32), size, interpolation=cv2.INTER_AREA), np.float32)
+    if small.ndim == 3 and small.shape[2] == 3:
+        return small / np.maximum(np.linalg.norm(small, axis=2, keepdims=True), 1e-6)
+    return small
+
+
 def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = None, progress: Progress = None) -> Scene:
     """Segment, estimate depth, layers, supports, inpaint and intrinsics; write the run folder.
 
@@ -306,9 +324,10 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     for rel, data in encoded.items():
         run.write_bytes(rel, data, stage=STAGE)
     run.write_npy("depth.npy", depth_map.astype(np.float32), stage=STAGE)
-    # Unit normals and shading need no more than float16 (1e-3): half the disk of float32.
-    run.write_npy("normals.npy", normals.astype(np.float16), stage=STAGE)
-    run.write_npy("shading.npy", shading.astype(np.float16), stage=STAGE)
+    # Normals and shading are smooth and need no more than float16 (1e-3) at a working
+    # resolution: a 40 MP photo stores ~25 MB of them instead of ~1 GB; the renderer scales up.
+    run.write_npy("normals.npy", _working(normals).astype(np.float16), stage=STAGE)
+    run.write_npy("shading.npy", _working(shading).astype(np.float16), stage=STAGE)
     timer.done("write", 0.98)
     scene.timings_ms = dict(timer.times)
     scene.timings_ms["total"] = round(sum(timer.times.values()), 2)

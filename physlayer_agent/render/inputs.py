@@ -114,6 +114,16 @@ def _read_rgba(path: Path) -> np.ndarray:
     return read_image(path, "rgba", exif=False)
 
 
+def _full_size(normals: np.ndarray, height: int, width: int) -> np.ndarray:
+    """Normals stored at a working resolution, scaled up to the photo (unit length again)."""
+    import cv2
+
+    if normals.ndim != 3 or normals.shape[2] != 3 or normals.shape[:2] == (height, width):
+        return normals  # the wrong shape is reported by validate()
+    big = cv2.resize(normals, (width, height), interpolation=cv2.INTER_LINEAR)
+    return big / np.maximum(np.linalg.norm(big, axis=2, keepdims=True), 1e-6)
+
+
 def _read_npy(path: Path, what: str) -> np.ndarray:
     try:
         return np.load(path, allow_pickle=False)
@@ -140,7 +150,8 @@ def load_inputs(run: RunDir) -> RenderInputs:
             masks[obj.id] = read_mask(p)  # a static object: re-drawn over moving ones in front of it
     normals = None
     if scene.files.normals and run.exists(scene.files.normals):
-        normals = _read_npy(run.file(scene.files.normals), "normals").astype(np.float32, copy=False)
+        normals = _full_size(_read_npy(run.file(scene.files.normals), "normals").astype(np.float32, copy=False),
+                             scene.image.height, scene.image.width)
     sprites: dict[str, np.ndarray] = {}
     kinds: dict[str, str] = {}
     for tr in traj.tracks:
