@@ -213,3 +213,44 @@ def test_eight_mcp_clients_over_http_run_the_pipeline_at_once(tmp_path, photo):
         folder = tmp_path / "runs" / rid
         consistent(folder)
         assert (folder / "video.mp4").stat().st_size > 1000
+
+
+def test_two_identical_sampling_animate_calls_make_two_runs(tmp_path, photo):
+    """The sampling resolver analyses the photo to write the prompt; two identical calls at
+    once used to race it and leave three runs. They take turns now: one run per call."""
+    mcp = pytest.importorskip("mcp")
+    from mcp_types import CreateMessageResult, TextContent
+
+    from physlayer_agent.server.app import ServerConfig, build_server
+
+    (tmp_path / "root").mkdir()
+    (tmp_path / "root" / "photo.png").write_bytes(photo.read_bytes())
+    app = build_server(ServerConfig(roots=[tmp_path / "root"]))
+    plan = {"instruction": "push the cup to the left", "task_type": "control", "targets": ["cup"],
+            "control": {"actions": [{"object_id": "cup", "kind": "impulse", "vector": {"x": -0.6, "y": 0, "z": 0}}]},
+            "simulation": {"steps": 30, "size": 128}}
+
+    async def model(context, params):
+        return CreateMessageResult(role="assistant", model="m", content=TextContent(type="text", text=json.dumps(plan)))
+
+    args = {"image": "photo.png", "instruction": "push the cup to the left", "render_video": False,
+            "objects": [{"label": "cup", "box": {"x0": 90, "y0": 5, "x1": 220, "y1": 150}}]}
+
+    async def go():
+        out: list = []
+
+        async def one():
+            async with mcp.Client(app, mode="legacy", sampling_callback=model) as c:
+                out.append(await c.call_tool("animate", args))
+
+        async with anyio.create_task_group() as tg:
+            tg.start_soon(one)
+            tg.start_soon(one)
+        return out
+
+    results = anyio.run(go)
+    assert all(not r.is_error for r in results), [r.content[0].text for r in results]
+    assert all(r.structured_content["planner"] == "sampling" for r in results)
+    runs = [p for p in (tmp_path / "root" / "runs").iterdir() if p.is_dir()]
+    assert len(runs) == 2, [p.name for p in runs]
+    assert {r.structured_content["run_id"] for r in results} == {p.name for p in runs}
