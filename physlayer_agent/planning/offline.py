@@ -37,6 +37,7 @@ class OfflineResult:
     unsupported: str | None = None
     notes: list[str] = field(default_factory=list)
     travel: dict[str, float] = field(default_factory=dict)  # px each driven object should travel
+    refusal: Unsupported | None = None  # the typed refusal behind ``unsupported``
     blocked: set[str] = field(default_factory=set)  # driven objects with something right in their way
 
     @property
@@ -53,7 +54,7 @@ def plan_instruction(scene: Scene, instruction: str, strength: float = 1.0, hold
         res.travel, res.blocked = dict(pl.travel), set(pl.blocked)
         return res
     except Unsupported as e:
-        return OfflineResult(unsupported=str(e))
+        return OfflineResult(unsupported=str(e), refusal=e)
 
 
 Vec3 = tuple[float, float, float]
@@ -121,8 +122,11 @@ class Planner:
                 return movable
             unknown = self.p.unknown_words()
             if unknown:
+                what = " ".join(unknown)
                 raise Unsupported(
-                    f"unsupported: there is no {' '.join(unknown)!r} in the scene; its objects are: {names(self.sv.objects)}"
+                    f"unsupported: there is no {what!r} in the scene; its objects are: {names(self.sv.objects)}",
+                    "missing",
+                    what,
                 )
             raise Unsupported(f"unsupported: which object? name one of the scene's objects: {names(self.sv.objects)}")
         out: list[Obj] = []

@@ -197,7 +197,9 @@ class Resolver:
         tiers = self.tiers(np_.noun, pool)
         if not tiers:
             raise Unsupported(
-                f"unsupported: there is no {np_.word!r} in the scene; its objects are: {names(self.sv.objects)}"
+                f"unsupported: there is no {np_.word!r} in the scene; its objects are: {names(self.sv.objects)}",
+                "missing",
+                np_.word,
             )
         union = [o for t in tiers for o in t]
         quals = [q for q in np_.quals if q not in L.DETERMINERS or q in ("one", "two")]
@@ -210,7 +212,11 @@ class Resolver:
             elif np_.plural or int(n) > 1:
                 count = int(n)
             else:
-                raise Unsupported(f"unsupported: no {np_.word} {n} in the scene; the {np_.word}s are: {names(union)}")
+                raise Unsupported(
+                    f"unsupported: no {np_.word} {n} in the scene; the {np_.word}s are: {names(union)}",
+                    "missing",
+                    f"{np_.word} {n}",
+                )
         union = self._soft(np_, union, quals)
         picked = self._qualified(np_, union, quals, count)
         if picked is not None:
@@ -219,7 +225,7 @@ class Resolver:
             return union
         best = next(([o for o in t if o in union] for t in tiers if any(o in union for o in t)), union)
         if len(best) > 1:
-            raise Unsupported(self._ambiguous(np_, best))
+            raise Unsupported(self._ambiguous(np_, best), "ambiguous", np_.word, tuple(o.id for o in best))
         return best
 
     def _soft(self, np_: NP, objs: list[Obj], quals: list[str]) -> list[Obj]:
@@ -277,14 +283,16 @@ class Resolver:
             k = count or 1
             ranked = self._rank(objs, places)
             if len(ranked) > k and self._tied(ranked, places, k):
-                raise Unsupported(self._ambiguous(np_, ranked[: k + 1]))
+                raise Unsupported(
+                    self._ambiguous(np_, ranked[: k + 1]), "ambiguous", np_.word, tuple(o.id for o in ranked[: k + 1])
+                )
             return ranked[:k] if (k > 1 or not np_.many) else ranked[: max(1, len(ranked) // 2)]
         big = L.SIZES[sizes[0]] > 1
         if len(objs) < 2 or np_.many:
             return objs
         ranked = sorted(objs, key=lambda o: -o.area if big else o.area)
         if ranked[0].area == ranked[1].area:
-            raise Unsupported(self._ambiguous(np_, ranked[:2]))
+            raise Unsupported(self._ambiguous(np_, ranked[:2]), "ambiguous", np_.word, tuple(o.id for o in ranked[:2]))
         return ranked[: count or 1]
 
     def _axis(self, objs: list[Obj]) -> str:

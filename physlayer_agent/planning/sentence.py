@@ -21,7 +21,13 @@ __all__ = ["tokens", "singular", "verb_stem", "NP", "Parser", "Unsupported", "NU
 
 
 class Unsupported(Exception):
-    """The sentence asks for something the planner cannot do; the message says why."""
+    """A refusal; the message says why. ``kind`` says what a person would ask back:
+    ``ambiguous`` (which of ``candidates``, object ids, is meant by ``subject``), ``missing``
+    (no ``subject`` in the scene), ``task`` (no supported action) or ``other``."""
+
+    def __init__(self, message: str, kind: str = "other", subject: str = "", candidates: tuple[str, ...] = ()):
+        super().__init__(message)
+        self.kind, self.subject, self.candidates = kind, subject, tuple(candidates)
 
 
 NUMBER_WORDS = {
@@ -309,7 +315,7 @@ class Parser:
             if stem is None:
                 continue
             if stem in L.UNSUPPORTED_VERBS and i not in self.consumed:
-                raise Unsupported(f"unsupported: '{w}': {L.UNSUPPORTED_VERBS[stem]}")
+                raise Unsupported(f"unsupported: '{w}': {L.UNSUPPORTED_VERBS[stem]}", "task", w)
             if stem in L.VERBS and (i not in self.consumed or stem in ("drop", "push", "roll", "spin", "fall")):
                 if self._thing_at(i) and i > 0 and t[i - 1] in L.DETERMINERS:
                     continue  # "the drop": a noun here
@@ -320,7 +326,8 @@ class Parser:
             raise Unsupported("unsupported: this is a question, not an instruction to animate")
         raise Unsupported(
             "unsupported: no action I know in this sentence; try push/pull/throw/lift/drop/spin/roll "
-            "an object, add or drop a new object ('drop a ball on the book'), or remove an object"
+            "an object, add or drop a new object ('drop a ball on the book'), or remove an object",
+            "task",
         )
 
     def adverb(self) -> float:

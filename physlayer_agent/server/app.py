@@ -8,19 +8,21 @@ inside the tools on first use, so a client gets its ``tools/list`` answer fast.
 from __future__ import annotations
 
 import hmac
+import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from .. import __version__
+from ..retention import Retention
 from .runs import RunRegistry
 from .safety import Limits, Roots
 
 if TYPE_CHECKING:  # pragma: no cover
     from mcp.server.mcpserver import MCPServer
 
-__all__ = ["ServerConfig", "ServerState", "build_server", "serve_stdio", "serve_http", "http_app", "TOKEN_ENV"]
+__all__ = ["ServerConfig", "ServerState", "Guard", "build_server", "serve_stdio", "serve_http", "http_app", "TOKEN_ENV"]
 
 TOKEN_ENV = "PHYSLAYER_MCP_TOKEN"
 
@@ -41,6 +43,9 @@ class ServerConfig:
     model: str | None = None
     limits: Limits = field(default_factory=Limits)
     heavy_concurrency: int = 2  # stage calls at once; more wait, so a flood cannot exhaust memory
+    # Disk: the oldest runs go first once there are more than 200 or 5 GiB; 1 GiB at most per run.
+    retention: Retention = field(default_factory=lambda: Retention(max_runs=200, max_bytes=5 << 30))
+    max_run_bytes: int = 1 << 30
 
 
 @dataclass
@@ -51,12 +56,21 @@ class ServerState:
     limits: Limits
     heavy: Any = None  # anyio.CapacityLimiter, made lazily inside the event loop
     heavy_loop: Any = None  # the event loop it belongs to (tests run many loops)
+    client_log: Any = None  # logs.ClientLog: log thresholds per connection
+    subscriptions: Any = None  # subscriptions.Subscriptions: who listens to which run
 
     @classmethod
     def from_config(cls, config: ServerConfig) -> ServerState:
+        from mcp.server.subscriptions import InMemorySubscriptionBus
+
+        from .logs import ClientLog
+        from .subscriptions import Subscriptions
+
         roots = Roots(list(config.roots))
         runs_dir = Path(config.runs_dir) if config.runs_dir else roots.folders[0] / "runs"
-        return cls(config=config, roots=roots, runs=RunRegistry(runs_dir), limits=config.limits)
+        runs = RunRegistry(runs_dir, config.retention, config.max_run_bytes)
+        return cls(config=config, roots=roots, runs=runs, limits=config.limits, client_log=ClientLog(),
+                   subscriptions=Subscriptions(runs, InMemorySubscriptionBus()))
 
     def limiter(self):
         import anyio
@@ -70,19 +84,33 @@ class ServerState:
 
 
 def build_server(config: ServerConfig | None = None) -> MCPServer:
+    from contextlib import asynccontextmanager
+
     from mcp.server.mcpserver import MCPServer
 
+    from .completions import register_completions
+    from .logs import register_logging
     from .prompts import register_prompts
     from .resources import register_resources
+    from .subscriptions import register_subscriptions
     from .tools import register_tools
 
     state = ServerState.from_config(config or ServerConfig())
+
+    @asynccontextmanager
+    async def lifespan(_app):  # handlers reach the state as ctx.request_context.lifespan_context
+        yield state
+
     app = MCPServer("physlayer", title="PhysLayer", version=__version__, instructions=INSTRUCTIONS,
-                    log_level="WARNING")
+                    log_level="WARNING", lifespan=lifespan, subscriptions=state.subscriptions.bus,
+                    middleware=[state.subscriptions.watch])
     app.physlayer_state = state  # type: ignore[attr-defined]  # for tests and the CLI banner
     register_tools(app, state)
     register_resources(app, state)
     register_prompts(app)
+    register_completions(app, state)
+    register_logging(app, state.client_log)
+    register_subscriptions(app, state.subscriptions)
     return app
 
 
@@ -90,25 +118,46 @@ def serve_stdio(config: ServerConfig) -> None:
     build_server(config).run()
 
 
-class BearerAuth:
-    """ASGI middleware: every request needs ``Authorization: Bearer <token>``.
+class Guard:
+    """ASGI middleware in front of the MCP endpoint: an optional bearer token and a body cap.
 
-    A shared secret for a local server; compared in constant time. OAuth is the SDK's
-    ``auth=`` path and out of scope for a loopback tool.
+    The token is a shared secret for a local server, compared in constant time; the scheme
+    name is case-insensitive (RFC 9110). A 401 carries no ``WWW-Authenticate: Bearer``: that
+    header sends clients such as the Inspector into an OAuth flow a static-token server can't
+    complete. A body over the transport's 4 MiB cap gets a JSON-RPC error that says so
+    instead of the SDK's bare 413.
     """
 
-    def __init__(self, app, token: str):
+    def __init__(self, app, token: str | None, max_body: int):
         self.app = app
-        self.expected = f"Bearer {token}".encode()
+        self.token = token.encode() if token else None
+        self.max_body = max_body
+
+    async def _send_json(self, send, status: int, body: dict) -> None:
+        data = json.dumps(body).encode()
+        await send({"type": "http.response.start", "status": status,
+                    "headers": [(b"content-type", b"application/json"), (b"content-length", str(len(data)).encode())]})
+        await send({"type": "http.response.body", "body": data})
+
+    def _authorized(self, headers: dict) -> bool:
+        if self.token is None:
+            return True
+        scheme, _, value = headers.get(b"authorization", b"").partition(b" ")
+        return scheme.lower() == b"bearer" and hmac.compare_digest(value.strip(), self.token)
 
     async def __call__(self, scope, receive, send):
         if scope["type"] == "http":
-            got = dict(scope.get("headers") or []).get(b"authorization", b"")
-            if not hmac.compare_digest(got, self.expected):
-                body = b'{"error":"unauthorized","error_description":"send Authorization: Bearer <token> (see --token)"}'
-                await send({"type": "http.response.start", "status": 401,
-                            "headers": [(b"content-type", b"application/json"), (b"www-authenticate", b"Bearer")]})
-                await send({"type": "http.response.body", "body": body})
+            headers = dict(scope.get("headers") or [])
+            if not self._authorized(headers):
+                await self._send_json(send, 401, {"error": "unauthorized", "error_description":
+                                                  "send the header 'Authorization: Bearer <token>' with this server's token"})
+                return
+            length = headers.get(b"content-length", b"0")
+            if length.isdigit() and int(length) > self.max_body:
+                await self._send_json(send, 413, {"jsonrpc": "2.0", "id": None, "error": {
+                    "code": -32600, "message": f"request body is {int(length)} bytes, over this server's limit of "
+                    f"{self.max_body} bytes; send images as a path under the server's roots, or base64 of at most "
+                    f"{self.max_body * 3 // 4 - 200_000} bytes"}})
                 return
         await self.app(scope, receive, send)
 
@@ -129,7 +178,7 @@ def http_app(config: ServerConfig, host: str = "127.0.0.1", token: str | None = 
     security = TransportSecuritySettings(enable_dns_rebinding_protection=True, allowed_hosts=hosts, allowed_origins=origins)
     asgi = app.streamable_http_app(transport_security=security, host=host)
     token = token or os.environ.get(TOKEN_ENV) or None
-    return BearerAuth(asgi, token) if token else asgi
+    return Guard(asgi, token, config.limits.max_request_bytes)
 
 
 def serve_http(config: ServerConfig, host: str = "127.0.0.1", port: int = 8000, token: str | None = None,
