@@ -203,14 +203,15 @@ class Resolver:
             )
         union = [o for t in tiers for o in t]
         quals = [q for q in np_.quals if q not in L.DETERMINERS or q in ("one", "two")]
+        post = {_number(q) for q in np_.post} - {None}
         numbers = [n for q in quals if (n := _number(q)) is not None]
         label_numbers = {n for o in union for n in o.numbers}
         count = None
         for n in numbers:
             if n in label_numbers:
                 union = [o for o in union if n in o.numbers]
-            elif np_.plural or int(n) > 1:
-                count = int(n)
+            elif n not in post and (np_.plural or int(n) > 1):
+                count = int(n)  # "the leftmost two balls"
             else:
                 raise Unsupported(
                     f"unsupported: no {np_.word} {n} in the scene; the {np_.word}s are: {names(union)}",
