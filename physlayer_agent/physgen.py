@@ -32,7 +32,7 @@ The conversion, exactly:
 - **Friction / elasticity** are clamped into the paper's ranges (0.1-1.0, 0.1-0.9) with a
   note; the edges' ``ground_friction`` / ``ground_elasticity`` (PhysGen defaults 1 and 0)
   go to each support, within the Support ranges (0-2, 0-1).
-- **Edges** -> ``Scene.supports`` (kind ``edge``, source ``imported``, radius 0 as PhysGen).
+- **Edges** -> ``Scene.surfaces`` (kind ``edge``, source ``imported``, radius 0 as PhysGen).
 - **Depth** stays relative (``depth_units = relative``): ``1 + d`` so it is > 0 and keeps
   the order; an object's depth is the median under its mask.
 - **Normals** are converted from PhysGen's camera frame (x right, y up, z towards the
@@ -558,7 +558,7 @@ def convert(pg: PhysGenScene, layers: str = "physgen", substeps: int = DEFAULT_S
     from .materials import guess_material
     from .schema.common import Box, Segment, Vec2, Vec3
     from .schema.plan import AnimationPlan, ControlSpec, ObjectPhysics, SimSettings, TaskType
-    from .schema.scene import Camera, ImageInfo, Light, Scene, SceneFiles, SceneObject, Support, SupportKind, View
+    from .schema.scene import Camera, ImageInfo, Light, Scene, SceneFiles, SceneObject, SupportKind, Surface, View
     from .schema.validate import pydantic_problems
 
     if layers not in LAYER_MODES:
@@ -648,7 +648,7 @@ def convert(pg: PhysGenScene, layers: str = "physgen", substeps: int = DEFAULT_S
     sf = _clamp_note(notes, "ground_friction", sim.ground_friction, (0.0, 2.0))
     se = _clamp_note(notes, "ground_elasticity", sim.ground_elasticity, (0.0, 1.0))
     for i, (a, b) in enumerate(sim.edge_list):
-        supports.append(Support(
+        supports.append(Surface(
             id=f"edge_{i}", kind=SupportKind.edge,
             segment=Segment(a=Vec2(x=a[0], y=a[1]), b=Vec2(x=b[0], y=b[1]), radius=0.0),
             friction=sf, elasticity=se, source="imported",
@@ -691,7 +691,7 @@ def convert(pg: PhysGenScene, layers: str = "physgen", substeps: int = DEFAULT_S
             depth_units="relative",
             depth_source="imported",
             objects=[SceneObject(**o) for o in objects],
-            supports=supports,
+            surfaces=supports,
             layers=layer_list,
             light=light,
             files=SceneFiles(depth="depth.npy", background="background.png",

@@ -254,7 +254,7 @@ def test_user_supports_replace_the_estimate_and_bad_ones_are_refused(tmp_path, c
     assert main(["analyze", str(img), "-o", str(out), "--object", "ball=10,60,70,118", "--supports",
                  str(tmp_path / "s.json"), "--json"]) == 0
     scene = json.loads(capsys.readouterr().out)
-    assert [s["id"] for s in scene["supports"]] == ["shelf"]
+    assert [s["id"] for s in scene["surfaces"]] == ["shelf"]
     (tmp_path / "bad.json").write_text(json.dumps([{"id": "x", "kind": "lava", "segment": {}}]))
     assert main(["analyze", str(img), "-o", str(tmp_path / "run2"), "--supports", str(tmp_path / "bad.json")]) == 2
     assert "bad.json" in capsys.readouterr().err and not (tmp_path / "run2").exists()

@@ -81,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {o.id:<16} {o.label!r:<28} box=({b.x0:.0f},{b.y0:.0f},{b.x1:.0f},{b.y1:.0f}) area={o.area_px} "
               f"depth={o.depth:.2f} ({o.depth_source}) layer={o.layer} material={o.material or '-'} score={o.score or 0:.2f}")
     print("layers: " + "; ".join(f"{l.index}: {l.depth_min:.2f}-{l.depth_max:.2f} {l.object_ids}" for l in scene.layers))
-    print("supports: " + ", ".join(f"{s.id}({s.kind})" for s in scene.supports))
+    print("supports: " + ", ".join(f"{s.id}({s.kind})" for s in scene.surfaces))
     d = scene.light.direction
     print(f"light: dir=({d.x:.2f},{d.y:.2f},{d.z:.2f}) ambient={scene.light.ambient:.2f} intensity={scene.light.intensity:.2f}")
     print("times ms: " + json.dumps(scene.timings_ms))

@@ -35,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
     sim = res.plan.simulation
     view = "side view, gravity on" if sim.gravity else "top view, no gravity"
     print(f"imported {args.scene_dir} -> {res.run.path}")
-    print(f"  {len(res.scene.objects)} object(s), {len(res.scene.supports)} edge(s), {view}; "
+    print(f"  {len(res.scene.objects)} object(s), {len(res.scene.surfaces)} edge(s), {view}; "
           f"{sim.steps} steps of 1/60 s ({sim.substeps} sub-steps), {sim.frames} frames")
     print("  ids: " + ", ".join(f"{p}->{o}" for p, o in res.id_map.items()))
     for note in res.notes:

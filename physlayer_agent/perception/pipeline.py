@@ -277,7 +277,7 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
         scene_objects.append(SceneObject(
             id=o["id"], label=o["label"][:200], box=Box(x0=x0, y0=y0, x1=x1, y1=y1), mask=f"masks/{o['id']}.png",
             area_px=o["area"], centroid=Vec2(x=o["centroid"][0], y=o["centroid"][1]), depth=o["depth"],
-            depth_source=o["depth_source"], contact_row=float(o["contact"]), rests_on=o.get("rests_on"),
+            depth_source=o["depth_source"], contact_row=float(o["contact"]), held_by=[o["rests_on"]] if o.get("rests_on") else [],
             layer=o["layer"], movable=o["movable"],
             material=guess_material(o["label"]), color=o["colour"], shape=o["shape"],
             source=ObjectSource.proposed if o["how"] == "proposal" else ObjectSource.segmented,
@@ -288,7 +288,7 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
         view=View(options.view),
         camera=Camera(focal_px=focal, focal_source=focal_source, fov_deg=fov, horizon_row=float(horizon),
                       horizon_source=horizon_source, height_m=cam_h, height_source=cam_h_source),
-        depth_units=units, depth_source=depth_source, objects=scene_objects, supports=supports, layers=layers,
+        depth_units=units, depth_source=depth_source, objects=scene_objects, surfaces=supports, layers=layers,
         light=light, files=SceneFiles(sheet="scene_sheet.png" if options.sheet else None),
     )
     masks = {o["id"]: o["mask"] for o in objs}

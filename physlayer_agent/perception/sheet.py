@@ -15,7 +15,7 @@ __all__ = ["LAYER_COLOURS", "scene_sheet"]
 
 LAYER_COLOURS = [(230, 60, 60), (60, 160, 230), (80, 200, 90), (240, 190, 40), (180, 90, 220), (40, 200, 200),
                  (240, 120, 180), (150, 150, 150)]
-_SUPPORT_COLOURS = {"ground": (255, 255, 0), "table": (255, 140, 0), "shelf": (255, 140, 0), "wall": (0, 255, 255),
+_SUPPORT_COLOURS = {"floor": (255, 255, 0), "ground": (255, 255, 0), "table": (255, 140, 0), "shelf": (255, 140, 0), "wall": (0, 255, 255),
                     "frame": (160, 160, 160), "edge": (255, 0, 255)}
 
 
@@ -50,7 +50,7 @@ def scene_sheet(rgb: np.ndarray, scene: Scene, masks: dict[str, np.ndarray], dep
         org = (int(o.box.x0 * s), max(10, int(o.box.y0 * s) - 3))
         cv2.putText(over, f"{o.id} L{o.layer}", org, cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 3, cv2.LINE_AA)
         cv2.putText(over, f"{o.id} L{o.layer}", org, cv2.FONT_HERSHEY_SIMPLEX, 0.4, (255, 255, 255), 1, cv2.LINE_AA)
-    for sp in scene.supports:
+    for sp in scene.surfaces:
         a = (int(round(sp.segment.a.x * s)), int(round(sp.segment.a.y * s)))
         b = (int(round(sp.segment.b.x * s)), int(round(sp.segment.b.y * s)))
         a = (min(max(a[0], 0), pw - 1), min(max(a[1], 0), ph - 1))

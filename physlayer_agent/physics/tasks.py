@@ -62,8 +62,8 @@ def insert_depth(scene: Scene, masks, spec: InsertSpec, bottom: float) -> tuple[
         return scene.object(best[1]).depth, under
     v0 = scene.camera.horizon_row
     rows = []
-    for s in scene.supports:
-        if s.kind != "ground":
+    for s in scene.surfaces:
+        if s.kind not in ("ground", "floor"):
             continue
         a, b = s.segment.a, s.segment.b
         if min(a.x, b.x) <= spec.position.x <= max(a.x, b.x) and a.x != b.x:

@@ -96,7 +96,7 @@ class World:
 
         sb = self.space.static_body
         bounds = self.setup.plan.simulation.bounds
-        for s in self.setup.scene.supports:
+        for s in self.setup.scene.surfaces:
             if s.kind == "frame":
                 # The picture's border closes the world only when the plan asks for it
                 # (simulation.bounds), and then as the thick walls below, which nothing tunnels.

@@ -542,7 +542,7 @@ class _Planner:
 
     def _support(self, kind: str):
         for s in self.sv.supports:
-            if s.get("kind") == kind:
+            if s.get("kind") == kind or (kind == "ground" and s.get("kind") == "floor"):
                 return tuple(s["from"]), tuple(s["to"])
         return None
 

@@ -81,7 +81,7 @@ def scene_summary(scene: Scene) -> dict[str, Any]:
         objs.append(d)
     supports = [
         {"id": s.id, "kind": s.kind, "from": [_r(s.segment.a.x), _r(s.segment.a.y)], "to": [_r(s.segment.b.x), _r(s.segment.b.y)]}
-        for s in scene.supports
+        for s in scene.surfaces
     ]
     return {
         "image": {"width": scene.image.width, "height": scene.image.height},

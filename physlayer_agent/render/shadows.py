@@ -18,7 +18,7 @@ import numpy as np
 
 __all__ = ["Shadow", "SupportLines", "support_lines", "contact_shadow", "silhouette_shadow", "strength_for"]
 
-HORIZONTAL_KINDS = {"ground", "table", "shelf", "edge"}
+HORIZONTAL_KINDS = {"floor", "ground", "table", "shelf", "edge"}
 FLATTEN = 0.18  # ellipse height / width: a support seen at a shallow angle
 
 
@@ -51,7 +51,7 @@ class SupportLines:
 
 def support_lines(scene, sx: float, sy: float) -> SupportLines:
     rows = []
-    for s in scene.supports:
+    for s in scene.surfaces:
         if s.kind not in HORIZONTAL_KINDS:
             continue
         a, b = s.segment.a, s.segment.b

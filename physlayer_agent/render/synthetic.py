@@ -109,7 +109,7 @@ def synthetic_inputs(things: list[Thing], width: int = 256, height: int = 192, f
         "image": {"path": "image.png", "width": width, "height": height},
         "camera": {"focal_px": 300.0, "horizon_row": -20.0},
         "objects": objects,
-        "supports": [{"id": "ground", "kind": "ground",
+        "surfaces": [{"id": "floor", "kind": "floor",
                       "segment": {"a": {"x": 0, "y": height - 4}, "b": {"x": width, "y": height - 4}}}],
         **({"light": light} if light is not None else {}),
     })

@@ -31,8 +31,13 @@ from .scene import (
     Scene,
     SceneFiles,
     SceneObject,
+    SettleAction,
+    SettleRepair,
+    SettleReport,
     Support,
     SupportKind,
+    Surface,
+    SurfaceSource,
     View,
 )
 from .trajectory import CollisionEvent, Frame, ObjectState, Track, Trajectory
@@ -40,6 +45,7 @@ from .trajectory import CollisionEvent, Frame, ObjectState, Track, Trajectory
 __all__ = [
     "SCHEMA_VERSION", "Model", "Vec2", "Vec3", "Box", "Segment",
     "Scene", "SceneObject", "Camera", "ImageInfo", "Layer", "Light", "ObjectSource", "SceneFiles", "Support", "SupportKind", "View",
+    "Surface", "SurfaceSource", "SettleAction", "SettleRepair", "SettleReport",
     "AnimationPlan", "TaskType", "ObjectPhysics", "Action", "ActionKind", "InsertSpec", "RemoveSpec", "ControlSpec",
     "Expectation", "ExpectKind", "SimSettings", "SpriteKind", "Primitive", "MASS_RANGE", "FRICTION_RANGE", "ELASTICITY_RANGE",
     "Trajectory", "Track", "Frame", "ObjectState", "CollisionEvent",

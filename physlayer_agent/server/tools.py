@@ -141,7 +141,7 @@ def _scene_summary(run, scene, next_hint: str) -> SceneSummary:
     return SceneSummary(run_id=run.id, width=scene.image.width, height=scene.image.height, view=str(scene.view),
                         depth_source=scene.depth_source, depth_units=scene.depth_units, horizon_row=scene.camera.horizon_row,
                         focal_px=scene.camera.focal_px, objects=objs, layers=layers,
-                        supports=[f"{s.id} ({s.kind})" for s in scene.supports], resources=res, next=next_hint)
+                        supports=[f"{s.id} ({s.kind})" for s in scene.surfaces], resources=res, next=next_hint)
 
 
 def _scene_text(s: SceneSummary) -> str:
