@@ -37,10 +37,12 @@ from __future__ import annotations
 import math
 
 from ..schema.checks import CheckName, CheckReport, Violation
+from ..schema.intent import Intent
 from ..schema.plan import MAX_SPIN, AnimationPlan
 from ..schema.scene import Scene
 from ..schema.trajectory import Trajectory
 from .depth import S_MAX, S_MIN
+from .outcome import CHECKS, intent_for, outcome_checks
 
 __all__ = ["check", "SPEED_CAP", "INSERT_TOL_PX"]
 
@@ -57,10 +59,13 @@ def _frame_of(traj: Trajectory, step: int) -> int:
     return traj.frames[-1].index if traj.frames else 0
 
 
-def check(scene: Scene, plan: AnimationPlan, trajectory: Trajectory, diagnostics=None) -> CheckReport:
+def check(scene: Scene, plan: AnimationPlan, trajectory: Trajectory, diagnostics=None,
+          intent: Intent | None = None) -> CheckReport:
     """Run every check that the inputs allow; ``diagnostics`` come from the simulation
     (:class:`~physlayer_agent.physics.engine.Diagnostics`) and enable the ones that need the
-    world (non-finite, penetration, insert overlap, touch-based collisions)."""
+    world (non-finite, penetration, insert overlap, touch-based collisions). The outcome
+    checks (:mod:`.outcome`) run for ``intent``, else for the intent of ``plan.instruction``
+    when the plan carries one."""
     v: list[Violation] = []
     run: list[CheckName] = []
     d = diagnostics
@@ -183,6 +188,11 @@ def check(scene: Scene, plan: AnimationPlan, trajectory: Trajectory, diagnostics
                                     f"{d.insert_lift_px:.0f} px: move insert.position (above it) or make insert.size_px smaller"))
 
     v += _expectations(traj, plan, d, paths, removed, run, units_per_m)
+    if intent is None and plan.instruction.strip():
+        intent = intent_for(scene, plan.instruction, plan)
+    if intent is not None:
+        run += CHECKS
+        v += outcome_checks(scene, intent, traj, d)
     seen: list[CheckName] = []
     for c in run:
         if c not in seen:

@@ -22,8 +22,9 @@ __all__ = ["OfflineProvider", "read_prompt", "repair"]
 
 _SCENE = re.compile(r"```json\s*\n(.*?)\n```", re.S)
 _INSTR = re.compile(r"^Instruction: (.*)$", re.M)
-TOO_MUCH = ("left_frame", "explosion", "energy_gain", "penetration", "depth_range", "scale_range", "non_finite", "insert_overlap")
-TOO_LITTLE = ("direction", "falls", "collision", "removed")
+TOO_MUCH = ("left_frame", "explosion", "energy_gain", "penetration", "depth_range", "scale_range", "non_finite",
+            "insert_overlap", "stays_visible", "pass_through")
+TOO_LITTLE = ("direction", "falls", "collision", "removed", "asked_motion")
 
 
 def read_prompt(messages: Sequence[Message]) -> tuple[dict[str, Any], str]:
@@ -68,7 +69,9 @@ def repair(previous: dict[str, Any], problems: list[dict[str, Any]]) -> dict[str
         if check in TOO_MUCH:
             factors[oid] = min(factors.get(oid, 1.0), 0.5)
         elif check in TOO_LITTLE and factors.get(oid, 1.0) >= 1.0:
-            factors[oid] = 1.6
+            factors[oid] = max(factors.get(oid, 1.0), _shortfall(p))
+        elif check == "verb_speed":  # the outcome checks give the speed or exit time that fits the verb
+            factors[oid] = min(factors.get(oid, 1.0), 0.5) if _too_fast(p) else 1.6
     sinks = any(str(p.get("msg", "")).startswith("penetration") for p in problems)
     if not factors and not sinks:
         return None
@@ -101,6 +104,25 @@ def repair(previous: dict[str, Any], problems: list[dict[str, Any]]) -> dict[str
     note = ", ".join([f"{k} x{v:g}" for k, v in sorted(factors.items())] + ([f"substeps {plan['simulation']['substeps']}"] if sinks else []))
     plan["rationale"] = (plan.get("rationale", "") + f" [repair: {note}]")[:4000]
     return plan
+
+
+def _shortfall(problem: dict[str, Any]) -> float:
+    """Speed factor for a motion that fell short: distance grows with v^2 under friction, so
+    sqrt(needed / observed) with a margin; 1.6 when the numbers are missing."""
+    try:
+        need, got = float(problem["limit"]), float(problem["observed"])
+    except (KeyError, TypeError, ValueError):
+        return 1.6
+    if got <= 0 or need <= got:
+        return 1.6
+    return min(10.0, max(1.6, 1.3 * (need / got) ** 0.5))
+
+
+def _too_fast(problem: dict[str, Any]) -> bool:
+    try:
+        return problem.get("unit") == "s" or float(problem["observed"]) > float(problem["limit"])
+    except (KeyError, TypeError, ValueError):
+        return True
 
 
 def _fell_out_of_the_bottom(problem: dict[str, Any]) -> bool:

@@ -1,0 +1,600 @@
+"""Outcome checks: does the video show what the user asked for, and nothing absurd?
+
+They judge the trajectory against the :class:`~physlayer_agent.schema.intent.Intent` (from
+the instruction, see :func:`intent_for`) and the scene's support graph -- never against the
+plan's expectations, so no plan and no repair (``allow_leave_frame``) can relax them.
+Distances are fractions of the image size ``S = max(W, H)``; times are seconds (frame times
+differ between ``--frames 16`` and the smooth default).
+
+* ``bystander`` -- a non-target that nothing moving touched (contact events, chained from the
+  targets, the inserted object and what removed objects held) moves <= 0.5 % of S;
+* ``pass_through`` -- no object's centre crosses a horizontal surface of its layer within the
+  surface's extent, or passes through an object it was in contact with at t=0 (held by it,
+  touching it, or a contact in the first step; occlusion overlaps are ghosted and excluded);
+* ``asked_motion`` -- a pushed/rolled/slid/thrown target travels >= 5 % of S in the asked
+  direction and ends on that side; a spun one turns >= 90 deg in the asked sense; a dropped
+  airborne one falls >= 5 % of S;
+* ``stays_visible`` -- a moved target stays in the picture >= 1 s unless the words allow it
+  to leave (off, out, away, kick, throw...);
+* ``removed_support`` -- a removed object is absent from every frame, and what only it held
+  falls at least min(5 % of S, half the removed holder's height);
+* ``lands_on`` -- an inserted object's first contact is the named target, and it ends in the
+  picture unless asked to leave;
+* ``verb_speed`` -- a push does not leave the picture within 0.3 s; its launch speed stays at
+  or under 3 S/s, "gently" at or under 0.6 S/s, and "hard" reaches at least 0.6 S/s (so a
+  gentle push is always slower than a hard one).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from typing import Literal
+
+from ..schema.checks import CheckName, Violation
+from ..schema.common import Vec3
+from ..schema.intent import Intent
+from ..schema.scene import Scene
+from ..schema.trajectory import ObjectState, Trajectory
+
+__all__ = ["outcome_checks", "intent_for", "CHECKS", "BYSTANDER_FRAC", "MOTION_FRAC", "VISIBLE_S", "PUSH_LEAVE_S"]
+
+BYSTANDER_FRAC = 0.005  # of the image size
+MOTION_FRAC = 0.05
+VISIBLE_S = 1.0
+PUSH_LEAVE_S = 0.3
+LAUNCH_WINDOW_S = 0.5  # the launch speed is the peak in the first half second
+SPEED_MAX = 3.0  # image sizes per second, any push
+GENTLE_MAX = 0.6
+HARD_MIN = 0.6
+SPIN_MIN = math.pi / 2
+MOVE_VERBS = {"push", "pull", "roll", "throw", "lift", "flip", "bounce"}
+PUSH_VERBS = {"push", "roll"}
+CHECKS = [CheckName.bystander, CheckName.pass_through, CheckName.asked_motion, CheckName.stays_visible,
+          CheckName.removed_support, CheckName.lands_on, CheckName.verb_speed]
+
+Path = list[tuple[int, float, ObjectState]]  # (frame index, time s, state)
+
+
+@dataclass
+class _Ctx:
+    scene: Scene
+    intent: Intent
+    traj: Trajectory
+    S: float
+    paths: dict[str, Path]
+    removed: set[str]
+    inserted: set[str]
+    static: set[str]
+    units_per_m: float
+    out: list[Violation] = field(default_factory=list)
+
+    def inside(self, s: ObjectState) -> bool:
+        return s.visible and 0 <= s.x <= self.traj.width and 0 <= s.y <= self.traj.height
+
+    def add(self, check: CheckName, oid: str | None, at: tuple[int, float] | None, observed, allowed: str, hint: str,
+            limit: float | None = None, unit: str | None = None, needed: Vec3 | None = None) -> None:
+        self.out.append(Violation(check=check, object_id=oid, frame=at[0] if at else None,
+                                  time_s=round(at[1], 4) if at else None, observed=observed, allowed=allowed,
+                                  hint=hint, limit=None if limit is None else round(limit, 3), unit=unit,
+                                  needed=needed))
+
+
+def outcome_checks(scene: Scene, intent: Intent, traj: Trajectory, diagnostics=None) -> list[Violation]:
+    """Every outcome check on one trajectory; an empty list means the outcome is right."""
+    paths: dict[str, Path] = {t.id: [] for t in traj.tracks if not t.removed}
+    for f in traj.frames:
+        for s in f.objects:
+            if s.id in paths:
+                paths[s.id].append((f.index, f.time_s, s))
+    c = _Ctx(scene=scene, intent=intent, traj=traj, S=float(max(traj.width, traj.height)), paths=paths,
+             removed={t.id for t in traj.tracks if t.removed},
+             inserted={t.id for t in traj.tracks if t.source == "inserted"},
+             static=set(diagnostics.static) if diagnostics is not None else set(),
+             units_per_m=diagnostics.units_per_m if diagnostics is not None else 1.0)
+    _bystanders(c)
+    _through_surfaces(c)
+    _through_objects(c)
+    if intent.task == "control":
+        _control(c)
+    elif intent.task == "remove":
+        _remove(c)
+    elif intent.task == "insert":
+        _insert(c)
+    return c.out
+
+
+# -- the support graph -------------------------------------------------------------------
+def _held_by(scene: Scene) -> dict[str, list[str]]:
+    """Object id -> the ids holding it. A scene without any support graph (written before
+    there was one) gets the objects whose top its base rests on."""
+    graph = {o.id: list(o.held_by) for o in scene.objects}
+    if any(graph.values()) or scene.view == "top":
+        return graph
+    for o in scene.objects:
+        h = max(o.box.height, 1.0)
+        graph[o.id] = [b.id for b in scene.objects if b.id != o.id and b.box.y0 - 4 <= o.box.y1 <= b.box.y0 + 0.3 * h
+                       and min(o.box.x1, b.box.x1) - max(o.box.x0, b.box.x0) > 0 and b.box.y1 > o.box.y1]
+    return graph
+
+
+def _falls_with(scene: Scene, gone: set[str]) -> set[str]:
+    """Objects held only by removed objects (or by objects that fall with them)."""
+    held = _held_by(scene)
+    falling: set[str] = set()
+    changed = True
+    while changed:
+        changed = False
+        for oid, by in held.items():
+            objs = [b for b in by if b in held or b in gone]
+            if oid in falling or oid in gone or not by or len(objs) < len(by):
+                continue  # airborne already, or also held by a surface that stays
+            if all(b in gone or b in falling for b in objs):
+                falling.add(oid)
+                changed = True
+    return falling
+
+
+def _moved_by_something(c: _Ctx) -> set[str]:
+    """Targets, the inserted object, what removed objects held, and everything a contact
+    event chains to them (a fixed point: who touched something that may move)."""
+    moving = set(c.intent.targets) | c.inserted | _falls_with(c.scene, c.removed)
+    # objects only: a floor everything touches must not excuse everything
+    pairs = [(e.a, e.b) for e in c.traj.events if e.a in c.paths and e.b in c.paths]
+    changed = True
+    while changed:
+        changed = False
+        for a, b in pairs:
+            if (a in moving) != (b in moving):
+                moving |= {a, b}
+                changed = True
+    return moving
+
+
+def _displacement(path: Path, z_px: float = 0.0) -> tuple[float, tuple[int, float]]:
+    """Largest distance from the start (px; depth counts ``z_px`` px per depth unit)."""
+    s0 = path[0][2]
+    best, at = 0.0, (path[0][0], path[0][1])
+    for i, t, s in path:
+        d = math.sqrt((s.x - s0.x) ** 2 + (s.y - s0.y) ** 2 + ((s.z - s0.z) * z_px) ** 2)
+        if d > best:
+            best, at = d, (i, t)
+    return best, at
+
+
+def _bystanders(c: _Ctx) -> None:
+    excused = _moved_by_something(c)
+    limit = BYSTANDER_FRAC * c.S
+    for oid, path in c.paths.items():
+        if oid in excused or oid in c.static or not path:
+            continue
+        d, at = _displacement(path)
+        if d > limit:
+            c.add(CheckName.bystander, oid, at, round(d, 2), f"<= {limit:.3g} px (0.5% of the image) for an object "
+                  "nothing moving touched", f"{oid!r} moved {d:.1f} px though no target, inserted object or falling "
+                  "object touched it: its support is missing or its outline overlaps a neighbour; fix the scene "
+                  f"(supports, masks) or set objects[{oid}].static=true", limit, "px")
+
+
+# -- pass-through --------------------------------------------------------------------------
+def _through_surfaces(c: _Ctx) -> None:
+    if c.scene.view == "top":
+        return
+    surfaces = [s for s in getattr(c.scene, "surfaces", []) if s.kind not in ("wall", "frame") and s.horizontal]
+    held = _held_by(c.scene)
+    for oid, path in c.paths.items():
+        for s in surfaces:
+            hit = _crossing(path, s, s.id in held.get(oid, []))
+            if hit is not None:
+                (i, t, st), ys = hit
+                c.add(CheckName.pass_through, oid, (i, t), f"centre at y={st.y:.1f} px below {s.id!r} (y={ys:.1f})",
+                      f"stays on its side of surface {s.id!r} within x {min(s.segment.a.x, s.segment.b.x):.0f}.."
+                      f"{max(s.segment.a.x, s.segment.b.x):.0f}", f"{oid!r} passes through {s.id!r}: lower its speed "
+                      "or raise simulation.substeps; check that the surface supports the object's layer",
+                      round(ys, 2), "px")
+                break
+
+
+def _crossing(path: Path, s, held: bool) -> tuple[tuple[int, float, ObjectState], float] | None:
+    """The first state whose centre is on the other side of the surface than in the state
+    before, both within its extent. Objects in layers the surface does not support (in front
+    of a shelf) are free to pass, unless the surface holds them."""
+    prev = None
+    for item in path:
+        st = item[2]
+        ys = s.y_at(st.x) if st.visible else None
+        in_layer = held or not s.layers or st.layer in s.layers
+        if ys is None or not in_layer:
+            prev = None
+            continue
+        side = st.y - ys
+        if prev is not None and (prev > 0) != (side > 0) and abs(side) > 1.0 and abs(prev) > 1.0:
+            return item, ys
+        prev = side
+    return None
+
+
+def _contact_pairs(c: _Ctx) -> set[tuple[str, str]]:
+    """(a, b): a touched b at t=0 -- held by it, touching it side to side, or a contact that
+    began in the first step (ghosted occlusion overlaps make no events)."""
+    pairs: set[tuple[str, str]] = set()
+    for oid, by in _held_by(c.scene).items():
+        for b in by:
+            pairs.add((oid, b))
+    for pair in getattr(c.scene, "touching", []) or []:
+        if len(pair) == 2:
+            pairs.add((pair[0], pair[1]))
+    for e in c.traj.events:
+        if e.step <= 1:  # resting contacts begin in the first step
+            pairs.add((e.a, e.b))
+    return {(a, b) for a, b in pairs if a in c.paths and b in c.paths and a != b}
+
+
+def _through_objects(c: _Ctx) -> None:
+    boxes = {o.id: o.box for o in c.scene.objects}
+    origins = {t.id: (t.origin.x, t.origin.y) for t in c.traj.tracks}
+    for a, b in sorted({tuple(sorted(p)) for p in _contact_pairs(c)}):
+        if a not in boxes or b not in boxes:
+            continue
+        if c.scene.view == "top" and ((a, b) in _held_pairs(c) or (b, a) in _held_pairs(c)):
+            continue  # seen from above, a cup on its saucer overlaps it by design
+        hit = _passes(c.paths[a], c.paths[b], (boxes[a], origins[a]), (boxes[b], origins[b]))
+        if hit is not None:
+            if _displacement(c.paths[b])[0] > _displacement(c.paths[a])[0]:
+                a, b = b, a  # name the one that moved through the other
+            i, t, frac = hit
+            c.add(CheckName.pass_through, a, (i, t), round(frac, 3), f"overlap with {b!r} (which it touched at t=0) "
+                  f"<= {PASS_FRAC:g} of the smaller outline", f"{a!r} and {b!r} pass through each other: they must "
+                  "collide (one layer, one contact group); lower the speed or raise simulation.substeps",
+                  PASS_FRAC, "area fraction")
+
+
+PASS_FRAC = 0.4  # overlap gained since t=0, as a fraction of the smaller outline
+
+
+def _held_pairs(c: _Ctx) -> set[tuple[str, str]]:
+    return {(o, b) for o, by in _held_by(c.scene).items() for b in by}
+
+
+def _rect(s: ObjectState, box, origin) -> tuple:
+    """The object's t=0 box carried by its frame transform (rotation, scale)."""
+    bx, by = box.center.x - origin[0], box.center.y - origin[1]
+    co, si = math.cos(s.angle), math.sin(s.angle)
+    k = s.scale or 1.0
+    return ((s.x + k * (co * bx - si * by), s.y + k * (si * bx + co * by)),
+            (box.width * k, box.height * k), math.degrees(s.angle))
+
+
+def _overlap(r1, r2) -> float:
+    import cv2
+    import numpy as np
+
+    kind, pts = cv2.rotatedRectangleIntersection(r1, r2)
+    if kind == cv2.INTERSECT_NONE or pts is None or len(pts) < 3:
+        return 0.0
+    return float(cv2.contourArea(cv2.convexHull(np.asarray(pts, np.float32))))
+
+
+def _passes(pa: Path, pb: Path, ba, bb) -> tuple[int, float, float] | None:
+    """The first frame where a and b overlap by more than PASS_FRAC of the smaller box beyond
+    their overlap at t=0 (outlines cut from one photo may overlap a little)."""
+    if not pa or not pb:
+        return None
+    smaller = max(1.0, min(ba[0].width * ba[0].height, bb[0].width * bb[0].height))
+    states_b = {i: s for i, _, s in pb}
+    base = None
+    for i, t, sa in pa:
+        sb = states_b.get(i)
+        if sb is None or not (sa.visible and sb.visible):
+            continue
+        ov = _overlap(_rect(sa, *ba), _rect(sb, *bb)) / smaller
+        if base is None:
+            base = ov
+        elif ov - base > PASS_FRAC:
+            return i, t, ov - base
+    return None
+
+
+# -- the instruction happened ---------------------------------------------------------------
+def _direction(c: _Ctx, oid: str) -> tuple[float, float, float] | None:
+    i = c.intent
+    objs = {o.id: o for o in c.scene.objects}
+    ref = i.toward or i.away_from
+    if ref and ref in objs and oid in objs:
+        a, b = objs[oid].centroid, objs[ref].centroid
+        d = (b.x - a.x, b.y - a.y, 0.0)
+        if i.away_from:
+            d = (-d[0], -d[1], 0.0)
+    elif i.direction is not None:
+        d = (i.direction.x, i.direction.y, i.direction.z)
+    else:
+        return None
+    n = math.sqrt(sum(x * x for x in d))
+    return None if n == 0 else (d[0] / n, d[1] / n, d[2] / n)
+
+
+def _along(c: _Ctx, path: Path, u) -> list[float]:
+    s0 = path[0][2]
+    k = c.traj.px_per_m / max(c.units_per_m, 1e-9)
+    return [(s.x - s0.x) * u[0] + (s.y - s0.y) * u[1] + (s.z - s0.z) * k * u[2] for _, _, s in path]
+
+
+def _leave_time(c: _Ctx, path: Path) -> tuple[int, float] | None:
+    """(frame, time) the centre leaves the picture; the time is interpolated between the two
+    samples around the exit, so 16 sampled frames give the same answer as every step."""
+    prev = None
+    for i, t, s in path:
+        if not c.inside(s):
+            if prev is None:
+                continue  # not in the picture yet (an insert dropped from above it)
+            if not s.visible:
+                return i, t
+            return i, prev[0] + (t - prev[0]) * _exit_fraction(prev[1], s, c.traj.width, c.traj.height)
+        prev = (t, s)
+    return None
+
+
+def _exit_fraction(a: ObjectState, b: ObjectState, w: float, h: float) -> float:
+    """Fraction of the segment a -> b (a inside, b outside) at which it crosses the border."""
+    f = 1.0
+    for p0, p1, lo, hi in ((a.x, b.x, 0.0, w), (a.y, b.y, 0.0, h)):
+        if p1 < lo:
+            f = min(f, (p0 - lo) / (p0 - p1))
+        elif p1 > hi:
+            f = min(f, (hi - p0) / (p1 - p0))
+    return max(0.0, f)
+
+
+def _control(c: _Ctx) -> None:
+    verb = c.intent.verb or "push"
+    for oid in c.intent.targets:
+        path = c.paths.get(oid)
+        if not path or oid in c.static:
+            continue
+        if verb == "spin":
+            _spun(c, oid, path)
+        elif verb == "drop":
+            if not _held_by(c.scene).get(oid):
+                _fell(c, oid, path, MOTION_FRAC * c.S)
+            continue
+        elif verb in MOVE_VERBS:
+            _moved(c, oid, path)
+        _visible(c, oid, path)
+        if verb in PUSH_VERBS:
+            _speed(c, oid, path)
+
+
+def _moved(c: _Ctx, oid: str, path: Path) -> None:
+    need = MOTION_FRAC * c.S
+    u = _direction(c, oid)
+    if u is None:
+        best, at = _displacement(path, c.traj.px_per_m / max(c.units_per_m, 1e-9))
+        if best < need:
+            c.add(CheckName.asked_motion, oid, at, round(best, 2),
+                  f">= {need:.3g} px (5% of the image) in any direction",
+                  f"{oid!r} hardly moved: push it harder or longer, or lower its friction", need, "px")
+        return
+    along = _along(c, path, u)
+    k = max(range(len(along)), key=lambda j: along[j])
+    best = along[k] if along[-1] > 0 else min(along[-1], 0.0)
+    if best < need:
+        c.add(CheckName.asked_motion, oid, path[k][:2], round(best, 2),
+              f">= {need:.3g} px (5% of the image) along ({u[0]:.2f}, {u[1]:.2f}, {u[2]:.2f}), ending on that side",
+              f"{oid!r} did not move the asked way far enough: push it along the needed direction, harder or longer",
+              need, "px", Vec3(x=u[0], y=u[1], z=u[2]))
+
+
+def _spun(c: _Ctx, oid: str, path: Path) -> None:
+    sign = -1.0 if c.intent.spin == "ccw" else 1.0
+    turns = [s.angle * sign if c.intent.spin else abs(s.angle) for _, _, s in path]
+    best = max(turns, default=0.0)
+    if best < SPIN_MIN:
+        c.add(CheckName.asked_motion, oid, path[-1][:2], round(math.degrees(best), 1),
+              f">= {math.degrees(SPIN_MIN):.0f} deg {c.intent.spin or 'either way'}",
+              f"spin {oid!r} faster or longer (control spin/torque amount; positive = clockwise)",
+              math.degrees(SPIN_MIN), "deg")
+
+
+def _fell(c: _Ctx, oid: str, path: Path, need: float) -> bool:
+    y0 = path[0][2].y
+    k = max(range(len(path)), key=lambda j: path[j][2].y)
+    drop = path[k][2].y - y0
+    if drop < need:
+        c.add(CheckName.asked_motion if c.intent.task == "control" else CheckName.removed_support, oid, path[k][:2],
+              round(drop, 2), f">= {need:.3g} px downwards", f"{oid!r} should fall: nothing may hold it (its support "
+              "is gone or it is airborne); check the support graph and that it is not static", need, "px",
+              Vec3(x=0.0, y=1.0, z=0.0))
+        return False
+    return True
+
+
+def _visible(c: _Ctx, oid: str, path: Path) -> None:
+    if c.intent.leave_ok:
+        return
+    left = _leave_time(c, path)
+    end = path[-1][1]
+    if left is not None and left[1] < min(VISIBLE_S, end):
+        c.add(CheckName.stays_visible, oid, left, round(left[1], 3), f"in the picture for >= {VISIBLE_S:g} s (the "
+              "instruction does not say off/out/away)", f"{oid!r} leaves the picture after {left[1]:.2f} s: lower its "
+              "speed or force", VISIBLE_S, "s")
+
+
+def _speed(c: _Ctx, oid: str, path: Path) -> None:
+    left = _leave_time(c, path)
+    if left is not None and left[1] < PUSH_LEAVE_S:
+        c.add(CheckName.verb_speed, oid, left, round(left[1], 3), f"a push stays in the picture >= {PUSH_LEAVE_S:g} s",
+              f"{oid!r} is pushed out of the picture in {left[1]:.2f} s: a push is far slower; lower its speed",
+              PUSH_LEAVE_S, "s")
+        return
+    u = _direction(c, oid)
+    early = [(i, t, s) for i, t, s in path if t <= LAUNCH_WINDOW_S] or path[:1]
+    speeds = [abs(s.vx * u[0] + s.vy * u[1]) if u is not None and (u[0] or u[1]) else math.hypot(s.vx, s.vy)
+              for _, _, s in early]
+    k = max(range(len(speeds)), key=lambda j: speeds[j])
+    v = speeds[k] / c.S
+    lo, hi, word = _speed_band(c.intent.strength)
+    if v > hi:
+        c.add(CheckName.verb_speed, oid, early[k][:2], round(v * c.S, 1), f"<= {hi * c.S:.0f} px/s ({hi:g} image "
+              f"sizes/s) for a {word} push", f"{oid!r} is launched too fast for a {word} push: lower its speed",
+              hi * c.S, "px/s")
+    elif v < lo:
+        c.add(CheckName.verb_speed, oid, early[k][:2], round(v * c.S, 1), f">= {lo * c.S:.0f} px/s ({lo:g} image "
+              f"sizes/s) for a {word} push", f"{oid!r} is too slow for a {word} push: raise its speed",
+              lo * c.S, "px/s")
+
+
+def _speed_band(strength: float) -> tuple[float, float, str]:
+    if strength < 0.99:
+        return 0.0, GENTLE_MAX, "gentle"
+    if strength > 1.01:
+        return HARD_MIN, SPEED_MAX, "hard"
+    return 0.0, SPEED_MAX, "plain"
+
+
+def _remove(c: _Ctx) -> None:
+    for oid in c.intent.targets:
+        seen = [i for i, _, s in c.paths.get(oid, []) if s.visible]
+        if oid not in c.removed or seen:
+            c.add(CheckName.removed_support, oid, (seen[0], 0.0) if seen else None, f"visible in {len(seen)} frames",
+                  "absent from every frame", f"add {oid!r} to remove.object_ids", 0.0, "frames")
+    boxes = {o.id: o.box for o in c.scene.objects}
+    held = _held_by(c.scene)
+    for oid in sorted(_falls_with(c.scene, c.removed)):
+        path = c.paths.get(oid)
+        if not path:
+            continue
+        holders = [boxes[b].height for b in held.get(oid, []) if b in boxes]
+        _fell(c, oid, path, min(MOTION_FRAC * c.S, 0.5 * min(holders, default=c.S)))
+
+
+def _insert(c: _Ctx) -> None:
+    for oid in sorted(c.inserted):
+        path = c.paths.get(oid)
+        if not path:
+            continue
+        target = c.intent.lands_on
+        if target:
+            firsts = sorted((e.step, e.b if e.a == oid else e.a) for e in c.traj.events if oid in (e.a, e.b))
+            first = firsts[0][1] if firsts else None
+            if first != target:
+                x0 = path[0][2].x
+                tb = next((o.box for o in c.scene.objects if o.id == target), None)
+                dx = (tb.center.x - x0) if tb is not None else 0.0
+                c.add(CheckName.lands_on, oid, None, f"first touched {first!r}" if first else "touched nothing",
+                      f"lands on {target!r} first",
+                      f"drop {oid!r} over {target!r}: move insert.position.x by {dx:+.0f} px",
+                      round(dx, 1), "px", Vec3(x=1.0 if dx >= 0 else -1.0, y=0.0, z=0.0))
+        if not c.intent.leave_ok:
+            left = _leave_time(c, path)
+            if left is not None:
+                c.add(CheckName.lands_on, oid, left, f"left the picture at {left[1]:.2f} s",
+                      "comes to rest in the picture (the instruction does not say off/out/away)",
+                      f"{oid!r} bounces or rolls out of the picture: lower its speed, its elasticity, or drop it "
+                      "lower", round(left[1], 3), "s")
+
+
+# -- the intent from the instruction -------------------------------------------------------
+_WORD = re.compile(r"[a-z0-9]+(?:'[a-z]+)?")
+
+
+def _stem(w: str, table) -> str | None:
+    for cand in (w, w[:-1], w[:-2], w[:-3], w[:-3] + "e", w[:-2] + "e", w[:-4]):
+        if len(cand) >= 2 and cand in table:
+            return cand
+    return None
+
+
+def _resolve(scene: Scene, words: list[str]) -> list[str]:
+    """Scene ids whose label or id names one of ``words`` (the first word that names any)."""
+    from ..planning import lexicon as L
+
+    for w in words:
+        if w in L.DETERMINERS or w in L.COLOURS or w in L.SIZES:
+            continue
+        w = L.SYNONYMS.get(w, w)
+        sing = w[:-1] if w.endswith("s") and len(w) > 3 else w
+        hits = [o.id for o in scene.objects
+                if {w, sing} & set(_WORD.findall(o.label.lower()) + o.id.lower().split("_"))]
+        if hits:
+            return hits
+        hits = [s.id for s in getattr(scene, "surfaces", []) if w in {s.kind, *(_WORD.findall((s.label or "").lower()))}
+                or (w in L.SUPPORT_WORDS and L.SUPPORT_WORDS[w] == s.kind)]
+        if hits:
+            return hits
+    return []
+
+
+def _after(words: list[str], preps: tuple[str, ...]) -> list[str] | None:
+    for i, w in enumerate(words):
+        if w in preps:
+            return words[i + 1:i + 5]
+    return None
+
+
+def intent_for(scene: Scene, instruction: str, plan=None) -> Intent:
+    """What the instruction asks, from its words and the scene: the verb sense (lexicon), the
+    adverb's strength, direction words, toward/away-from objects, what an insert lands on and
+    whether leaving the picture is allowed. Targets come from the offline reference resolver
+    (independent of the planner that made ``plan``); ``plan`` only fills what the words leave
+    open (the targets when the resolver refuses, the inserted object's id)."""
+    from ..planning import lexicon as L
+
+    words = _WORD.findall(instruction.lower())
+    verb = next(((w, _stem(w, L.VERBS)) for w in words if _stem(w, L.VERBS)), None)
+    sense = L.VERBS[verb[1]] if verb and verb[1] else None
+    i_verb = words.index(verb[0]) if verb else -1
+    strength = next((L.ADVERBS[w] for w in words if w in L.ADVERBS), 1.0)
+    direction = None
+    for j, w in enumerate(words):
+        particle = j == i_verb + 1 and w in L.PARTICLES
+        if w in L.DIRECTIONS and not particle and not (w == "away" and words[j + 1:j + 2] == ["from"]):
+            x, y, z = L.DIRECTIONS[w]
+            direction = Vec3(x=x, y=y, z=z)
+            break
+    away_words = _after(words, ("from",)) if "away" in words else None
+    preps = ("toward", "towards", "into", "against", "at") + (("to",) if direction is None else ())
+    toward_words = _after(words, preps)
+    if direction is None and toward_words and set(toward_words[:2]) & L.CAMERA_WORDS:
+        direction, toward_words = Vec3(x=0.0, y=0.0, z=-1.0), None
+    if direction is None and sense is not None and sense.mode == "lift":
+        direction = Vec3(x=0.0, y=-1.0, z=0.0)
+    leave = bool(sense and sense.leaves_frame) or any(w in ("off", "out") for w in words) or \
+        ("away" in words and away_words is None)
+    spin: Literal["cw", "ccw"] | None = "ccw" if any(w in L.SPIN_CCW for w in words) else \
+        "cw" if any(w in L.SPIN_CW for w in words) else None
+    task, targets, new_id = _task_and_targets(scene, instruction, plan, sense)
+    lands = None
+    if task == "insert":
+        on = _after(words, ("on", "onto", "into", "top", "over", "above"))
+        cands = _resolve(scene, on) if on else []
+        lands = _nearest(scene, cands, plan)
+    if task == "insert":
+        targets = [new_id] if new_id else []
+    return Intent(instruction=instruction, task=task, verb=sense.mode if sense else None, targets=targets,
+                  direction=direction, toward=_first(_resolve(scene, toward_words)) if toward_words else None,
+                  away_from=_first(_resolve(scene, away_words)) if away_words else None,
+                  spin=spin, strength=strength, leave_ok=leave, lands_on=lands)
+
+
+def _first(ids: list[str]) -> str | None:
+    return ids[0] if ids else None
+
+
+def _task_and_targets(scene: Scene, instruction: str, plan, sense) -> tuple:
+    from ..planning.offline import plan_instruction
+
+    res = plan_instruction(scene, instruction)
+    ref = res.plan if res.ok else plan
+    new_id = plan.insert.object_id if plan is not None and plan.insert is not None else None
+    if ref is None:
+        return ("remove" if sense and sense.mode == "remove" else None), [], new_id
+    return str(ref.task_type), list(ref.targets), new_id
+
+
+def _nearest(scene: Scene, cands: list[str], plan) -> str | None:
+    if len(cands) <= 1 or plan is None or plan.insert is None:
+        return cands[0] if cands else None
+    x = plan.insert.position.x
+    objs = {o.id: o.centroid.x for o in scene.objects}
+    return min(cands, key=lambda k: abs(objs.get(k, x) - x))
