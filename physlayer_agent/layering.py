@@ -21,7 +21,7 @@ from collections.abc import Mapping, Sequence
 
 from .schema.scene import Layer
 
-__all__ = ["MAX_LAYERS", "layer_count", "cluster_1d", "assign_layers", "layer_of"]
+__all__ = ["MAX_LAYERS", "layer_count", "cluster_1d", "assign_layers", "assign_layers_grouped", "layer_of"]
 
 MAX_LAYERS = 8
 
@@ -126,6 +126,37 @@ def assign_layers(depths: Mapping[str, float] | Sequence[tuple[str, float]], n_l
         layers.append(Layer(index=c, depth_min=lo, depth_max=hi, object_ids=[oid for oid, _ in g]))
         lo = hi
     return layers
+
+
+def assign_layers_grouped(depths: Mapping[str, float], groups: Sequence[Sequence[str]]) -> list[Layer]:
+    """Layers that never split a contact group: each group is clustered as one unit at its
+    mean depth (the layer count still follows the number of objects).
+
+    >>> [l.object_ids for l in assign_layers_grouped({"a": 1.0, "b": 1.1, "c": 3.9, "d": 4.0}, [["b", "c"]])]
+    [['a'], ['b', 'c', 'd']]
+    >>> [l.object_ids for l in assign_layers_grouped({"a": 1.0, "b": 1.3, "c": 1.35, "d": 1.4}, [["a", "d"]])]
+    [['a', 'd'], ['b', 'c']]
+    """
+    unit_of: dict[str, int] = {}
+    units: list[list[str]] = []
+    for g in groups:
+        members = [m for m in g if m in depths and m not in unit_of]
+        if members:
+            for m in members:
+                unit_of[m] = len(units)
+            units.append(members)
+    for oid in depths:
+        if oid not in unit_of:
+            unit_of[oid] = len(units)
+            units.append([oid])
+    means = [(str(i), sum(depths[m] for m in u) / len(u)) for i, u in enumerate(units)]
+    k = layer_count(len(depths))
+    by_unit = assign_layers(means, n_layers=min(k, len(units)))
+    out = []
+    for layer in by_unit:
+        ids = [oid for oid in depths if str(unit_of[oid]) in set(layer.object_ids)]
+        out.append(layer.model_copy(update={"object_ids": ids}))
+    return out
 
 
 def layer_of(depth: float, layers: Sequence[Layer]) -> int:

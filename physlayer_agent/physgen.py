@@ -558,7 +558,18 @@ def convert(pg: PhysGenScene, layers: str = "physgen", substeps: int = DEFAULT_S
     from .materials import guess_material
     from .schema.common import Box, Segment, Vec2, Vec3
     from .schema.plan import AnimationPlan, ControlSpec, ObjectPhysics, SimSettings, TaskType
-    from .schema.scene import Camera, ImageInfo, Light, Scene, SceneFiles, SceneObject, SupportKind, Surface, View
+    from .schema.scene import (
+        Camera,
+        ImageInfo,
+        Light,
+        Scene,
+        SceneFiles,
+        SceneObject,
+        SupportKind,
+        Surface,
+        SurfaceSource,
+        View,
+    )
     from .schema.validate import pydantic_problems
 
     if layers not in LAYER_MODES:
@@ -651,7 +662,7 @@ def convert(pg: PhysGenScene, layers: str = "physgen", substeps: int = DEFAULT_S
         supports.append(Surface(
             id=f"edge_{i}", kind=SupportKind.edge,
             segment=Segment(a=Vec2(x=a[0], y=a[1]), b=Vec2(x=b[0], y=b[1]), radius=0.0),
-            friction=sf, elasticity=se, source="imported",
+            friction=sf, elasticity=se, source=SurfaceSource.imported,
         ))
 
     # Intrinsics.

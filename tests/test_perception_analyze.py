@@ -69,12 +69,14 @@ def test_depth_layers_and_supports_are_consistent(shapes_run):
     for l in scene.layers:
         for oid in l.object_ids:
             assert scene.object(oid).layer == l.index and l.depth_min <= scene.object(oid).depth < l.depth_max
-    kinds = {s.kind for s in scene.supports}
-    assert {"frame", "ground"} <= kinds
-    for layer in scene.layers:  # every layer's ground line is at/below its objects' contact rows
-        g = [s for s in scene.supports if s.kind == "ground" and s.layers == [layer.index]]
-        assert len(g) == 1
-        assert g[0].segment.a.y >= max(scene.object(i).contact_row for i in layer.object_ids)
+    kinds = {s.kind for s in scene.surfaces}
+    assert {"frame", "floor"} <= kinds
+    for o in scene.objects:  # each stands on the floor plane of its own layer, right under its base
+        (sid,) = o.held_by
+        f = scene.surface(sid)
+        assert f.kind == "floor" and f.layers == [o.layer]
+        assert o.contact_row < f.y_at(o.centroid.x) <= o.contact_row + 2
+    assert scene.settle is not None and scene.settle.passed
     depth = np.load(out / "depth.npy")
     ball = scene.object("ball")
     assert depth[int(ball.centroid.y), int(ball.centroid.x)] == pytest.approx(ball.depth)
@@ -122,10 +124,12 @@ def test_an_object_on_a_table_gets_a_table_support(tmp_path):
     cv2.rectangle(rgb, (140, 100), (180, 149), (230, 230, 235), -1)  # a cup resting on it
     scene = analyze(rgb, tmp_path / "run", AnalyzeOptions(objects=[ObjectHint("cup", box=(130, 90, 190, 152))],
                                                           horizon_row=30.0))
-    tables = [s for s in scene.supports if s.kind == "table"]
+    tables = [s for s in scene.surfaces if s.kind in ("table", "shelf")]
     assert len(tables) == 1 and tables[0].layers == [scene.object("cup").layer]
+    assert tables[0].source == "detected" and scene.object("cup").held_by == [tables[0].id]
     t = tables[0].segment
-    assert abs(t.a.y - 150) <= 3 and t.a.x < 140 and t.b.x > 180
+    # the edge's real extent (40..290), exactly level
+    assert abs(t.a.y - 150) <= 3 and t.a.y == t.b.y and abs(t.a.x - 40) <= 6 and abs(t.b.x - 290) <= 6
 
 
 def test_real_photo_proposals_and_a_point_hint(tmp_path):
@@ -237,7 +241,7 @@ def test_a_depth_step_in_a_depth_file_becomes_a_wall(tmp_path):
     np.save(tmp_path / "d.npy", depth)
     scene = analyze(rgb, tmp_path / "run", AnalyzeOptions(objects=[ObjectHint("ball", box=(90, 60, 130, 100))],
                                                           depth_file=tmp_path / "d.npy"))
-    walls = [s for s in scene.supports if s.kind == "wall"]
+    walls = [s for s in scene.surfaces if s.kind == "wall"]
     assert len(walls) == 1
     seg = walls[0].segment
     assert abs(seg.a.x - 50) <= 2 and abs(seg.a.x - seg.b.x) < 1e-6 and seg.b.y - seg.a.y > 0.8 * h
@@ -316,12 +320,19 @@ def test_layers_and_supports_are_sensible_on_real_photos(tmp_path, name, boxes):
     cam = scene.camera
     assert cam.horizon_source in {"vanishing_lines", "default"} and cam.horizon_row != rgb.shape[0] / 2
     assert cam.horizon_row < min(o.contact_row for o in scene.objects)
-    ids = {s.id for s in scene.supports}
-    assert {"frame_left", "frame_right", "frame_floor"} <= ids
-    for o in scene.objects:  # something holds every object up at (or just below) its contact row
-        under = [s for s in scene.supports if s.kind in ("ground", "table") and o.layer in s.layers
-                 and min(s.segment.a.x, s.segment.b.x) <= o.centroid.x <= max(s.segment.a.x, s.segment.b.x)]
-        assert under and any(max(s.segment.a.y, s.segment.b.y) - o.contact_row >= -4 for s in under)
+    ids = {s.id for s in scene.surfaces}
+    assert {"frame_left", "frame_right", "floor"} <= ids and scene.surface("floor").source == "guessed"
+    for o in scene.objects:  # what holds an object is right under its base, or the settle holds it still
+        for hid in o.held_by:
+            if hid in scene.object_ids:
+                assert scene.object(hid).contact_row > o.contact_row
+            else:
+                f = scene.surface(hid)
+                lo, hi = sorted((f.segment.a.x, f.segment.b.x))
+                y = f.y_at(min(max(o.centroid.x, lo), hi))
+                assert y is not None and -4 <= y - o.contact_row <= 6
+        assert o.held_by or o.held_static
+    assert scene.settle is not None and scene.settle.passed
     assert scene.light.intensity >= 0 and 0 <= scene.light.ambient <= 1
 
 

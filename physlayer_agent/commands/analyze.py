@@ -43,6 +43,10 @@ def add_perception_arguments(p) -> None:
     p.add_argument("--view", choices=["side", "top"], default="side", help="side (gravity down the image) or top")
     p.add_argument("--supports", metavar="FILE.json", help="support geometry to use instead of the estimate "
                    "(a JSON list of {id, kind, segment: {a: {x, y}, b: {x, y}}, layers})")
+    p.add_argument("--surface", dest="surfaces", action="append", default=[],
+                   metavar="LABEL=x0,y0,x1,y1|LABEL=mask.png",
+                   help="a surface things stand on (shelf, table, floor) or a wall, by box (its top edge, with "
+                   "its real x-extent) or mask file; repeat for several; wins over detected ones")
     p.add_argument("--max-pixels", type=int, default=40_000_000, metavar="N", help="refuse larger images (default 40e6)")
 
 
@@ -50,14 +54,17 @@ def analyze_options(args: argparse.Namespace):
     """AnalyzeOptions from the parsed perception flags (validated)."""
     from ..perception import AnalyzeOptions, parse_object_hint
     from ..perception.io import load_supports_file
+    from ..perception.surfaces import parse_surface_hint
 
     hints = [parse_object_hint(t) for t in args.objects]
+    surfaces = [parse_surface_hint(t) for t in getattr(args, "surfaces", [])]
     supports = load_supports_file(args.supports) if args.supports else None
     options = AnalyzeOptions(
         objects=hints, depth_file=args.depth, depth_model=args.depth_model, depth_normalize=args.depth_normalize,
         sam_encoder=args.sam_encoder, sam_decoder=args.sam_decoder, inpaint_model=args.inpaint_model,
         inpaint=args.inpaint, horizon_row=args.horizon, fov_deg=args.fov, focal_px=args.focal,
         camera_height_m=args.camera_height, view=args.view, max_pixels=args.max_pixels, supports=supports,
+        surfaces=surfaces,
     )
     options.validate()
     return options
@@ -81,7 +88,17 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {o.id:<16} {o.label!r:<28} box=({b.x0:.0f},{b.y0:.0f},{b.x1:.0f},{b.y1:.0f}) area={o.area_px} "
               f"depth={o.depth:.2f} ({o.depth_source}) layer={o.layer} material={o.material or '-'} score={o.score or 0:.2f}")
     print("layers: " + "; ".join(f"{l.index}: {l.depth_min:.2f}-{l.depth_max:.2f} {l.object_ids}" for l in scene.layers))
-    print("supports: " + ", ".join(f"{s.id}({s.kind})" for s in scene.surfaces))
+    print("surfaces: " + ", ".join(f"{s.id}({s.kind}, {s.source})" for s in scene.surfaces))
+    for o in scene.objects:
+        held = ", ".join(o.held_by) or "nothing (airborne)"
+        print(f"  {o.id} held by: {held}" + (" [held still]" if o.held_static else ""))
+    if scene.contact_groups:
+        print("contact groups: " + "; ".join(", ".join(g) for g in scene.contact_groups))
+    from ..perception.settle import settle_summary
+
+    line = settle_summary(scene.settle)
+    if line:
+        print("settle (t=0): " + line)
     d = scene.light.direction
     print(f"light: dir=({d.x:.2f},{d.y:.2f},{d.z:.2f}) ambient={scene.light.ambient:.2f} intensity={scene.light.intensity:.2f}")
     print("times ms: " + json.dumps(scene.timings_ms))

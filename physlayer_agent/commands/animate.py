@@ -95,12 +95,29 @@ def run(args: argparse.Namespace) -> int:
     return code
 
 
+def _settle_line(run_dir: str) -> str | None:
+    """The t=0 settle of the run's scene, for people (None when there is no scene)."""
+    from ..perception.settle import settle_summary
+    from ..schema.scene import Scene
+
+    path = Path(run_dir) / "scene.json"
+    if not path.is_file():
+        return None
+    try:
+        return settle_summary(Scene.model_validate_json(path.read_text()).settle)
+    except ValueError:
+        return None
+
+
 def print_summary(summary, as_json: bool) -> None:
     if as_json:
         print(summary.model_dump_json(indent=2))
         return
     checks = "passed" if summary.checks_passed else f"FAILED ({len(summary.violations)} violation(s))"
     print(f"task: {summary.task_type} {', '.join(summary.targets)} -- {summary.instruction!r}")
+    settle = _settle_line(summary.run_dir)
+    if settle:
+        print(f"settle (t=0): {settle}")
     print(f"attempts: {summary.attempts}; physics checks {checks}")
     for v in summary.violations[:5]:
         seen = f" (observed {v['observed']}, allowed {v.get('allowed', '')})" if v.get("observed") is not None else ""

@@ -6,10 +6,12 @@ import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from ..errors import UserError
 from ..schema.scene import Support
 from .io import DEFAULT_MAX_PIXELS
+from .surfaces import SurfaceHint
 
 __all__ = ["ObjectHint", "AnalyzeOptions", "parse_object_hint"]
 
@@ -105,7 +107,10 @@ class AnalyzeOptions:
     max_proposals: int = 3
     work_side: int = 192
     grabcut_iters: int = 3
-    supports: list[Support] | None = None
+    supports: list[Support] | None = None  # replaces every estimated surface
+    surfaces: list[SurfaceHint] = field(default_factory=list)  # user/planner surfaces, beside the detected ones
+    surface_masks: dict[int, Any] = field(default_factory=dict)  # surfaces[i] given as an array (MCP, tests)
+    settle: bool = True  # simulate the scene with no action at t=0 and repair what moves
     sheet: bool = True
 
     def validate(self) -> None:

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import UserError
-from ..layering import assign_layers
+from ..layering import assign_layers_grouped
 from ..materials import guess_material
 from ..rundir import RunDir
 from ..schema.common import Box, Vec2
@@ -81,6 +81,114 @@ def _object_depth(depth: np.ndarray, mask: np.ndarray, contact_row: int, x0: int
     return med, "median"
 
 
+def _surface_masks(options: AnalyzeOptions, shape: tuple[int, int]) -> dict[int, np.ndarray]:
+    """Masks of the surfaces given by mask (files are read and checked with the inputs)."""
+    from .surfaces import load_surface_mask
+
+    out = {}
+    for i, hint in enumerate(options.surfaces):
+        if hint.mask_file is None:
+            continue
+        given = options.surface_masks.get(i)
+        if given is not None:
+            m = np.asarray(given).astype(bool)
+            if m.shape != shape:
+                raise UserError(f"surface {hint.label!r}: mask is {m.shape[1]}x{m.shape[0]}; "
+                                f"the photo is {shape[1]}x{shape[0]}")
+            out[i] = m
+        else:
+            out[i] = load_surface_mask(hint.mask_file, shape)
+    return out
+
+
+def _support_graph(rgb, objs, union, options: AnalyzeOptions, horizon: float, measured: bool, depth_map,
+                   surface_masks: dict[int, np.ndarray]):
+    """Candidate surfaces (user/planner hints, detected edges) and who holds whom."""
+    from .support_graph import support_graph
+    from .supports import floor_boundary, surface_candidates
+    from .surfaces import hint_surface, horizontal_lines
+
+    h, w = rgb.shape[:2]
+    masks = {o["id"]: o["mask"] for o in objs}
+    if options.supports is not None:
+        candidates = [s for s in options.supports if s.kind != "frame"]
+    else:
+        given = [hint_surface(hint, f"{hint.source}_{i + 1}", (h, w), surface_masks.get(i))
+                 for i, hint in enumerate(options.surfaces)]
+        lines = horizontal_lines(rgb) if options.view == "side" and objs else np.zeros((0, 4))
+        candidates = surface_candidates(lines, union, given)
+    depth_of = None
+    if measured and depth_map is not None:
+        depth_of = {o["id"]: _object_depth(depth_map, o["mask"], o["contact"], o["box"][0], o["box"][2])[0]
+                    for o in objs}
+    graph = support_graph(masks, candidates, options.view, horizon, depth_of)
+    boundary = floor_boundary(candidates, {s.id for s in graph.surfaces}, horizon, w)
+    if boundary is not None:
+        graph = support_graph(masks, candidates, options.view, horizon, depth_of, floor_row=boundary)
+    return graph, candidates
+
+
+def _bottom_up(held_by: dict[str, list[str]], ids: list[str]) -> list[str]:
+    """Objects ordered so that every object comes after the objects that hold it."""
+    out: list[str] = []
+    seen: set[str] = set()
+
+    def visit(oid: str, path: set[str]) -> None:
+        if oid in seen or oid in path:
+            return
+        path.add(oid)
+        for b in held_by.get(oid, []):
+            if b in held_by:
+                visit(b, path)
+        seen.add(oid)
+        out.append(oid)
+
+    for oid in ids:
+        visit(oid, set())
+    return out
+
+
+def _ground_rows(objs, graph, order: list[str]) -> dict[str, float]:
+    """Row where each object meets the ground plane: its own base, or (held by objects) where
+    what holds it does; objects on one surface share the lowest base row among them."""
+    by_id = {o["id"]: o for o in objs}
+    row: dict[str, float] = {}
+    by_surface: dict[str, list[str]] = {}
+    for oid in order:
+        holders = [b for b in graph.held_by[oid] if b in by_id]
+        row[oid] = max(row[b] for b in holders) if holders else float(by_id[oid]["contact"])
+        for s in graph.held_by[oid]:
+            if s not in by_id:
+                by_surface.setdefault(s, []).append(oid)
+    for members in by_surface.values():
+        r = max(row[m] for m in members)
+        for m in members:
+            row[m] = r
+    return row
+
+
+def _shared_depths(objs, graph, order: list[str]) -> None:
+    """Objects held by objects take the mean depth of what holds them; objects on one
+    surface share one depth (the median), not each its own bottom-row noise."""
+    by_id = {o["id"]: o for o in objs}
+    by_surface: dict[str, list[str]] = {}
+    for oid in order:
+        for s in graph.held_by[oid]:
+            if s not in by_id:
+                by_surface.setdefault(s, []).append(oid)
+    for members in by_surface.values():
+        if len(members) > 1:
+            d = float(np.median([by_id[m]["depth"] for m in members]))
+            for m in members:
+                by_id[m]["depth"] = d
+                by_id[m]["depth_source"] = by_id[m]["depth_source"] + "+surface"
+    for oid in order:
+        holders = [b for b in graph.held_by[oid] if b in by_id]
+        if holders:
+            by_id[oid]["depth"] = float(np.mean([by_id[b]["depth"] for b in holders]))
+            by_id[oid]["depth_source"] = "held_by:" + ",".join(holders)
+
+
 def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = None, progress: Progress = None) -> Scene:
     """Segment, estimate depth, layers, supports, inpaint and intrinsics; write the run folder.
 
@@ -99,8 +207,7 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     from .scale import camera_height_from_sizes
     from .segment import propose_objects, segment_box, segment_point
     from .sheet import scene_sheet
-    from .stacking import rests_on
-    from .supports import ObjectFootprint, estimate_supports
+    from .supports import finish_surfaces, wall_surfaces
 
     options = options or AnalyzeOptions()
     options.validate()
@@ -119,6 +226,7 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     if len(options.objects) > 256:
         raise UserError(f"{len(options.objects)} objects given; at most 256")
     user_depth = load_depth_file(options.depth_file, (h, w)) if options.depth_file else None
+    surface_masks = _surface_masks(options, (h, w))
     depth_model = None
     if options.depth_model:
         depth_model = depth_mod.DepthModel(options.depth_model, normalize=options.depth_normalize,
@@ -206,44 +314,48 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
         if est is None:
             est = prior_horizon(h, [float(c) for c in contacts])
         horizon, horizon_source = est.row, est.source
-    by_id = {o["id"]: o for o in objs}
-    stacked = rests_on({o["id"]: o["mask"] for o in objs})
+    # -- surfaces and the support graph -----------------------------------------------------
+    has_measured = user_depth is not None or depth_model is not None
+    graph, candidates = _support_graph(rgb, objs, union, options, horizon, has_measured, depth_map, surface_masks)
+    n_held = sum(1 for v in graph.held_by.values() if v)
+    timer.done("supports", 0.45, f"{n_held} held, {len(graph.surfaces)} surface(s)")
     cam_h = options.camera_height_m if options.camera_height_m is not None else 1.0
     cam_h_source = "given" if options.camera_height_m is not None else "default"
+    by_id = {o["id"]: o for o in objs}
+    order = _bottom_up(graph.held_by, list(by_id))
     if depth_map is None:
         if options.view == "top":
             depth_map = np.full((h, w), cam_h, np.float32)
             for o in objs:
                 o["depth"], o["depth_source"] = 0.97 * cam_h, "contact"
         else:
-            # a stacked object stands where its support touches the ground
-            ground_row = {o["id"]: by_id[stacked.get(o["id"], o["id"])]["contact"] for o in objs}
-            for o in objs:
-                o["depth"] = depth_mod.ground_depth_at(ground_row[o["id"]], focal, horizon, cam_h, options.z_max)
-                o["depth_source"] = "contact"
+            ground_row = _ground_rows(objs, graph, order)
+
+            def ground_depths() -> None:
+                for o in objs:
+                    o["depth"] = depth_mod.ground_depth_at(ground_row[o["id"]], focal, horizon, cam_h, options.z_max)
+                    o["depth_source"] = "contact"
+
+            ground_depths()
             if options.camera_height_m is None:  # the scale from objects of a standard size
-                est = camera_height_from_sizes([(o["label"], o["box"][3] - o["box"][1], o["depth"]) for o in objs],
-                                               focal, cam_h)
-                if est is not None:
-                    cam_h, cam_h_source = est[0], f"size_prior:{est[1]}"
-                    for o in objs:
-                        o["depth"] = depth_mod.ground_depth_at(ground_row[o["id"]], focal, horizon, cam_h, options.z_max)
+                sized = camera_height_from_sizes([(o["label"], o["box"][3] - o["box"][1], o["depth"]) for o in objs],
+                                                 focal, cam_h)
+                if sized is not None:
+                    cam_h, cam_h_source = sized[0], f"size_prior:{sized[1]}"
+                    ground_depths()
             depth_map = depth_mod.ground_plane_depth(h, w, focal, horizon, cam_h, options.z_max)
     else:
         for o in objs:
             o["depth"], o["depth_source"] = _object_depth(depth_map, o["mask"], o["contact"], o["box"][0], o["box"][2])
-    # An object standing on another takes its support's depth (and so its layer).
-    for top, base in stacked.items():
-        by_id[top]["rests_on"] = base
-        by_id[top]["depth"], by_id[top]["depth_source"] = by_id[base]["depth"], f"rests_on:{base}"
+    _shared_depths(objs, graph, order)
     if depth_source == "ground_plane":
         depth_map = depth_mod.paint_objects(depth_map, [o["mask"] for o in objs], [o["depth"] for o in objs])
     for o in objs:
         o["depth"] = max(float(o["depth"]), 1e-6)
     timer.done("depth", 0.5, f"{depth_source}, horizon {horizon:.0f} ({horizon_source})")
 
-    # -- layers and supports ---------------------------------------------------------------
-    layers = assign_layers([(o["id"], o["depth"]) for o in objs])
+    # -- layers (contact groups kept together) and the surfaces they use ---------------------
+    layers = assign_layers_grouped({o["id"]: o["depth"] for o in objs}, graph.groups)
     layer_by_id = {oid: l.index for l in layers for oid in l.object_ids}
     for o in objs:
         o["layer"] = layer_by_id[o["id"]]
@@ -251,12 +363,15 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     if options.supports is not None:
         supports = list(options.supports)
     else:
-        fps = [ObjectFootprint(o["id"], o["box"][0], o["box"][2], float(o["contact"]), o["layer"]) for o in objs
-               if "rests_on" not in o]  # a stacked object stands on its support, not on a line
         measured = depth_map if depth_source != "ground_plane" else None
-        supports = estimate_supports(rgb, fps, options.view, segments=segments, depth=measured, exclude=union,
-                                     layers=layers)
-    timer.done("supports", 0.56, f"{len(supports)} support(s)")
+        walls = wall_surfaces(measured, union, layers) if measured is not None and options.view == "side" else []
+        kept = {x.id for x in graph.surfaces}
+        named = [c for c in candidates if c.source in ("user", "planner") and c.id not in kept]  # always kept
+        supports = finish_surfaces(graph.surfaces + named, graph.held_by, graph.on_floor,
+                                   {o["id"]: float(o["contact"]) for o in objs}, {o["id"]: o["box"] for o in objs},
+                                   layer_by_id, {o["id"]: o["depth"] for o in objs}, {o["id"]: o["mask"] for o in objs},
+                                   (h, w), options.view, walls)
+    timer.done("supports", 0.56, f"{len(supports)} surface(s)")
 
     # -- background, intrinsics ------------------------------------------------------------
     hole = dilate_hole(union) if union.any() else union
@@ -277,7 +392,7 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
         scene_objects.append(SceneObject(
             id=o["id"], label=o["label"][:200], box=Box(x0=x0, y0=y0, x1=x1, y1=y1), mask=f"masks/{o['id']}.png",
             area_px=o["area"], centroid=Vec2(x=o["centroid"][0], y=o["centroid"][1]), depth=o["depth"],
-            depth_source=o["depth_source"], contact_row=float(o["contact"]), held_by=[o["rests_on"]] if o.get("rests_on") else [],
+            depth_source=o["depth_source"], contact_row=float(o["contact"]), held_by=graph.held_by.get(o["id"], []),
             layer=o["layer"], movable=o["movable"],
             material=guess_material(o["label"]), color=o["colour"], shape=o["shape"],
             source=ObjectSource.proposed if o["how"] == "proposal" else ObjectSource.segmented,
@@ -289,15 +404,23 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
         camera=Camera(focal_px=focal, focal_source=focal_source, fov_deg=fov, horizon_row=float(horizon),
                       horizon_source=horizon_source, height_m=cam_h, height_source=cam_h_source),
         depth_units=units, depth_source=depth_source, objects=scene_objects, surfaces=supports, layers=layers,
+        contact_groups=graph.groups, touching=[list(p) for p in graph.touching],
         light=light, files=SceneFiles(sheet="scene_sheet.png" if options.sheet else None),
     )
     masks = {o["id"]: o["mask"] for o in objs}
+    if options.settle and scene.objects:
+        from .settle import settle_scene
+
+        scene.settle = settle_scene(scene, masks)
+        timer.done("settle", 0.83, "at rest" if scene.settle.passed else "still moving after repairs")
     sheet = scene_sheet(rgb, scene, masks, depth_map, background) if options.sheet else None
     timer.done("sheet", 0.85)
 
     # -- write (scene.json last) -----------------------------------------------------------
     pngs = {"image.png": rgb, "background.png": background, "albedo.png": albedo}
     pngs.update({f"masks/{oid}.png": m.astype(np.uint8) * 255 for oid, m in masks.items()})
+    for i, m in surface_masks.items():
+        pngs[f"masks/surface_{options.surfaces[i].source}_{i + 1}.png"] = m.astype(np.uint8) * 255
     if sheet is not None:
         pngs["scene_sheet.png"] = sheet
     # PNG encoding releases the GIL: encode in parallel, then write (each write is atomic).

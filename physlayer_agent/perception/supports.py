@@ -1,119 +1,152 @@
-"""Static support geometry for physics: ground lines, table/shelf edges, walls, the frame.
+"""Surfaces for a scene: candidates from every source, the floor, walls; per-layer support.
 
-Side view: every object rests on something at its contact row (its lowest mask row). A
-long, nearly horizontal image edge right at that row that runs well beyond the object is a
-table top or shelf edge (a ``table`` support spanning that edge); otherwise the object
-stands on the floor, and each layer gets a ``ground`` line at the lowest contact row of its
-floor-standing objects. The image borders are ``frame`` walls (left, right) and a frame
-floor, so nothing leaves the picture sideways by accident. Top view: only the frame.
+:func:`surface_candidates` lists the horizontal surfaces that may hold objects, most trusted
+first (user, planner, detected edges); :mod:`.support_graph` decides which really hold
+which object. :func:`finish_surfaces` then gives each used surface the layers of the objects
+it holds (and only those: a shelf line must not catch a ball dropped in front of the shelf),
+adds the floor under objects that stand on the floor plane (at their base row, in their
+layer), the guessed floor at the image bottom, walls at depth jumps and the frame.
+
+No line is ever invented at an object's base when nothing is there: an object with nothing
+under it is airborne.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ..schema.common import Segment, Vec2
-from ..schema.scene import Support, SupportKind
+from ..schema.scene import Layer, SupportKind, Surface, SurfaceSource
 
-__all__ = ["ObjectFootprint", "estimate_supports", "horizontal_edges", "depth_walls"]
-
-
-@dataclass
-class ObjectFootprint:
-    id: str
-    x0: float
-    x1: float
-    contact_row: float
-    layer: int
+__all__ = ["surface_candidates", "floor_boundary", "finish_surfaces", "wall_surfaces", "depth_walls"]
 
 
-def horizontal_edges(rgb: np.ndarray, segments: np.ndarray | None = None, max_slope_deg: float = 4.0) -> np.ndarray:
-    """Nearly horizontal line segments (N x 4: x0, y0, x1, y1 in image px), long ones first."""
-    from .lines import line_segments
-
-    seg = (line_segments(rgb) if segments is None else segments).copy()
-    if len(seg) == 0:
-        return np.zeros((0, 4))
-    d = seg[:, 2:] - seg[:, :2]
-    ang = np.degrees(np.arctan2(np.abs(d[:, 1]), np.abs(d[:, 0]) + 1e-9))
-    seg = seg[ang < max_slope_deg]
-    # Left-to-right endpoints.
-    flip = seg[:, 0] > seg[:, 2]
-    seg[flip] = seg[flip][:, [2, 3, 0, 1]]
-    length = seg[:, 2] - seg[:, 0]
-    return seg[np.argsort(-length)]
-
-
-def _seg(x0, y0, x1, y1, r=1.0) -> Segment:
+def _seg(x0, y0, x1, y1, r=2.0) -> Segment:
     return Segment(a=Vec2(x=float(x0), y=float(y0)), b=Vec2(x=float(x1), y=float(y1)), radius=r)
 
 
-def estimate_supports(rgb: np.ndarray, footprints: list[ObjectFootprint], view: str = "side",
-                      segments: np.ndarray | None = None, depth: np.ndarray | None = None,
-                      exclude: np.ndarray | None = None, layers=None) -> list[Support]:
-    """Frame walls always; side view: a table edge or a per-layer ground line per object,
-    and walls at depth discontinuities of a measured ``depth`` (objects' ``exclude`` mask).
+def surface_candidates(lines: np.ndarray, union: np.ndarray, given: list[Surface]) -> list[Surface]:
+    """Given surfaces first, then detected edges: at least 6% of the width long, not at the
+    image bottom, not running inside objects (an object's own outline edge)."""
+    from .surfaces import level_segment
 
-    ``segments``: precomputed :func:`~.lines.line_segments` of ``rgb`` (detected if None).
-    ``layers``: the scene's layers, to say which layers a wall bounds.
-    """
-    h, w = rgb.shape[:2]
-    out: list[Support] = [
-        Support(id="frame_left", kind=SupportKind.frame, segment=_seg(0, 0, 0, h), source="frame", friction=0.5),
-        Support(id="frame_right", kind=SupportKind.frame, segment=_seg(w, 0, w, h), source="frame", friction=0.5),
-    ]
-    if view == "top":
-        out += [
-            Support(id="frame_top", kind=SupportKind.frame, segment=_seg(0, 0, w, 0), source="frame", friction=0.5),
-            Support(id="frame_bottom", kind=SupportKind.frame, segment=_seg(0, h, w, h), source="frame", friction=0.5),
-        ]
-        return out
-    out.append(Support(id="frame_floor", kind=SupportKind.frame, segment=_seg(0, h, w, h), source="frame"))
-    edges = horizontal_edges(rgb, segments) if footprints else np.zeros((0, 4))
-    tol = max(4.0, 0.02 * h)
-    tables: list[dict] = []
-    ground: dict[int, list[ObjectFootprint]] = {}
-    for fp in footprints:
-        width = max(1.0, fp.x1 - fp.x0)
-        cx = (fp.x0 + fp.x1) / 2
-        found = None
-        for x0, y0, x1, y1 in edges:
-            if x1 - x0 < 1.3 * width or not (x0 <= cx <= x1):
-                continue
-            y_at = y0 + (y1 - y0) * (cx - x0) / max(x1 - x0, 1e-9)
-            # The edge must be at the contact row and not the image bottom (that is the frame).
-            if abs(y_at - fp.contact_row) <= tol and y_at < h - tol:
-                found = (x0, y0, x1, y1)
-                break
-        if found is None:
-            ground.setdefault(fp.layer, []).append(fp)
+    h, w = union.shape
+    out = list(given)
+    tol = max(3.0, 0.012 * h)
+    for i, (x0, y0, x1, y1) in enumerate(lines):
+        if x1 - x0 < 0.06 * w or max(y0, y1) >= h - tol:
             continue
-        for t in tables:  # objects on the same edge share one table support
-            if abs(t["seg"][1] - found[1]) < tol and abs(t["seg"][0] - found[0]) < tol:
-                t["layers"].add(fp.layer)
-                break
-        else:
-            tables.append({"seg": found, "layers": {fp.layer}})
-    for i, t in enumerate(tables):
-        x0, y0, x1, y1 = t["seg"]
-        out.append(Support(id=f"table_{i + 1}" if len(tables) > 1 else "table", kind=SupportKind.table,
-                           segment=_seg(x0, y0, x1, y1, 2.0), layers=sorted(t["layers"]), friction=0.5, elasticity=0.2))
-    if depth is not None:
-        from ..layering import layer_of
+        xs = np.linspace(x0, x1 - 1, 24).astype(int).clip(0, w - 1)
+        ys = np.linspace(y0, y1, 24).round().astype(int)
+        below = union[(ys + 2).clip(0, h - 1), xs] & union[(ys - 2).clip(0, h - 1), xs]
+        if below.mean() > 0.5:
+            continue
+        kind = SupportKind.table if (x0 <= 0.02 * w and x1 >= 0.98 * w) else SupportKind.shelf
+        out.append(Surface(id=f"edge_{i + 1}", kind=kind, segment=_seg(*level_segment(x0, y0, x1, y1)),
+                           source=SurfaceSource.detected, friction=0.5, elasticity=0.2))
+    return out
 
-        for i, (x, y0, y1, near, _far) in enumerate(depth_walls(depth, exclude)):
-            # A wall stops whatever is at or behind its near face.
-            bounded = sorted({l.index for l in layers if l.depth_max > near}) if layers else []
-            out.append(Support(id=f"wall_{i + 1}", kind=SupportKind.wall, segment=_seg(x, y0, x, y1, 2.0),
-                               layers=bounded or ([layer_of(near, layers)] if layers else []), friction=0.5,
-                               elasticity=0.3))
-    for layer in sorted(ground):
-        y = max(fp.contact_row for fp in ground[layer]) + 1.0
-        y = min(y, float(h))
-        out.append(Support(id=f"ground_{layer}", kind=SupportKind.ground, segment=_seg(0, y, w, y, 2.0), layers=[layer],
-                           friction=0.7, elasticity=0.2))
+
+def floor_boundary(candidates: list[Surface], used: set[str], horizon: float, width: int) -> float | None:
+    """The floor/wall boundary: the lowest detected edge spanning half the picture below the
+    horizon that holds nothing itself (below it, objects stand on the floor)."""
+    rows = [(s.segment.a.y + s.segment.b.y) / 2 for s in candidates
+            if s.source == "detected" and s.id not in used and abs(s.segment.b.x - s.segment.a.x) >= 0.5 * width
+            and (s.segment.a.y + s.segment.b.y) / 2 > horizon]
+    return max(rows) if rows else None
+
+
+def _clear_span(y: float, start: int, blockers: list[np.ndarray], w: int) -> tuple[float, float]:
+    """The widest run of columns around ``start`` (under the object's lowest point) where no
+    other object of the layer occupies the line's row: a floor line must not run through a
+    neighbour standing lower, nor through one the object overlaps in the photo."""
+    row = int(round(y))
+    busy = np.zeros(w, bool)
+    for m in blockers:
+        if 0 <= row - 1 < m.shape[0]:
+            busy |= m[max(0, row - 3):row].any(axis=0)
+    lo = hi = min(max(start, 0), w - 1)
+    while lo > 0 and not busy[lo - 1]:
+        lo -= 1
+    while hi < w and not busy[hi]:
+        hi += 1
+    gap = 4  # keep the line's rounded end clear of the neighbour's side
+    return float(lo + gap if lo > 0 else lo), float(hi - gap if hi < w else hi)
+
+
+def _floor_lines(on_floor: dict[str, str], bottoms: dict[str, float], boxes: dict[str, tuple], layer: dict[str, int],
+                 masks: dict[str, np.ndarray], w: int, tol: float) -> tuple[list[Surface], dict[str, str]]:
+    """The floor plane under floor-standing objects: per layer, one line per base row
+    (objects within ``tol`` share one), as wide as it can be without crossing another object
+    of that layer."""
+    out: list[Surface] = []
+    holder: dict[str, str] = {}
+    by_layer: dict[int, list[str]] = {}
+    for oid in on_floor:
+        by_layer.setdefault(layer[oid], []).append(oid)
+    for lay, ids in sorted(by_layer.items()):
+        rows: list[list[str]] = []
+        for oid in sorted(ids, key=lambda i: bottoms[i]):
+            if rows and bottoms[oid] - bottoms[rows[-1][-1]] <= tol:
+                rows[-1].append(oid)
+            else:
+                rows.append([oid])
+        for k, r in enumerate(rows):
+            y = max(bottoms[i] for i in r) + 1.0
+            others = [masks[o] for o in masks if layer.get(o) == lay and o not in r]
+            low = max(r, key=lambda i: bottoms[i])
+            base = np.flatnonzero(masks[low][int(bottoms[low])])
+            start = int(base.mean()) if base.size else int((boxes[low][0] + boxes[low][2]) / 2)
+            lo, hi = _clear_span(y, start, others, w)
+            sid = f"floor_L{lay}" + (f"_{k + 1}" if len(rows) > 1 else "")
+            guessed = all(on_floor[i] == "guessed" for i in r)
+            out.append(Surface(id=sid, kind=SupportKind.floor, label="floor plane", segment=_seg(lo, y, hi, y),
+                               source=SurfaceSource.guessed if guessed else SurfaceSource.detected, layers=[lay],
+                               friction=0.7, elasticity=0.2))
+            holder.update({i: sid for i in r})
+    return out, holder
+
+
+def finish_surfaces(used: list[Surface], held_by: dict[str, list[str]], on_floor: dict[str, str],
+                    bottoms: dict[str, float], boxes: dict[str, tuple], layer: dict[str, int], depth: dict[str, float],
+                    masks: dict[str, np.ndarray], shape: tuple[int, int], view: str,
+                    walls: list[Surface]) -> list[Surface]:
+    """The scene's surfaces: the frame, the used ones with the layers they hold, the floor."""
+    from .surfaces import frame_surfaces, guessed_floor
+
+    h, w = shape
+    out = frame_surfaces(w, h, view)
+    if view == "top":
+        return out
+    tol = max(3.0, 0.012 * h)
+    for s in used:
+        on = [oid for oid, hb in held_by.items() if s.id in hb]
+        layers = sorted({layer[o] for o in on}) if on else list(s.layers)
+        d = float(np.median([depth[o] for o in on])) if on else s.depth
+        out.append(s.model_copy(update={"layers": layers, "depth": d}))
+    plane = {oid: src for oid, src in on_floor.items() if bottoms[oid] < h - 1 - tol}
+    lines, holder = _floor_lines(plane, bottoms, boxes, layer, masks, w, tol)
+    out += lines
+    for oid, sid in holder.items():
+        held_by[oid] = [sid]
+    out.append(guessed_floor(w, h))
+    for oid in on_floor:
+        if oid not in holder:
+            held_by[oid] = ["floor"]
+    return out + walls
+
+
+def wall_surfaces(depth: np.ndarray, exclude: np.ndarray, layers: list[Layer]) -> list[Surface]:
+    """Walls at vertical depth jumps of a measured depth map."""
+    from ..layering import layer_of
+
+    out = []
+    for i, (x, y0, y1, near, _far) in enumerate(depth_walls(depth, exclude)):
+        # A wall stops whatever is at or behind its near face.
+        bounded = sorted({l.index for l in layers if l.depth_max > near}) if layers else []
+        out.append(Surface(id=f"wall_{i + 1}", kind=SupportKind.wall, segment=_seg(x, y0, x, y1, 2.0),
+                           layers=bounded or ([layer_of(near, layers)] if layers else []), friction=0.5,
+                           elasticity=0.3, source=SurfaceSource.detected, depth=max(near, 1e-6)))
     return out
 
 

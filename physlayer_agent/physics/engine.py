@@ -49,6 +49,7 @@ class Diagnostics:
     last_input_s: float = -1.0
     input_speed: dict[str, float] = field(default_factory=dict)  # m/s the inputs can explain
     touched: set = field(default_factory=set)
+    released: list[tuple[str, int]] = field(default_factory=list)  # held bodies let go: (id, step)
 
 
 def sample_steps(steps: int, frames: int | None) -> list[int]:
@@ -117,6 +118,7 @@ def run_world(setup: Setup, progress=None) -> tuple[Trajectory, Diagnostics]:
         raw.append((step, [_state(world, sb, slide, v0) for sb in order]))
 
     record(0)
+    start = {sb.spec.id: world.com(sb) for sb in order}
     prev_speed: dict[str, float] = {}
     friction: dict[str, float] = {}  # depth friction deceleration (m/s^2) from last step's contacts
     report_every = max(1, sim.steps // 20)
@@ -143,6 +145,8 @@ def run_world(setup: Setup, progress=None) -> tuple[Trajectory, Diagnostics]:
                 az = fz.get(sb.spec.id, 0.0) / sb.spec.mass if fz else 0.0
                 sb.depth.step(az, h, friction.get(sb.spec.id, 0.0) if az == 0.0 else 0.0)
             world.space.step(h)
+        if world.held:
+            diag.released.extend((oid, step) for oid in world.release_held(start))
         probe = step % PENETRATION_EVERY == 0 or step == sim.steps
         for sb in dynamic:
             if not sb.alive:

@@ -56,6 +56,8 @@ class BodySpec:
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m/s
     omega: float = 0.0
     contact0: float = 0.0  # lowest row at t0 (horizon slide reference)
+    held: bool = False  # held still (the t=0 settle) until touched or what holds it changes
+    held_by: tuple[str, ...] = ()
 
 
 @dataclass
@@ -147,6 +149,16 @@ def _default_mass(mat, area_px: float, z: float, scene: Scene) -> float:
     return clamp_mass(mat.density * 0.5 * area_m2**1.5)
 
 
+def _acted_on(plan: AnimationPlan) -> set[str]:
+    """Objects the plan sets in motion (an action, or an initial velocity or spin)."""
+    out = {a.object_id for a in plan.control.actions} if plan.control else set()
+    for po in plan.objects:
+        v = po.initial_velocity
+        if v.x or v.y or v.z or po.angular_velocity:
+            out.add(po.object_id)
+    return out
+
+
 def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Mapping[str, np.ndarray],
             sprites: Mapping[str, Any] | None = None, run_path: str | Path | None = None) -> Setup:
     """Validate the inputs and derive every body, the units and the tasks' facts."""
@@ -159,6 +171,7 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
     H, W = scene.image.height, scene.image.width
     removed = list(plan.remove.object_ids) if plan.remove else []
     full = {o.id: _mask(masks, o.id, (H, W)) for o in scene.objects}
+    acted = _acted_on(plan)
     bodies: list[BodySpec] = []
     for o in scene.objects:
         if o.id in removed:
@@ -173,7 +186,10 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
             mat = material(o.material or guess_material(o.label))
             mass, fr, el = _default_mass(mat, geo.area, o.depth, scene), mat.friction, mat.elasticity
             vel, om, static = (0.0, 0.0, 0.0), 0.0, not o.movable
-        bodies.append(BodySpec(o.id, "scene", geo, o.depth, o.layer, mass, fr, el, static, vel, om, geo.bottom))
+        # A plan that acts on a held object, or removes what holds it, lets it go at once.
+        held = o.held_static and not static and o.id not in acted and not set(o.held_by) & set(removed)
+        bodies.append(BodySpec(o.id, "scene", geo, o.depth, o.layer, mass, fr, el, static, vel, om, geo.bottom,
+                               held=held, held_by=tuple(o.held_by)))
 
     setup_inserted = None
     under = sprite = origin = None

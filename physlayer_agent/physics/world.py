@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..schema.trajectory import CollisionEvent
 from .depth import DepthState
@@ -46,7 +47,7 @@ def settle_limit(geo: Geometry) -> float:
 @dataclass
 class SimBody:
     spec: BodySpec
-    body: object  # pymunk.Body
+    body: Any  # pymunk.Body
     shapes: list
     geometry: Geometry  # at scale 1, image coordinates of t0
     depth: DepthState
@@ -79,6 +80,7 @@ class World:
         self.space.gravity = (0.0, setup.gravity_px_s2)
         self.owner: dict = {}  # shape -> id (object or support)
         self.static_ids: set[str] = set()
+        self.held: set[str] = set()  # held still by the t=0 settle, not yet let go
         self.bodies: dict[str, SimBody] = {}
         self.ghost: set = set()  # frozenset({shape, shape}) ignored until they separate
         self.offset: dict[str, float] = {}  # id -> px a body was lifted at t0 (added back on output)
@@ -101,7 +103,11 @@ class World:
                 # The picture's border closes the world only when the plan asks for it
                 # (simulation.bounds), and then as the thick walls below, which nothing tunnels.
                 continue
-            seg = pymunk.Segment(sb, (s.segment.a.x, s.segment.a.y), (s.segment.b.x, s.segment.b.y), max(s.segment.radius, 0.5))
+            r = max(s.segment.radius, 0.5)
+            # A floor's segment is its top face: the thickness goes below it, so what stands
+            # on the row above it does not start inside it.
+            dy = r if s.kind == "floor" else 0.0
+            seg = pymunk.Segment(sb, (s.segment.a.x, s.segment.a.y + dy), (s.segment.b.x, s.segment.b.y + dy), r)
             seg.friction, seg.elasticity = s.friction, s.elasticity
             seg.filter = support_filter(s.layers)
             self.owner[seg] = s.id
@@ -155,6 +161,11 @@ class World:
         sb = SimBody(spec, body, [], spec.geometry, DepthState(spec.z0, 0.0, self.setup.units_per_m), spec.layer, (0.0, 0.0))
         sb.shapes = self._make_shapes(sb, spec.geometry)
         self.space.add(body, *sb.shapes)
+        if spec.held:
+            # Kinematic with zero velocity: it holds still and others collide with it; the
+            # loop makes it dynamic (mass from its pieces) once it is touched or let go.
+            body.body_type = pymunk.Body.KINEMATIC
+            self.held.add(spec.id)
         if spec.static:
             xs = spec.geometry.centroid
             sb.origin = (float(xs[0]), float(xs[1]))
@@ -172,7 +183,7 @@ class World:
         so free fall and projectiles follow 1/2 a t^2 at every sub-step."""
         g = self.setup.gravity_px_s2
         for sb in self.bodies.values():
-            if sb.spec.static:
+            if sb.spec.static or sb.spec.id in self.held:
                 continue
             vx, vy, vz = sb.spec.velocity
             fx, fy, fz = schedule.force_at_start(sb.spec.id)
@@ -279,6 +290,36 @@ class World:
         sb.body.each_arbiter(visit)
         return out[0]
 
+    def release_held(self, start: dict[str, tuple[float, float]], speed_px_s: float = 20.0) -> list[str]:
+        """Let go of held bodies that a moving body touches or whose support moved or went.
+
+        ``start``: t0 centre of each body, to tell that a support has moved (over 2 px: less is
+        the settling of a resting stack, not a change)."""
+        out = []
+        for oid in list(self.held):
+            sb = self.bodies[oid]
+            hit = [False]
+
+            def visit(arb, me=sb.body, flag=hit) -> None:
+                other = arb.shapes[1].body if arb.shapes[0].body is me else arb.shapes[0].body
+                if other.body_type == other.DYNAMIC and other.velocity.length > speed_px_s:
+                    flag[0] = True
+
+            sb.body.each_arbiter(visit)
+            gone = any(h in self.bodies and (not self.bodies[h].alive or _moved(self.com(self.bodies[h]), start.get(h)))
+                       for h in sb.spec.held_by)
+            if hit[0] or gone or any(h not in self.bodies and h in self.setup.removed for h in sb.spec.held_by):
+                self.release(sb)
+                out.append(oid)
+        return out
+
+    def release(self, sb: SimBody) -> None:
+        import pymunk
+
+        self.held.discard(sb.spec.id)
+        sb.body.body_type = pymunk.Body.DYNAMIC
+        sb.moment0 = float(sb.body.moment)
+
     # -- changes -----------------------------------------------------------------------
     def translate(self, sb: SimBody, dx: float, dy: float) -> None:
         p = sb.body.position
@@ -382,6 +423,10 @@ class World:
     def new_step(self, index: int) -> None:
         self.step_index = index
         self._event_pairs_this_step.clear()
+
+
+def _moved(now: tuple[float, float], then: tuple[float, float] | None, px: float = 2.0) -> bool:
+    return then is not None and math.hypot(now[0] - then[0], now[1] - then[1]) > px
 
 
 def _vec2(p):

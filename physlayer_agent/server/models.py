@@ -81,6 +81,15 @@ class LayerSummary(_Out):
     object_ids: list[str]
 
 
+class SurfaceHint(BaseModel):
+    """A surface the assistant sees (a shelf, a table top, the floor, a wall): its box; the
+    top edge is where things stand, the x-range its real extent."""
+
+    model_config = ConfigDict(extra="forbid")
+    label: str = Field(min_length=1, max_length=200, description="What it is: 'shelf', 'table', 'floor', 'wall'...")
+    box: Box = Field(description="Box in image px; its top edge is the surface (a wall: its side facing the middle).")
+
+
 class SceneSummary(_Out):
     run_id: str
     width: int
@@ -92,7 +101,8 @@ class SceneSummary(_Out):
     focal_px: float
     objects: list[ObjectSummary]
     layers: list[LayerSummary]
-    supports: list[str] = Field(description="Support ids and kinds, e.g. 'ground (ground)'.")
+    supports: list[str] = Field(description="Surface ids, kinds and sources, e.g. 'shelf_1 (shelf, user)'.")
+    settle: str | None = Field(default=None, description="The t=0 settle: at rest, or what was repaired.")
     resources: dict[str, str] = Field(description="Artifact name -> physlayer:// URI to read.")
     next: str = Field(description="What to call next.")
 

@@ -34,6 +34,7 @@ from .models import (
     SceneSummary,
     SchemaResult,
     SimulationSummary,
+    SurfaceHint,
     TrackSummary,
     ValidationResult,
 )
@@ -48,6 +49,9 @@ RunId = Annotated[str, Field(min_length=1, max_length=64, description="A run id 
 ImagePath = Annotated[str | None, Field(default=None, max_length=4096, description="Path of a photo under the server's roots (relative paths resolve against the first root).")]
 ImageB64 = Annotated[str | None, Field(default=None, description="The photo's file bytes in base64 (or a data: URL), instead of a path.")]
 Hints = Annotated[list[ObjectHint] | None, Field(default=None, max_length=64, description="Objects you can see: label plus a box or a point, image px (x right, y down).")]
+Surfaces = Annotated[list[SurfaceHint] | None, Field(
+    default=None, max_length=64,
+    description="Surfaces you can see (shelf, table, floor, wall) by box; they win over detected ones.")]
 Provider = Literal["canonical", "openai", "anthropic", "gemini", "json"]
 
 
@@ -141,7 +145,14 @@ def _scene_summary(run, scene, next_hint: str) -> SceneSummary:
     return SceneSummary(run_id=run.id, width=scene.image.width, height=scene.image.height, view=str(scene.view),
                         depth_source=scene.depth_source, depth_units=scene.depth_units, horizon_row=scene.camera.horizon_row,
                         focal_px=scene.camera.focal_px, objects=objs, layers=layers,
-                        supports=[f"{s.id} ({s.kind})" for s in scene.surfaces], resources=res, next=next_hint)
+                        supports=[f"{s.id} ({s.kind}, {s.source})" for s in scene.surfaces],
+                        settle=settle_line(scene), resources=res, next=next_hint)
+
+
+def settle_line(scene) -> str | None:
+    from ..perception.settle import settle_summary
+
+    return settle_summary(scene.settle)
 
 
 def _scene_text(s: SceneSummary) -> str:
@@ -238,7 +249,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
             return path, read_image_file(path, limits, "image")
         return None, decode_base64_image(image_base64, limits)
 
-    def analyze_options(hints, view=None, horizon_row=None, depth_file=None):
+    def analyze_options(hints, view=None, horizon_row=None, depth_file=None, surfaces=None):
         """The perception stage's options from the tool's inputs (checked against the limits)."""
         from ..perception import AnalyzeOptions
         from ..perception import ObjectHint as StageHint
@@ -258,6 +269,12 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
             kw["horizon_row"] = float(horizon_row)
         if depth_file is not None:
             kw["depth_file"] = str(depth_file)
+        if surfaces:
+            from ..perception.surfaces import SurfaceHint as StageSurface
+
+            limits.check_count("surfaces", len(surfaces), limits.max_objects)
+            kw["surfaces"] = [StageSurface(label=s.label, box=(s.box.x0, s.box.y0, s.box.x1, s.box.y1))
+                              for s in surfaces]
         return AnalyzeOptions(**kw)
 
     def apply_movable(run, scene, hints):
@@ -294,7 +311,8 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
             h.update(repr([o.model_dump() if hasattr(o, "model_dump") else o for o in p] if isinstance(p, list) else p).encode())
         return h.hexdigest()
 
-    async def do_analyze(ctx, image, image_base64, objects, view, span: Span, horizon_row=None, reuse_key=None):
+    async def do_analyze(ctx, image, image_base64, objects, view, span: Span, horizon_row=None, reuse_key=None,
+                         surfaces=None):
         """Analyze a photo into a new run. With ``reuse_key`` (animate: the whole request),
         a second round of the same request -- the sampling resolver runs again when the
         client retries -- reuses the run instead of analyzing twice."""
@@ -309,7 +327,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
                 except UserError:
                     pass
         path, img = image_input(image, image_base64)
-        options = analyze_options(objects, view, horizon_row)
+        options = analyze_options(objects, view, horizon_row, surfaces=surfaces)
         run = state.runs.new()
         try:
             src = path
@@ -352,9 +370,11 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
     async def analyze_scene(ctx: Context, image: ImagePath = None, image_base64: ImageB64 = None, objects: Hints = None,
                             view: Annotated[Literal["side", "top"] | None, Field(default=None, description="side (default): gravity down the image; top: looking down at a table.")] = None,
                             horizon_row: Annotated[float | None, Field(default=None, ge=-100000, le=100000, description="Known horizon row in image px; null = estimate.")] = None,
+                            surfaces: Surfaces = None,
                             ) -> Annotated[CallToolResult, SceneSummary]:
         await report(ctx, 0.0, "analyze: starting")
-        run, scene = await do_analyze(ctx, image, image_base64, objects, view, Span(0.0, 1.0), horizon_row)
+        run, scene = await do_analyze(ctx, image, image_base64, objects, view, Span(0.0, 1.0), horizon_row,
+                                      surfaces=surfaces)
         summary = _scene_summary(run, scene, "next: get_plan_schema, then validate_plan with a plan for this run")
         return _result(summary, [_text(_scene_text(summary)), *preview(run, scene)])
 

@@ -1,0 +1,309 @@
+"""The support graph: for each object, what holds it, from mask contact under its base.
+
+Side view: the pixels directly under an object's base (its lowest row in each column, up to
+``tol`` rows below) that belong to another object's mask or lie on a surface's top edge are
+what holds it. Several supports are allowed (a block on two blocks, a candle on books); no
+chain is collapsed (the candle is held by the books, the books by the shelf). Nothing under
+it: airborne. Box overlap is never used.
+
+A mask under the base is not a support when it is an occluder: measured depth says it is
+much nearer, or it rises beside the object's base (the base is hidden behind it), or a
+surface line runs on behind it under the object (a bottle on a shelf behind a motorcycle
+stands on the shelf). An object whose base lies inside another's outline (that outline rises
+on both sides of it) lies on that object's face and is held by it. Top view: an object lying
+inside another's outline (a cup on its saucer) is held by it.
+
+Touching pairs are outlines that share a boundary at their sides and stand at one depth; a
+contact group joins touching objects, an object and what it holds, and objects side by side
+on one surface -- a layer boundary never splits one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..schema.scene import Surface
+
+__all__ = ["SupportGraph", "support_graph", "base_profile", "contact_tolerance"]
+
+
+@dataclass
+class SupportGraph:
+    held_by: dict[str, list[str]] = field(default_factory=dict)
+    surfaces: list[Surface] = field(default_factory=list)  # the horizontal surfaces actually used (extended)
+    on_floor: dict[str, str] = field(default_factory=dict)  # object -> floor source (detected | guessed)
+    touching: list[tuple[str, str]] = field(default_factory=list)
+    groups: list[list[str]] = field(default_factory=list)
+
+
+def contact_tolerance(h: int) -> int:
+    return max(3, round(0.015 * h))
+
+
+def base_profile(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Columns of ``mask`` and the lowest object row in each."""
+    cols = np.flatnonzero(mask.any(axis=0))
+    h = mask.shape[0]
+    low = h - 1 - np.argmax(mask[::-1, cols], axis=0)
+    return cols, low
+
+
+def _labels(masks: dict[str, np.ndarray], ids: list[str]) -> np.ndarray:
+    h, w = next(iter(masks.values())).shape
+    lab = np.zeros((h, w), np.int32)
+    for i, oid in enumerate(ids):
+        lab[masks[oid] & (lab == 0)] = i + 1
+    return lab
+
+
+def _hits_below(lab: np.ndarray, cols: np.ndarray, low: np.ndarray, tol: int, n: int) -> np.ndarray:
+    """Per label, the number of base columns with that label within ``tol`` rows below."""
+    h = lab.shape[0]
+    seen = np.zeros((len(cols), n + 1), bool)
+    for k in range(1, tol + 1):
+        rows = low + k
+        ok = rows < h
+        seen[np.flatnonzero(ok), lab[rows[ok], cols[ok]]] = True
+    return seen.sum(axis=0)
+
+
+def _rises_beside(other: np.ndarray, cols: np.ndarray, low: np.ndarray, height: float) -> int:
+    """On how many sides (0-2) the other outline climbs past this base just beside it. One
+    side: it is in front of the base (an occluder); both: this object lies on its face."""
+    w = other.shape[1]
+    margin = max(3, int(0.25 * len(cols)))
+    bottom = int(low.max())
+    sides = 0
+    for lo, hi in ((max(0, cols.min() - margin), cols.min()), (cols.max() + 1, min(w, cols.max() + 1 + margin))):
+        if hi <= lo:
+            continue
+        band = other[:, lo:hi]
+        if band.any() and int(np.argmax(band.any(axis=1))) < bottom - 0.35 * height:
+            sides += 1
+    return sides
+
+
+def _surface_hits(s: Surface, cols: np.ndarray, low: np.ndarray, tol: int) -> int:
+    a, b = s.segment.a, s.segment.b
+    lo, hi = min(a.x, b.x), max(a.x, b.x)
+    inside = (cols >= lo - 1) & (cols <= hi + 1)
+    if not inside.any() or hi == lo:
+        return 0
+    y = a.y + (b.y - a.y) * (np.clip(cols[inside], lo, hi) - a.x) / (b.x - a.x)
+    d = y - (low[inside] + 1.0)  # the base's lower face is one row below its lowest pixel row
+    return int(((d >= -tol) & (d <= tol)).sum())
+
+
+def _hidden_surface(s: Surface, front: np.ndarray, cols: np.ndarray, low: np.ndarray, height: float,
+                    tol: int) -> bool:
+    """A surface edge that runs on behind the outline ``front`` under this object's base:
+    the edge passes near the base, continues well beyond ``front`` (so it is not
+    ``front``'s own top edge) and, under the base, its row is covered by ``front``."""
+    a, b = s.segment.a, s.segment.b
+    lo, hi = min(a.x, b.x), max(a.x, b.x)
+    y = (a.y + b.y) / 2
+    bottom = float(low.max())
+    if not (bottom - tol <= y <= bottom + 0.6 * height):
+        return False
+    width = float(cols.max() - cols.min() + 1)
+    if hi < cols.min() - max(8.0, 0.5 * width) or lo > cols.max() + max(8.0, 0.5 * width):
+        return False
+    fcols = np.flatnonzero(front.any(axis=0))
+    if not (lo < fcols.min() - 0.5 * width or hi > fcols.max() + 0.5 * width):
+        return False
+    row = int(round(min(max(y, 0.0), front.shape[0] - 1)))
+    return bool(front[row, cols].mean() > 0.5)
+
+
+def _extend(s: Surface, x0: float, x1: float) -> Surface:
+    a, b = s.segment.a, s.segment.b
+    if min(a.x, b.x) <= x0 and max(a.x, b.x) >= x1:
+        return s
+    lo, hi = min(a.x, b.x, x0), max(a.x, b.x, x1)
+    y = (a.y + b.y) / 2
+    seg = s.segment.model_copy(update={"a": a.model_copy(update={"x": lo, "y": y}),
+                                       "b": b.model_copy(update={"x": hi, "y": y})})
+    return s.model_copy(update={"segment": seg})
+
+
+class _UnionFind:
+    def __init__(self, ids: list[str]):
+        self.p = {i: i for i in ids}
+
+    def find(self, a: str) -> str:
+        while self.p[a] != a:
+            self.p[a] = self.p[self.p[a]]
+            a = self.p[a]
+        return a
+
+    def union(self, a: str, b: str) -> None:
+        self.p[self.find(a)] = self.find(b)
+
+    def groups(self, ids: list[str]) -> list[list[str]]:
+        out: dict[str, list[str]] = {}
+        for i in ids:
+            out.setdefault(self.find(i), []).append(i)
+        return [g for g in out.values() if len(g) > 1]
+
+
+def _top_view(masks: dict[str, np.ndarray], ids: list[str], tol: int) -> dict[str, list[str]]:
+    """Top view: A lies on B when most of A's outline ring belongs to B (and B is larger)."""
+    import cv2
+
+    held: dict[str, list[str]] = {i: [] for i in ids}
+    k = np.ones((2 * tol + 1, 2 * tol + 1), np.uint8)
+    area = {i: int(masks[i].sum()) for i in ids}
+    for a in ids:
+        ring = cv2.dilate(masks[a].astype(np.uint8), k).astype(bool) & ~masks[a]
+        n = int(ring.sum())
+        if n == 0:
+            continue
+        for b in ids:
+            if b != a and area[b] > area[a] and (ring & masks[b]).sum() >= 0.4 * n:
+                held[a].append(b)
+    return held
+
+
+def _touching(masks: dict[str, np.ndarray], ids: list[str], bottoms: dict[str, int], held: dict[str, list[str]],
+              depth_of: dict[str, float] | None, tol: int) -> list[tuple[str, str]]:
+    """Outlines sharing a side boundary (within 2 px horizontally) at one depth."""
+    out = []
+    for i, a in enumerate(ids):
+        ma = masks[a]
+        grown = ma.copy()
+        for dx in (1, 2):
+            grown[:, dx:] |= ma[:, :-dx]
+            grown[:, :-dx] |= ma[:, dx:]
+        for b in ids[i + 1:]:
+            if b in held[a] or a in held[b]:
+                continue
+            shared = int((grown & masks[b]).sum())
+            if shared < 3:
+                continue
+            same_ground = abs(bottoms[a] - bottoms[b]) <= 2 * tol or bool(set(held[a]) & set(held[b]))
+            if depth_of is not None:
+                da, db = depth_of[a], depth_of[b]
+                same_ground = same_ground and abs(da - db) <= 0.15 * max(da, db)
+            if same_ground:
+                out.append((a, b))
+    return out
+
+
+@dataclass
+class _Ctx:
+    masks: dict[str, np.ndarray]
+    ids: list[str]
+    lab: np.ndarray
+    prof: dict[str, tuple[np.ndarray, np.ndarray]]
+    bottoms: dict[str, int]
+    heights: dict[str, float]
+    horizontal: list[Surface]
+    measured: dict[str, float] | None
+    tol: int
+    used: dict[str, Surface] = field(default_factory=dict)
+
+
+def _held_by_objects(c: _Ctx, a: str) -> list[str]:
+    """Objects under a's base that hold it, or the surface hidden behind one that hides it."""
+    cols, low = c.prof[a]
+    need = max(2, int(0.08 * len(cols)))
+    hits = _hits_below(c.lab, cols, low, c.tol, len(c.ids))
+    out: list[str] = []
+    for j, b in enumerate(c.ids):
+        if b == a or hits[j + 1] < need or c.bottoms[b] < c.bottoms[a]:
+            continue
+        nearer = c.measured is not None and c.measured[b] < 0.8 * c.measured[a]
+        if not nearer and _rises_beside(c.masks[b], cols, low, c.heights[a]) != 1:
+            out.append(b)
+            continue
+        # An occluder hides the base: what holds it is a surface running on behind it.
+        behind = next((s for s in c.horizontal if _hidden_surface(s, c.masks[b], cols, low, c.heights[a], c.tol)), None)
+        if behind is not None and behind.id not in out:
+            ext = _extend(c.used.get(behind.id, behind), float(cols.min()), float(cols.max() + 1))
+            c.used[ext.id] = ext
+            out.append(ext.id)
+    return out
+
+
+def _held_by_surface(c: _Ctx, a: str, already: list[str]) -> str | None:
+    """The most trusted surface whose top edge runs right under a's base."""
+    cols, low = c.prof[a]
+    need = max(2, int(0.08 * len(cols)))
+    for s in c.horizontal:
+        if s.id in already:
+            continue
+        if s.source == "detected" and abs(s.segment.b.x - s.segment.a.x) < 1.3 * len(cols):
+            continue  # as short as the object: its own outline, not a surface under it
+        if _surface_hits(c.used.get(s.id, s), cols, low, c.tol) >= need:
+            c.used.setdefault(s.id, s)
+            return s.id
+    return None
+
+
+def _floor_source(bottom: int, h: int, tol: int, floor_row: float | None, horizon: float | None) -> str | None:
+    """An object with nothing under it stands on the floor (detected | guessed), or None."""
+    if bottom >= h - 1 - tol:
+        return "guessed"  # at the image bottom: the guessed floor
+    if floor_row is not None:
+        return "detected" if bottom > floor_row + tol else None
+    if horizon is None or bottom > horizon:
+        return "guessed"  # below the horizon: the ground plane the depth assumes
+    return None
+
+
+def _groups(ids: list[str], g: SupportGraph, used: dict[str, Surface]) -> list[list[str]]:
+    """Contact groups: holder and held, touching pairs, objects side by side on one surface."""
+    uf = _UnionFind(ids)
+    by_surface: dict[str, list[str]] = {}
+    for a in ids:
+        for b in g.held_by[a]:
+            if b in g.held_by:
+                uf.union(a, b)
+            elif b in used:
+                by_surface.setdefault(b, []).append(a)
+    for a, b in g.touching:
+        uf.union(a, b)
+    for members in by_surface.values():
+        for m in members[1:]:
+            uf.union(members[0], m)
+    return uf.groups(ids)
+
+
+def support_graph(masks: dict[str, np.ndarray], candidates: list[Surface], view: str = "side",
+                  horizon: float | None = None, measured_depth: dict[str, float] | None = None,
+                  floor_row: float | None = None) -> SupportGraph:
+    """Who holds whom. ``candidates``: horizontal surfaces that may hold objects (user,
+    planner, detected lines), most trusted first; only those that hold something are kept
+    (and extended under objects whose base they run under, hidden by an occluder).
+    ``measured_depth``: per-object depth from a depth file/model (None: ground plane, where
+    depth says nothing about occlusion). ``floor_row``: a detected floor/wall boundary."""
+    ids = [i for i in masks if masks[i].any()]
+    g = SupportGraph(held_by={i: [] for i in masks})
+    if not ids:
+        return g
+    h = next(iter(masks.values())).shape[0]
+    tol = contact_tolerance(h)
+    if view == "top":
+        g.held_by.update(_top_view(masks, ids, tol))
+        g.groups = _groups(ids, g, {})
+        return g
+    prof = {i: base_profile(masks[i]) for i in ids}
+    bottoms = {i: int(prof[i][1].max()) for i in ids}
+    c = _Ctx(masks, ids, _labels(masks, ids), prof, bottoms,
+             {i: float(bottoms[i] - np.argmax(masks[i].any(axis=1)) + 1) for i in ids},
+             [s for s in candidates if s.horizontal], measured_depth, tol)
+    for a in ids:
+        g.held_by[a] = _held_by_objects(c, a)
+        sid = _held_by_surface(c, a, g.held_by[a])
+        if sid is not None:
+            g.held_by[a].append(sid)
+        if not g.held_by[a]:
+            src = _floor_source(bottoms[a], h, tol, floor_row, horizon)
+            if src is not None:
+                g.on_floor[a] = src
+    g.surfaces = list(c.used.values())
+    g.touching = _touching(masks, ids, bottoms, g.held_by, measured_depth, tol)
+    g.groups = _groups(ids, g, c.used)
+    return g
