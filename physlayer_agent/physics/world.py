@@ -36,7 +36,8 @@ from .shapes import Geometry
 
 __all__ = ["SimBody", "World"]
 
-GHOST_MIN_PX = 0.5  # touching (or a sliver of overlap) is a contact, not an occlusion
+GHOST_MIN_PX = 0.5
+HELD_WAKE_PX_S = 20.0  # a held body is let go when something faster than this touches it  # touching (or a sliver of overlap) is a contact, not an occlusion
 
 
 def settle_limit(geo: Geometry) -> float:
@@ -81,6 +82,7 @@ class World:
         self.owner: dict = {}  # shape -> id (object or support)
         self.static_ids: set[str] = set()
         self.held: set[str] = set()  # held still by the t=0 settle, not yet let go
+        self.woken: set[str] = set()  # held bodies a moving body hit during this step
         self.bodies: dict[str, SimBody] = {}
         self.ghost: set = set()  # frozenset({shape, shape}) ignored until they separate
         self.offset: dict[str, float] = {}  # id -> px a body was lifted at t0 (added back on output)
@@ -290,7 +292,7 @@ class World:
         sb.body.each_arbiter(visit)
         return out[0]
 
-    def release_held(self, start: dict[str, tuple[float, float]], speed_px_s: float = 20.0) -> list[str]:
+    def release_held(self, start: dict[str, tuple[float, float]], speed_px_s: float = HELD_WAKE_PX_S) -> list[str]:
         """Let go of held bodies that a moving body touches or whose support moved or went.
 
         ``start``: t0 centre of each body, to tell that a support has moved (over 2 px: less is
@@ -308,10 +310,18 @@ class World:
             sb.body.each_arbiter(visit)
             gone = any(h in self.bodies and (not self.bodies[h].alive or _moved(self.com(self.bodies[h]), start.get(h)))
                        for h in sb.spec.held_by)
-            if hit[0] or gone or any(h not in self.bodies and h in self.setup.removed for h in sb.spec.held_by):
+            removed = any(h not in self.bodies and h in self.setup.removed for h in sb.spec.held_by)
+            if hit[0] or gone or removed or oid in self.woken:
                 self.release(sb)
                 out.append(oid)
+        self.woken.clear()
         return out
+
+    def _note_held_touch(self, a: str, ba, b: str, bb) -> None:
+        """A held body hit by a moving one is let go after this step."""
+        for held, other in ((a, bb), (b, ba)):
+            if held in self.held and other.body_type == other.DYNAMIC and other.velocity.length > HELD_WAKE_PX_S:
+                self.woken.add(held)
 
     def release(self, sb: SimBody) -> None:
         import pymunk
@@ -393,6 +403,8 @@ class World:
         a, b = self.owner.get(sa), self.owner.get(sb_)
         if a is None or b is None or a == b:
             return
+        if self.held and (a in self.held or b in self.held):
+            self._note_held_touch(a, sa.body, b, sb_.body)
         key = frozenset((a, b))
         self.contacts.touched.add(key)
         if (key, self.step_index) in self._event_pairs_this_step:

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .cutout import Canvas, Layer
+from .order import draw_key, stack_rank
 from .relight import depth_gain, light_in_object, light_vector
 from .shadows import Shadow, contact_shadow, silhouette_shadow, strength_for, support_lines
 
@@ -86,6 +87,8 @@ def place(inputs, canvas: Canvas, layers: list[Layer], relight: bool = True, sha
     side = scene.view != "top"
     corners = {lay.index: _corners(lay) for lay in layers}
     by_id = {lay.id: lay for lay in layers}
+    ranks = stack_rank(scene)
+    rank = {lay.index: ranks.get(lay.id, 0) for lay in layers}
 
     # First pass: transforms, and the lowest row each object reaches (the fallback support).
     geo: list[dict[int, tuple]] = []
@@ -164,6 +167,7 @@ def place(inputs, canvas: Canvas, layers: list[Layer], relight: bool = True, sha
             for lay, z in unmoved:
                 if _overlaps(lay.rect, dirty):
                     ops.draws.append(Draw(lay.index, True, lay.rect, z))
-        ops.draws.sort(key=lambda d: (-d.z, d.layer))  # painter's order: far first
+        # painter's order from the support graph: far first; what rests on another after it
+        ops.draws.sort(key=lambda d: draw_key(not side, d.z, rank.get(d.layer, 0), d.layer))
         frames.append(ops)
     return Placement(frames, sorted(moving), l, light.intensity, light.ambient)
