@@ -24,6 +24,7 @@ COMMANDS = [
     "render",
     "animate",
     "demo",
+    "eval",
     "import_physgen",
     "mcp",
     "schema",

@@ -24,9 +24,10 @@ def test_help_imports_nothing_heavy():
 def test_every_stage_has_a_subcommand():
     parser = build_parser()
     helptext = parser.format_help()
-    for name in ["analyze", "plan", "simulate", "render", "animate", "mcp", "demo", "schema", "validate", "import-physgen"]:
+    for name in ["analyze", "plan", "simulate", "render", "animate", "mcp", "demo", "schema", "validate", "import-physgen",
+                 "eval"]:
         assert name in helptext
-    assert len(COMMANDS) == 10
+    assert len(COMMANDS) == 11
 
 
 def test_schema_prints_canonical_and_wire(capsys):

@@ -233,3 +233,27 @@ def test_the_intent_comes_from_the_words_not_the_plan():
     left = Intent(task="control", verb="push", targets=["box"], direction={"x": -1, "y": 0, "z": 0})
     direct = outcome_checks(scene, left, traj)
     assert direct and not math.isnan(float(direct[0].observed))
+
+
+def test_a_line_along_the_removed_books_top_does_not_hold_the_candle():
+    """Perception may find the book's own top edge as a 'shelf': it goes with the book, so a
+    candle that stays up on it after the book is removed is caught."""
+    b = candle_scene()
+    b.ground("edge_1", y=359.5, kind="shelf", x0=250, x1=390)
+    b.supports[-1]["source"] = "detected"
+    held(b, "candle", "book", "edge_1")
+    _, report = simulate(b.scene(), remove_plan(), b.masks)
+    v = next(v for v in report.violations if v.check == "removed_support")
+    assert v.object_id == "candle" and float(v.observed) < 1.0
+
+
+def test_off_the_table_means_it_must_fall():
+    b = SceneBuilder(W, H)
+    b.box("box", 300, 260, 360, 300, label="wooden box")
+    b.ground("table", y=299.5, kind="table", x0=100, x1=500).ground("floor", y=470.5, kind="floor")
+    held(b, "box", "table")
+    _, short = simulate(b.scene(), push("box", 1.2, "push the box off the table"), b.masks)
+    v = next(v for v in short.violations if v.check == "asked_motion")
+    assert v.needed is not None and v.needed.y == 1.0
+    _, over = simulate(b.scene(), push("box", 3.0, "push the box off the table"), b.masks)
+    assert "asked_motion" not in names(over) and "pass_through" not in names(over)

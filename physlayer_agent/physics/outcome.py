@@ -12,10 +12,11 @@ differ between ``--frames 16`` and the smooth default).
   surface's extent, or passes through an object it was in contact with at t=0 (held by it,
   touching it, or a contact in the first step; occlusion overlaps are ghosted and excluded);
 * ``asked_motion`` -- a pushed/rolled/slid/thrown target travels >= 5 % of S in the asked
-  direction and ends on that side; a spun one turns >= 90 deg in the asked sense; a dropped
-  airborne one falls >= 5 % of S;
+  direction and ends on that side, and falls >= 5 % of S when pushed "off the shelf/table/X";
+  a spun one turns >= 90 deg in the asked sense about itself (its centre within 10 % of S);
+  a dropped airborne one falls >= 5 % of S;
 * ``stays_visible`` -- a moved target stays in the picture >= 1 s unless the words allow it
-  to leave (off, out, away, kick, throw...);
+  to leave (off, out, away, kick, throw...); nothing else is flung out within 1 s either;
 * ``removed_support`` -- a removed object is absent from every frame, and what only it held
   falls at least min(5 % of S, half the removed holder's height);
 * ``lands_on`` -- an inserted object's first contact is the named target, and it ends in the
@@ -49,6 +50,7 @@ SPEED_MAX = 3.0  # image sizes per second, any push
 GENTLE_MAX = 0.6
 HARD_MIN = 0.6
 SPIN_MIN = math.pi / 2
+SPIN_DRIFT_FRAC = 0.1  # a spun object's centre stays within 10 % of the image size
 MOVE_VERBS = {"push", "pull", "roll", "throw", "lift", "flip", "bounce"}
 PUSH_VERBS = {"push", "roll"}
 CHECKS = [CheckName.bystander, CheckName.pass_through, CheckName.asked_motion, CheckName.stays_visible,
@@ -94,6 +96,7 @@ def outcome_checks(scene: Scene, intent: Intent, traj: Trajectory, diagnostics=N
              static=set(diagnostics.static) if diagnostics is not None else set(),
              units_per_m=diagnostics.units_per_m if diagnostics is not None else 1.0)
     _bystanders(c)
+    _flung_out(c)
     _through_surfaces(c)
     _through_objects(c)
     if intent.task == "control":
@@ -120,35 +123,65 @@ def _held_by(scene: Scene) -> dict[str, list[str]]:
 
 
 def _falls_with(scene: Scene, gone: set[str]) -> set[str]:
-    """Objects held only by removed objects (or by objects that fall with them)."""
+    """Objects held only by removed objects (or by objects that fall with them). A detected
+    or guessed surface lying on such an object's top edge is that object's outline, not a
+    shelf: it goes with the object (a candle on a book falls when the book goes, whatever
+    line the book's top edge made)."""
     held = _held_by(scene)
+    boxes = {o.id: o.box for o in scene.objects}
+    surfaces = {s.id: s for s in getattr(scene, "surfaces", [])}
     falling: set[str] = set()
     changed = True
     while changed:
         changed = False
+        down = gone | falling
         for oid, by in held.items():
-            objs = [b for b in by if b in held or b in gone]
-            if oid in falling or oid in gone or not by or len(objs) < len(by):
-                continue  # airborne already, or also held by a surface that stays
-            if all(b in gone or b in falling for b in objs):
+            if oid in down or not by:
+                continue  # airborne already, or going itself
+            objs = [b for b in by if b in down]
+            under = [boxes[d] for d in down if d in boxes]
+            rest = [b for b in by if b not in down and not _outline_of(surfaces.get(b), under)]
+            if objs and not rest:
                 falling.add(oid)
                 changed = True
     return falling
 
 
+def _outline_of(surface, boxes) -> bool:
+    """Whether a detected/guessed horizontal surface runs along the top of one of ``boxes``."""
+    if surface is None or str(surface.source) not in ("detected", "guessed") or not surface.horizontal:
+        return False
+    a, b = surface.segment.a, surface.segment.b
+    x0, x1, y = min(a.x, b.x), max(a.x, b.x), (a.y + b.y) / 2
+    for box in boxes:
+        overlap = min(x1, box.x1) - max(x0, box.x0)
+        if overlap >= 0.5 * (x1 - x0) and box.y0 - 4 <= y <= box.y0 + 0.5 * box.height:
+            return True
+    return False
+
+
 def _moved_by_something(c: _Ctx) -> set[str]:
     """Targets, the inserted object, what removed objects held, and everything a contact
     event chains to them (a fixed point: who touched something that may move)."""
-    moving = set(c.intent.targets) | c.inserted | _falls_with(c.scene, c.removed)
+    # what a removed object held (even in part) has lost support: it may tilt or fall
+    lost = {o for o, by in _held_by(c.scene).items() if set(by) & c.removed}
+    moving = set(c.intent.targets) | c.inserted | _falls_with(c.scene, c.removed) | lost
     # objects only: a floor everything touches must not excuse everything
     pairs = [(e.a, e.b) for e in c.traj.events if e.a in c.paths and e.b in c.paths]
+    held = _held_pairs(c) if c.scene.view == "top" else set()
     changed = True
     while changed:
         changed = False
         for a, b in pairs:
-            if (a in moving) != (b in moving):
-                moving |= {a, b}
-                changed = True
+            if (a in moving) == (b in moving):
+                continue
+            src, dst = (a, b) if a in moving else (b, a)
+            # Seen from above, a spoon on its saucer slides over it: what rests on a thing
+            # rides along with it, but does not push it.
+            if (src, dst) in held:
+                continue
+            moving.add(dst)
+            changed = True
     return moving
 
 
@@ -175,6 +208,22 @@ def _bystanders(c: _Ctx) -> None:
                   "nothing moving touched", f"{oid!r} moved {d:.1f} px though no target, inserted object or falling "
                   "object touched it: its support is missing or its outline overlaps a neighbour; fix the scene "
                   f"(supports, masks) or set objects[{oid}].static=true", limit, "px")
+
+
+def _flung_out(c: _Ctx) -> None:
+    """A non-target (hit by something, or falling with what held it) that leaves the picture
+    within 1 s although the words do not say off/out/away: flung out, not pushed aside."""
+    if c.intent.leave_ok:
+        return
+    targets = set(c.intent.targets) | c.inserted
+    for oid, path in c.paths.items():
+        if oid in targets or oid in c.static or not path:
+            continue
+        left = _leave_time(c, path)
+        if left is not None and left[1] < VISIBLE_S:
+            c.add(CheckName.stays_visible, oid, left, round(left[1], 3), f"a bystander stays in the picture for >= "
+                  f"{VISIBLE_S:g} s", f"{oid!r} is flung out of the picture after {left[1]:.2f} s by what hit it: "
+                  "lower the speeds of what moves, or raise its mass_kg", VISIBLE_S, "s")
 
 
 # -- pass-through --------------------------------------------------------------------------
@@ -360,6 +409,8 @@ def _control(c: _Ctx) -> None:
             continue
         elif verb in MOVE_VERBS:
             _moved(c, oid, path)
+            if c.intent.off_support and c.scene.view == "side" and c.traj.gravity_px_s2 > 0:
+                _fell(c, oid, path, MOTION_FRAC * c.S)  # "off the shelf": it leaves its support
         _visible(c, oid, path)
         if verb in PUSH_VERBS:
             _speed(c, oid, path)
@@ -386,6 +437,12 @@ def _moved(c: _Ctx, oid: str, path: Path) -> None:
 
 
 def _spun(c: _Ctx, oid: str, path: Path) -> None:
+    """Turned >= 90 deg the asked way, and about itself: a spun saucer does not wander off."""
+    d, at = _displacement(path)
+    if d > SPIN_DRIFT_FRAC * c.S:
+        c.add(CheckName.asked_motion, oid, at, round(d, 2), f"its centre stays within {SPIN_DRIFT_FRAC * c.S:.3g} px "
+              "(10% of the image) while it spins", f"{oid!r} travels {d:.0f} px when asked to spin: spin it about its "
+              "centre of mass (control spin/torque), with no push", SPIN_DRIFT_FRAC * c.S, "px")
     sign = -1.0 if c.intent.spin == "ccw" else 1.0
     turns = [s.angle * sign if c.intent.spin else abs(s.angle) for _, _, s in path]
     best = max(turns, default=0.0)
@@ -561,6 +618,9 @@ def intent_for(scene: Scene, instruction: str, plan=None) -> Intent:
         direction = Vec3(x=0.0, y=-1.0, z=0.0)
     leave = bool(sense and sense.leaves_frame) or any(w in ("off", "out") for w in words) or \
         ("away" in words and away_words is None)
+    off = _after(words, ("off",))
+    off_support = bool(off) and not set(off[:2]) & L.FRAME_WORDS and bool(
+        set(off[:3]) & set(L.SUPPORT_WORDS) or _resolve(scene, off[:3]))
     spin: Literal["cw", "ccw"] | None = "ccw" if any(w in L.SPIN_CCW for w in words) else \
         "cw" if any(w in L.SPIN_CW for w in words) else None
     task, targets, new_id = _task_and_targets(scene, instruction, plan, sense)
@@ -574,7 +634,7 @@ def intent_for(scene: Scene, instruction: str, plan=None) -> Intent:
     return Intent(instruction=instruction, task=task, verb=sense.mode if sense else None, targets=targets,
                   direction=direction, toward=_first(_resolve(scene, toward_words)) if toward_words else None,
                   away_from=_first(_resolve(scene, away_words)) if away_words else None,
-                  spin=spin, strength=strength, leave_ok=leave, lands_on=lands)
+                  spin=spin, strength=strength, leave_ok=leave, off_support=off_support, lands_on=lands)
 
 
 def _first(ids: list[str]) -> str | None:

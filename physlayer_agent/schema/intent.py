@@ -28,5 +28,7 @@ class Intent(Model):
     spin: Literal["cw", "ccw"] | None = None
     strength: float = Field(default=1.0, gt=0, description="Adverb factor: gently 0.4, hard 2.0, none 1.0.")
     leave_ok: bool = Field(default=False, description="The words allow leaving the picture (off, out, away, kick...).")
+    off_support: bool = Field(default=False, description="'off the shelf/table/book': the target must leave what "
+                              "holds it, so it falls (side view).")
     lands_on: str | None = Field(default=None, description="Insert: the object (or surface) it must land on.")
     source: str = Field(default="instruction", description="instruction | corpus")
