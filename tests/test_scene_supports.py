@@ -191,7 +191,7 @@ def test_a_surface_that_does_not_hold_the_layer_is_made_to():
     b.box("far", 200, 100, 230, 130, layer=1, depth=5.0)
     s = _scene(b, [_line("shelf", 0, 320, 200, layers=[1]), _line("high", 150, 320, 130, layers=[1])],
                {"box": ["shelf"], "far": ["high"]}, {"box": 2.0, "far": 5.0})
-    moved, _, _ = simulate_still(s, _masks(b))
+    moved, _ = simulate_still(s, _masks(b))
     assert moved["box"] > 20  # it falls through the shelf as perceived
     rep = settle_scene(s, _masks(b))
     assert [(r.object_id, r.action) for r in rep.repairs] == [("box", "add_support")]

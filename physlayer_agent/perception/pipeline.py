@@ -81,6 +81,12 @@ def _object_depth(depth: np.ndarray, mask: np.ndarray, contact_row: int, x0: int
     return med, "median"
 
 
+def _import_physics() -> None:
+    import importlib
+
+    importlib.import_module("physlayer_agent.physics.engine")
+
+
 def _surface_masks(options: AnalyzeOptions, shape: tuple[int, int]) -> dict[int, np.ndarray]:
     """Masks of the surfaces given by mask (files are read and checked with the inputs)."""
     from .surfaces import load_surface_mask
@@ -235,6 +241,11 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     lama = LamaModel(options.inpaint_model) if options.inpaint_model else None
     run = out if isinstance(out, RunDir) else RunDir(out)
     timer.done("load", 0.05, f"image {w}x{h}")
+    if options.settle and options.objects:
+        # The settle needs the physics engine: import it while GrabCut runs (it frees the GIL).
+        import threading
+
+        threading.Thread(target=_import_physics, daemon=True).start()
 
     # -- segmentation ----------------------------------------------------------------------
     segs: list[tuple[str, np.ndarray, float, str]] = []  # (label, mask, score, source)

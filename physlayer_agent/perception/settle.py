@@ -39,14 +39,16 @@ def _still_plan(scene: Scene, duration_s: float, dt: float = 1 / 30):
     })
 
 
-def simulate_still(scene: Scene, masks: dict[str, np.ndarray], duration_s: float = SETTLE_S):
+def simulate_still(scene: Scene, masks: dict[str, np.ndarray], duration_s: float = SETTLE_S,
+                   geometries: dict | None = None):
     """Per-object largest displacement (px: centre travel plus rotation at its radius) in
-    ``duration_s`` of no action, and the run's diagnostics."""
+    ``duration_s`` of no action, and the run's diagnostics. ``geometries``: a cache of the
+    collision shapes, shared by the settle's runs."""
     from ..physics.engine import run_world
     from ..physics.inputs import prepare
 
-    setup = prepare(scene, _still_plan(scene, duration_s), masks)
-    traj, diag = run_world(setup)
+    setup = prepare(scene, _still_plan(scene, duration_s), masks, geometries=geometries)
+    traj, diag = run_world(setup, probe_every=10)
     first = {s.id: s for s in traj.frames[0].objects}
     moved = {oid: 0.0 for oid in first}
     for fr in traj.frames[1:]:
@@ -55,9 +57,7 @@ def simulate_still(scene: Scene, masks: dict[str, np.ndarray], duration_s: float
             r = diag.radius.get(s.id, 0.0)
             d = math.hypot(s.x - s0.x, s.y - s0.y) + abs(s.angle - s0.angle) * r
             moved[s.id] = max(moved[s.id], d)
-    last = {s.id: s for s in traj.frames[-1].objects}
-    drop = {oid: last[oid].y - first[oid].y for oid in first}
-    return moved, drop, diag
+    return moved, diag
 
 
 def _partner_layer(scene: Scene, oid: str) -> int | None:
@@ -126,7 +126,7 @@ def _separate(scene: Scene, masks: dict[str, np.ndarray], oid: str, other: str |
     return f"{int(rim.sum())} px of its outline next to {other} removed"
 
 
-def _repair(scene: Scene, masks: dict[str, np.ndarray], oid: str, drop: float, diag, tol: float) -> SettleRepair:
+def _repair(scene: Scene, masks: dict[str, np.ndarray], oid: str, diag, tol: float) -> SettleRepair:
     o = scene.object(oid)
     layer = _partner_layer(scene, oid)
     if layer is not None:
@@ -137,10 +137,9 @@ def _repair(scene: Scene, masks: dict[str, np.ndarray], oid: str, drop: float, d
         _relayer(scene)
         return SettleRepair(object_id=oid, action=SettleAction.merge_layers,
                             detail=f"layer {old} merged into layer {layer}")
-    if drop > 0:
-        fix = _surface_fix(scene, oid, masks[oid], tol)
-        if fix is not None:
-            return SettleRepair(object_id=oid, action=SettleAction(fix[0]), detail=fix[1])
+    fix = _surface_fix(scene, oid, masks[oid], tol)
+    if fix is not None:
+        return SettleRepair(object_id=oid, action=SettleAction(fix[0]), detail=fix[1])
     pen = diag.penetration.get(oid)
     if pen is not None and pen[3] > 1.0:
         detail = _separate(scene, masks, oid, pen[2])
@@ -175,16 +174,17 @@ def _relayer(scene: Scene) -> None:
 
 
 def settle_scene(scene: Scene, masks: dict[str, np.ndarray], duration_s: float = SETTLE_S,
-                 limit_px: float = LIMIT_PX, rounds: int = 3) -> SettleReport:
+                 limit_px: float = LIMIT_PX, rounds: int = 4) -> SettleReport:
     """Settle ``scene`` in place (layers, surfaces, held_static; ``masks`` for separated
     outlines) and return the report. Top views (no gravity) settle trivially."""
     if not scene.objects:
         return SettleReport(duration_s=duration_s, limit_px=limit_px, passed=True)
     tol = max(3.0, 0.012 * scene.image.height)
-    moved, drop, diag = simulate_still(scene, masks, duration_s)
+    geos: dict = {}
+    moved, diag = simulate_still(scene, masks, duration_s, geos)
     first = {k: round(v, 2) for k, v in moved.items()}
     repairs: list[SettleRepair] = []
-    for _ in range(rounds):
+    for round_ in range(rounds):
         movers = sorted((k for k, v in moved.items() if v > limit_px), key=lambda k: -moved[k])
         if not movers:
             break
@@ -192,14 +192,25 @@ def settle_scene(scene: Scene, masks: dict[str, np.ndarray], duration_s: float =
             o = scene.object(oid)
             if o.held_static:
                 continue
+            if round_ + 1 < rounds and set(o.held_by) & set(movers):
+                continue  # it may only be falling with what holds it: repair that first
             tried = {r.action for r in repairs if r.object_id == oid}
-            rep = _repair(scene, masks, oid, drop[oid], diag, tol)
+            rep = _repair(scene, masks, oid, diag, tol)
             if rep.action in tried and rep.action != "hold_static":
                 o.held_static = True
                 rep = SettleRepair(object_id=oid, action=SettleAction.hold_static,
                                    detail=f"still moved after {rep.action}; held still until touched")
             repairs.append(rep)
-        moved, drop, diag = simulate_still(scene, masks, duration_s)
+            if rep.action == "separate_outlines":
+                geos.pop(oid, None)  # its outline changed
+        moved, diag = simulate_still(scene, masks, duration_s, geos)
+    still = [k for k, v in moved.items() if v > limit_px and not scene.object(k).held_static]
+    if still:  # the last resort for what the rounds left moving: hold it, and check again
+        for oid in still:
+            scene.object(oid).held_static = True
+            repairs.append(SettleRepair(object_id=oid, action=SettleAction.hold_static,
+                                        detail="still moving after the repairs; held still until touched"))
+        moved, diag = simulate_still(scene, masks, duration_s, geos)
     residual = {k: round(v, 2) for k, v in moved.items()}
     return SettleReport(duration_s=duration_s, limit_px=limit_px, moved_px=first, repairs=repairs,
                         residual_px=residual, passed=all(v <= limit_px for v in residual.values()))

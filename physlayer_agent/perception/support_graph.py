@@ -234,8 +234,12 @@ def _held_by_surface(c: _Ctx, a: str, already: list[str]) -> str | None:
     for s in c.horizontal:
         if s.id in already:
             continue
-        if s.source == "detected" and abs(s.segment.b.x - s.segment.a.x) < 1.3 * len(cols):
-            continue  # as short as the object: its own outline, not a surface under it
+        if s.source == "detected":
+            lo, hi = sorted((s.segment.a.x, s.segment.b.x))
+            if hi - lo < 1.3 * len(cols):
+                continue  # as short as the object: its own outline, not a surface under it
+            if min(hi, cols.max() + 1) - max(lo, cols.min()) < 0.5 * len(cols):
+                continue  # an edge beside the base (wood grain, a wall's texture), not under it
         if _surface_hits(c.used.get(s.id, s), cols, low, c.tol) >= need:
             c.used.setdefault(s.id, s)
             return s.id

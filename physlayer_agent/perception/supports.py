@@ -27,7 +27,7 @@ def _seg(x0, y0, x1, y1, r=2.0) -> Segment:
 
 def surface_candidates(lines: np.ndarray, union: np.ndarray, given: list[Surface]) -> list[Surface]:
     """Given surfaces first, then detected edges: at least 6% of the width long, not at the
-    image bottom, not running inside objects (an object's own outline edge)."""
+    image bottom, with a surface below them -- not an object (its own top edge)."""
     from .surfaces import level_segment
 
     h, w = union.shape
@@ -38,9 +38,11 @@ def surface_candidates(lines: np.ndarray, union: np.ndarray, given: list[Surface
             continue
         xs = np.linspace(x0, x1 - 1, 24).astype(int).clip(0, w - 1)
         ys = np.linspace(y0, y1, 24).round().astype(int)
-        below = union[(ys + 2).clip(0, h - 1), xs] & union[(ys - 2).clip(0, h - 1), xs]
+        below = np.zeros(len(xs), bool)
+        for k in range(1, max(3, round(0.02 * h)) + 1):  # a band: masks may stop short of an edge
+            below |= union[(ys + k).clip(0, h - 1), xs]
         if below.mean() > 0.5:
-            continue
+            continue  # an object right below it: that object's own top edge, not a surface
         kind = SupportKind.table if (x0 <= 0.02 * w and x1 >= 0.98 * w) else SupportKind.shelf
         out.append(Surface(id=f"edge_{i + 1}", kind=kind, segment=_seg(*level_segment(x0, y0, x1, y1)),
                            source=SurfaceSource.detected, friction=0.5, elasticity=0.2))

@@ -79,7 +79,7 @@ def _input_speeds(setup: Setup) -> dict[str, float]:
     return out
 
 
-def run_world(setup: Setup, progress=None) -> tuple[Trajectory, Diagnostics]:
+def run_world(setup: Setup, progress=None, probe_every: int = PENETRATION_EVERY) -> tuple[Trajectory, Diagnostics]:
     t_start = time.perf_counter()
     plan, scene = setup.plan, setup.scene
     sim = plan.simulation
@@ -147,7 +147,7 @@ def run_world(setup: Setup, progress=None) -> tuple[Trajectory, Diagnostics]:
             world.space.step(h)
         if world.held:
             diag.released.extend((oid, step) for oid in world.release_held(start))
-        probe = step % PENETRATION_EVERY == 0 or step == sim.steps
+        probe = step % probe_every == 0 or step == sim.steps
         for sb in dynamic:
             if not sb.alive:
                 continue

@@ -160,8 +160,12 @@ def _acted_on(plan: AnimationPlan) -> set[str]:
 
 
 def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Mapping[str, np.ndarray],
-            sprites: Mapping[str, Any] | None = None, run_path: str | Path | None = None) -> Setup:
-    """Validate the inputs and derive every body, the units and the tasks' facts."""
+            sprites: Mapping[str, Any] | None = None, run_path: str | Path | None = None,
+            geometries: dict[str, Geometry] | None = None) -> Setup:
+    """Validate the inputs and derive every body, the units and the tasks' facts.
+
+    ``geometries``: collision shapes already made from these masks (by id), reused; shapes
+    made here are added to it (the t=0 settle simulates one scene several times)."""
     from .tasks import insert_depth, insert_geometry
 
     plan = load_plan(plan, scene)
@@ -176,7 +180,11 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
     for o in scene.objects:
         if o.id in removed:
             continue
-        geo = shape_from_mask(full[o.id], name=f"masks[{o.id!r}]")
+        geo = geometries.get(o.id) if geometries is not None else None
+        if geo is None:
+            geo = shape_from_mask(full[o.id], name=f"masks[{o.id!r}]")
+            if geometries is not None:
+                geometries[o.id] = geo
         po = plan.physics_for(o.id)
         if po is not None:
             mass, fr, el = po.mass_kg, po.friction, po.elasticity

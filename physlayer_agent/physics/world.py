@@ -209,21 +209,41 @@ class World:
             return
         movable = [sb for sb in self.bodies.values() if sb.spec.source == "scene" and not sb.spec.static]
         for sb in sorted(movable, key=lambda b: -b.geometry.bottom):
-            pen, _ = self.penetration(sb, ignore_ghosts=False)
+            # Only what is below counts: a block on two blocks is lifted off them, then the
+            # block on top of it is lifted off it in turn (lowest first).
+            above = {o.spec.id for o in movable if o.geometry.bottom < sb.geometry.bottom - 1.0}
+            pen, _ = self.penetration(sb, ignore_ghosts=False, skip=above)
             limit = settle_limit(sb.geometry)
             if pen <= 0 or pen > limit:
                 continue
-            dy, step = 0.0, 0.25
-            while dy < limit + 1.0:
-                dy += step
-                sb.body.position = (0.0, -dy)
-                self.space.reindex_shapes_for_body(sb.body)
-                if self.penetration(sb, ignore_ghosts=False)[0] <= 0.0:
-                    self.offset[sb.spec.id] = dy
-                    break
-            else:
+            k = self._lowest_clear_lift(sb, math.ceil((limit + 1.0) / 0.25), above)
+            if k is None:
                 sb.body.position = (0.0, 0.0)
                 self.space.reindex_shapes_for_body(sb.body)
+            else:
+                sb.body.position = (0.0, -0.25 * k)
+                self.space.reindex_shapes_for_body(sb.body)
+                self.offset[sb.spec.id] = 0.25 * k
+
+    def _lowest_clear_lift(self, sb: SimBody, top: int, skip: set[str]) -> int | None:
+        """Smallest k in 1..top such that lifting by k/4 px clears what is below (bisection:
+        the overlap with what is below only shrinks as the body rises)."""
+
+        def clear(k: int) -> bool:
+            sb.body.position = (0.0, -0.25 * k)
+            self.space.reindex_shapes_for_body(sb.body)
+            return self.penetration(sb, ignore_ghosts=False, skip=skip)[0] <= 0.0
+
+        if not clear(top):
+            return None
+        lo, hi = 0, top  # clear(hi) holds; clear(lo) does not (the body overlaps at rest)
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if clear(mid):
+                hi = mid
+            else:
+                lo = mid
+        return hi
 
     def ghost_initial_overlaps(self) -> None:
         """Ghost every pair of scene bodies' pieces that (still) overlap at t0."""
@@ -240,13 +260,15 @@ class World:
                         self.ghost.add(frozenset((shp, info.shape)))
 
     # -- queries -----------------------------------------------------------------------
-    def penetration(self, sb: SimBody, ignore_ghosts: bool = True) -> tuple[float, str | None]:
-        """Deepest overlap (px) of a body's pieces with anything it can collide with now."""
+    def penetration(self, sb: SimBody, ignore_ghosts: bool = True,
+                    skip: set[str] | None = None) -> tuple[float, str | None]:
+        """Deepest overlap (px) of a body's pieces with anything it can collide with now
+        (``skip``: ids not to count)."""
         deepest, with_id = 0.0, None
         for shp in sb.shapes:
             for info in self.space.shape_query(shp):
                 other = self.owner.get(info.shape)
-                if other is None or other == sb.spec.id:
+                if other is None or other == sb.spec.id or (skip and other in skip):
                     continue
                 if ignore_ghosts and frozenset((shp, info.shape)) in self.ghost:
                     continue
