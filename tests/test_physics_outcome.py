@@ -257,3 +257,20 @@ def test_off_the_table_means_it_must_fall():
     assert v.needed is not None and v.needed.y == 1.0
     _, over = simulate(b.scene(), push("box", 3.0, "push the box off the table"), b.masks)
     assert "asked_motion" not in names(over) and "pass_through" not in names(over)
+
+
+def test_an_insert_that_comes_to_rest_out_of_sight_is_not_a_landing():
+    """A cat's head fills the picture's top: a ball dropped on it rests above the frame."""
+    b = SceneBuilder(W, H).box("cat", 100, 0, 500, 480, label="tabby cat")
+    b.ground("floor", y=479.5, kind="floor")
+    held(b, "cat", "floor")
+    from physlayer_agent.schema.plan import AnimationPlan
+
+    plan = AnimationPlan.model_validate({
+        "task_type": "insert", "targets": ["ball_new"],
+        "objects": [phys("ball_new", 0.2, 0.6, 0.3), phys("cat", 5.0, static=True)],
+        "insert": {"object_id": "ball_new", "label": "ball", "size_px": 60, "position": {"x": 300, "y": -80}}})
+    plan.instruction = "drop a ball on the cat"
+    _, report = simulate(b.scene(), plan, b.masks)
+    v = next(v for v in report.violations if v.check == "lands_on")
+    assert "outside the picture" in str(v.observed)

@@ -47,6 +47,9 @@ def main() -> int:
         if r.get("verdict") not in (None, "right"):
             print(f"  {r['id']}: {r['verdict']} -- {notes.get(r['id'], '')} (checks: {r.get('violations')})")
     false = card["totals"].get("outcome_all", {}).get("false_passes", [])
+    right = card["totals"].get("outcome_all", {}).get("right_on_motion") or 0.0
+    print(f"\nright on motion {100 * right:.1f}% (target >= 90%: {'met' if right >= 0.9 else 'MISSED'}); "
+          f"false passes {len(false)} (target 0: {'met' if not false else 'MISSED'})")
     return 1 if false else 0
 
 

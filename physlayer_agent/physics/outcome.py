@@ -20,7 +20,7 @@ differ between ``--frames 16`` and the smooth default).
 * ``removed_support`` -- a removed object is absent from every frame, and what only it held
   falls at least min(5 % of S, half the removed holder's height);
 * ``lands_on`` -- an inserted object's first contact is the named target, and it ends in the
-  picture unless asked to leave;
+  picture (its centre), at rest (<= 2 % of S per second), unless asked to leave;
 * ``verb_speed`` -- a push does not leave the picture within 0.3 s; its launch speed stays at
   or under 3 S/s, "gently" at or under 0.6 S/s, and "hard" reaches at least 0.6 S/s (so a
   gentle push is always slower than a hard one).
@@ -50,6 +50,7 @@ SPEED_MAX = 3.0  # image sizes per second, any push
 GENTLE_MAX = 0.6
 HARD_MIN = 0.6
 SPIN_MIN = math.pi / 2
+REST_FRAC = 0.02  # image sizes per second: at rest
 SPIN_DRIFT_FRAC = 0.1  # a spun object's centre stays within 10 % of the image size
 MOVE_VERBS = {"push", "pull", "roll", "throw", "lift", "flip", "bounce"}
 PUSH_VERBS = {"push", "roll"}
@@ -544,11 +545,30 @@ def _insert(c: _Ctx) -> None:
                       round(dx, 1), "px", Vec3(x=1.0 if dx >= 0 else -1.0, y=0.0, z=0.0))
         if not c.intent.leave_ok:
             left = _leave_time(c, path)
-            if left is not None:
+            if left is None:
+                _at_rest_in_view(c, oid, path)
+            else:
                 c.add(CheckName.lands_on, oid, left, f"left the picture at {left[1]:.2f} s",
                       "comes to rest in the picture (the instruction does not say off/out/away)",
                       f"{oid!r} bounces or rolls out of the picture: lower its speed, its elasticity, or drop it "
                       "lower", round(left[1], 3), "s")
+
+
+def _at_rest_in_view(c: _Ctx, oid: str, path: Path) -> None:
+    """An inserted object ends where the user sees it (its centre in the picture: a ball that
+    lands on a cat whose head fills the frame top stays unseen above it), at rest."""
+    i, t, last = path[-1]
+    if not c.inside(last):
+        c.add(CheckName.lands_on, oid, (i, t), f"ends at ({last.x:.0f}, {last.y:.0f}) px, outside the picture",
+              f"ends in the picture, 0..{c.traj.width} x 0..{c.traj.height} px",
+              f"{oid!r} comes to rest where nobody sees it: drop it where it lands in the picture "
+              "(insert.position, a target lower in the frame)", None, "px")
+        return
+    speed = math.hypot(last.vx, last.vy)
+    if t >= 2 * VISIBLE_S and speed > REST_FRAC * c.S:
+        c.add(CheckName.lands_on, oid, (i, t), round(speed, 1), f"at rest at the end: <= {REST_FRAC * c.S:.3g} px/s "
+              "(2% of the image per second)", f"{oid!r} is still moving at the end ({speed:.0f} px/s): it balances "
+              "or rolls on its target; lower its elasticity or drop it on a flatter part", REST_FRAC * c.S, "px/s")
 
 
 # -- the intent from the instruction -------------------------------------------------------
