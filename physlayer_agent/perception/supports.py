@@ -58,16 +58,18 @@ def floor_boundary(candidates: list[Surface], used: set[str], horizon: float, wi
     return max(rows) if rows else None
 
 
-def _clear_span(y: float, start: int, blockers: list[np.ndarray], w: int) -> tuple[float, float]:
+def _clear_span(y: float, start: int, blockers: list[np.ndarray], w: int) -> tuple[float, float] | None:
     """The widest run of columns around ``start`` (under the object's lowest point) where no
-    other object of the layer occupies the line's row: a floor line must not run through a
-    neighbour standing lower, nor through one the object overlaps in the photo."""
+    other object of the layer reaches the line's row (3 px either side): a floor line must not
+    run through a neighbour standing lower, nor through one the object overlaps in the photo.
+    None when such a neighbour is right under the object: the floor is not what holds it."""
     row = int(round(y))
     busy = np.zeros(w, bool)
     for m in blockers:
-        if 0 <= row - 1 < m.shape[0]:
-            busy |= m[max(0, row - 3):row].any(axis=0)
+        busy |= m[max(0, row - 3):max(0, min(m.shape[0], row + 3))].any(axis=0)
     lo = hi = min(max(start, 0), w - 1)
+    if busy[lo]:
+        return None
     while lo > 0 and not busy[lo - 1]:
         lo -= 1
     while hi < w and not busy[hi]:
@@ -99,7 +101,10 @@ def _floor_lines(on_floor: dict[str, str], bottoms: dict[str, float], boxes: dic
             low = max(r, key=lambda i: bottoms[i])
             base = np.flatnonzero(masks[low][int(bottoms[low])])
             start = int(base.mean()) if base.size else int((boxes[low][0] + boxes[low][2]) / 2)
-            lo, hi = _clear_span(y, start, others, w)
+            span = _clear_span(y, start, others, w)
+            if span is None:
+                continue  # another object is right under it: it is airborne for the settle to judge
+            lo, hi = span
             sid = f"floor_L{lay}" + (f"_{k + 1}" if len(rows) > 1 else "")
             guessed = all(on_floor[i] == "guessed" for i in r)
             out.append(Surface(id=sid, kind=SupportKind.floor, label="floor plane", segment=_seg(lo, y, hi, y),
@@ -133,7 +138,7 @@ def finish_surfaces(used: list[Surface], held_by: dict[str, list[str]], on_floor
         held_by[oid] = [sid]
     out.append(guessed_floor(w, h))
     for oid in on_floor:
-        if oid not in holder:
+        if oid not in plane:  # at the image bottom
             held_by[oid] = ["floor"]
     return out + walls
 
