@@ -222,10 +222,12 @@ def _outcome(base: str, spec: PhotoScene, c: Case, out: Path, provider: str, mod
     if spec.photo.startswith("built:"):
         res["mask_iou"] = _mask_iou(spec.photo.split(":", 1)[1], run, scene)
     sheet = run_dir / "sheet.png"
-    if sheet.is_file():
-        dest = out / "sheets" / f"{c.id}.png"
+    if sheet.is_file():  # the contact sheet, as a JPEG: a scorecard of 50 runs stays a few MB
+        import cv2
+
+        dest = out / "sheets" / f"{c.id}.jpg"
         dest.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(sheet, dest)
+        cv2.imwrite(str(dest), cv2.imread(str(sheet)), [cv2.IMWRITE_JPEG_QUALITY, 85])
         res["sheet"] = str(dest.relative_to(out))
     res["passed"] = bool(report.passed and not misses)
     return res

@@ -170,9 +170,14 @@ def _moved_by_something(c: _Ctx) -> set[str]:
     # objects only: a floor everything touches must not excuse everything
     pairs = [(e.a, e.b) for e in c.traj.events if e.a in c.paths and e.b in c.paths]
     held = _held_pairs(c) if c.scene.view == "top" else set()
+    holders = _held_by(c.scene)
     changed = True
     while changed:
         changed = False
+        for oid, by in holders.items():  # what a moving object holds has lost its rest
+            if oid not in moving and set(by) & moving:
+                moving.add(oid)
+                changed = True
         for a, b in pairs:
             if (a in moving) == (b in moving):
                 continue

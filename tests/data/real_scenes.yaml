@@ -128,10 +128,10 @@ cases:
   # -- built scenes -----------------------------------------------------------------------
   - {id: stack-push-top, scene: stack, kind: outcome, text: push the top block to the left, task: control,
      targets: [top_block], outcome: {top block: {moved: left, min_px: 30}, bottom block: still, ball: still},
-     verdict: [NONSENSE], verdict_note: "the top block flies off to the left, the middle block pops up into its place", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the top block is pushed off to the left and lands on the floor; the others stay", verdict_commit: ecb30bb}
   - {id: stack-remove-bottom, scene: stack, kind: outcome, text: remove the bottom block, task: remove,
      targets: [bottom_block], outcome: {bottom block: removed, middle block: {falls: 30}, top block: {falls: 30}, ball: still},
-     verdict: [NONSENSE], verdict_note: "the middle block drops, the top block floats where it was", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the middle block drops to the floor and the top block drops onto it", verdict_commit: ecb30bb}
   - {id: stack-drop-ball, scene: stack, kind: outcome, text: drop a ball on the top block, task: insert,
      outcome: {$new: {lands_on: top block}, ball: still},
      verdict: right, verdict_note: "the ball lands on the top block and stays", verdict_commit: ecb30bb}
@@ -158,7 +158,7 @@ cases:
      verdict: [LEFT-FRAME], verdict_note: "lands on the top block, bounces down the steps and rolls out of the picture", verdict_commit: ecb30bb}
   - {id: pyramid-push-base, scene: pyramid, kind: outcome, text: push the rightmost block to the right, task: control, targets: [block_3],
      outcome: {block 3: {moved: right, min_px: 20}, block 1: still},
-     verdict: right, verdict_note: "the corner block slides out; block 5 stays on block 2's edge", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "the corner block slides out; the blocks it held tumble down to the right", verdict_commit: ecb30bb}
   - {id: dominoes-push-first, scene: dominoes, kind: outcome, text: push the leftmost domino to the right, task: control,
      targets: [domino_1], outcome: {domino 1: {moved: right, min_px: 20}, domino 5: still},
      verdict: right, verdict_note: "slides upright into domino 2 (friction 0.4 x 0.5 = 0.2 < width/height 0.23: no tipping)", verdict_commit: ecb30bb}
@@ -191,10 +191,10 @@ cases:
      verdict: right, appearance: [SMEAR], verdict_note: "the candle drops onto the red book and stands", verdict_commit: ecb30bb}
   - {id: candle-remove-red, scene: candle_books, kind: outcome, text: remove the red book, task: remove, targets: [red_book],
      outcome: {red book: removed, blue book: {falls: 15}, candle: {falls: 15}},
-     verdict: [NONSENSE], verdict_note: "the blue book drops, the candle floats above it", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the blue book drops to the table, the candle drops with it and stands", verdict_commit: ecb30bb}
   - {id: candle-push, scene: candle_books, kind: outcome, text: push the candle to the left, task: control, targets: [candle],
      outcome: {candle: {moved: left, min_px: 15}, red book: still},
-     verdict: right, verdict_note: "slides a little left on the book", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "slides off the books to the left and falls onto the table", verdict_commit: ecb30bb}
   - {id: tabletop-push-cup, scene: table_top, kind: outcome, text: push the cup to the right, task: control, targets: [cup],
      outcome: {cup: {moved: right, min_px: 30}, big coin: still},
      verdict: right, appearance: [SMEAR], verdict_note: "glides right at constant speed (no friction in top views)", verdict_commit: ecb30bb}
