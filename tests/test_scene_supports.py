@@ -286,3 +286,50 @@ def test_an_old_scene_json_still_reads():
     assert s.object("cup").held_by == ["book"] and s.object("cup").rests_on == "book"
     assert s.surfaces[0].source == "detected" and s.supports is s.surfaces
     assert s.contacts_at_rest() == {frozenset(("cup", "book"))}
+
+
+def test_below_the_floor_wall_boundary_objects_stand_on_the_floor_above_it_they_are_airborne(tmp_path):
+    rng = np.random.default_rng(5)
+    rgb = np.zeros((240, 320, 3), np.uint8)
+    rgb[:150] = (170, 170, 160)  # the wall
+    rgb[150:] = (90, 80, 70)  # the floor: one long edge at row 150 is their boundary
+    rgb = np.clip(rgb.astype(int) + rng.integers(-4, 5, rgb.shape), 0, 255).astype(np.uint8)
+    cv2.rectangle(rgb, (60, 160), (99, 199), (200, 40, 40), -1)  # a box on the floor
+    cv2.rectangle(rgb, (200, 60), (239, 99), (40, 40, 200), -1)  # a picture on the wall
+    hints = [ObjectHint("box", box=(56, 156, 104, 204)), ObjectHint("picture", box=(196, 56, 244, 104))]
+    scene = analyze(rgb, tmp_path / "run", AnalyzeOptions(objects=hints, horizon_row=20.0))
+    (sid,) = scene.object("box").held_by
+    floor = scene.surface(sid)
+    assert floor.kind == "floor" and floor.source == "detected" and floor.segment.a.y == pytest.approx(200, abs=1)
+    assert scene.object("picture").held_by == [] and scene.object("picture").held_static
+
+
+def test_drop_lets_a_held_airborne_object_fall_from_where_it_is():
+    b = SceneBuilder(320, 240).disk("ball", 160, 60, 15)
+    s = _scene(b, [_line("floor", 0, 320, 200, kind="floor")], {}, {"ball": 2.0})
+    s.object("ball").held_static = True
+    traj, _ = simulate(s, control_plan(["ball"], [phys("ball")], steps=30), b.masks)  # "drop the ball"
+    path = traj.path("ball")
+    assert path[0].y == pytest.approx(60, abs=0.5) and path[-1].y > 150  # from where it was, down to the floor
+    assert abs(path[-1].x - path[0].x) < 1
+
+
+def test_mcp_analyze_scene_takes_surfaces(tmp_path):
+    mcp = pytest.importorskip("mcp")
+    import anyio
+
+    from physlayer_agent.server import ServerConfig, build_server
+
+    cv2.imwrite(str(tmp_path / "p.png"), _photo()[..., ::-1])
+    app = build_server(ServerConfig(roots=[tmp_path]))
+
+    async def go():
+        async with mcp.Client(app, mode="auto") as c:
+            return await c.call_tool("analyze_scene", {
+                "image": "p.png", "objects": [{"label": "box", "box": {"x0": 56, "y0": 36, "x1": 104, "y1": 82}}],
+                "horizon_row": 10, "surfaces": [{"label": "shelf", "box": {"x0": 20, "y0": 80, "x1": 140, "y1": 86}}]})
+
+    r = anyio.run(go)
+    assert not r.is_error, r.content[0].text
+    out = r.structured_content
+    assert "user_1 (shelf, user)" in out["supports"] and out["settle"] == "at rest"

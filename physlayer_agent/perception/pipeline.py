@@ -156,7 +156,8 @@ def _bottom_up(held_by: dict[str, list[str]], ids: list[str]) -> list[str]:
 
 def _ground_rows(objs, graph, order: list[str]) -> dict[str, float]:
     """Row where each object meets the ground plane: its own base, or (held by objects) where
-    what holds it does; objects on one surface share the lowest base row among them."""
+    what holds it does; objects on one surface share the lowest base row among them; an
+    airborne object the median row of the others."""
     by_id = {o["id"]: o for o in objs}
     row: dict[str, float] = {}
     by_surface: dict[str, list[str]] = {}
@@ -170,6 +171,13 @@ def _ground_rows(objs, graph, order: list[str]) -> dict[str, float]:
         r = max(row[m] for m in members)
         for m in members:
             row[m] = r
+    # Airborne (nothing under it, not on the floor): its base row says nothing about its
+    # depth; it is taken to be where the grounded objects are (else at the nearest floor row).
+    airborne = [oid for oid in order if not graph.held_by[oid] and oid not in graph.on_floor]
+    grounded = [row[oid] for oid in order if oid not in airborne]
+    h = next(iter(by_id.values()))["mask"].shape[0] if by_id else 1
+    for oid in airborne:
+        row[oid] = float(np.median(grounded)) if grounded else float(h - 1)
     return row
 
 

@@ -47,7 +47,7 @@ def simulate_still(scene: Scene, masks: dict[str, np.ndarray], duration_s: float
     from ..physics.engine import run_world
     from ..physics.inputs import prepare
 
-    setup = prepare(scene, _still_plan(scene, duration_s), masks, geometries=geometries)
+    setup = prepare(scene, _still_plan(scene, duration_s), masks, geometries=geometries, release_targets=False)
     traj, diag = run_world(setup, probe_every=10)
     first = {s.id: s for s in traj.frames[0].objects}
     moved = {oid: 0.0 for oid in first}

@@ -149,9 +149,12 @@ def _default_mass(mat, area_px: float, z: float, scene: Scene) -> float:
     return clamp_mass(mat.density * 0.5 * area_m2**1.5)
 
 
-def _acted_on(plan: AnimationPlan) -> set[str]:
-    """Objects the plan sets in motion (an action, or an initial velocity or spin)."""
+def _acted_on(plan: AnimationPlan, targets: bool = True) -> set[str]:
+    """Objects the plan sets in motion (an action, or an initial velocity or spin), and the
+    targets of a control plan ("drop the ball": the instruction is about them)."""
     out = {a.object_id for a in plan.control.actions} if plan.control else set()
+    if targets and plan.task_type == "control":
+        out.update(plan.targets)
     for po in plan.objects:
         v = po.initial_velocity
         if v.x or v.y or v.z or po.angular_velocity:
@@ -161,11 +164,13 @@ def _acted_on(plan: AnimationPlan) -> set[str]:
 
 def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Mapping[str, np.ndarray],
             sprites: Mapping[str, Any] | None = None, run_path: str | Path | None = None,
-            geometries: dict[str, Geometry] | None = None) -> Setup:
+            geometries: dict[str, Geometry] | None = None, release_targets: bool = True) -> Setup:
     """Validate the inputs and derive every body, the units and the tasks' facts.
 
     ``geometries``: collision shapes already made from these masks (by id), reused; shapes
-    made here are added to it (the t=0 settle simulates one scene several times)."""
+    made here are added to it (the t=0 settle simulates one scene several times).
+    ``release_targets``: a control plan's targets are let go when held (False: the settle,
+    whose plan has no instruction)."""
     from .tasks import insert_depth, insert_geometry
 
     plan = load_plan(plan, scene)
@@ -175,7 +180,7 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
     H, W = scene.image.height, scene.image.width
     removed = list(plan.remove.object_ids) if plan.remove else []
     full = {o.id: _mask(masks, o.id, (H, W)) for o in scene.objects}
-    acted = _acted_on(plan)
+    acted = _acted_on(plan, release_targets)
     bodies: list[BodySpec] = []
     for o in scene.objects:
         if o.id in removed:
