@@ -227,7 +227,9 @@ def _outcome(base: str, spec: PhotoScene, c: Case, out: Path, provider: str, mod
 
         dest = out / "sheets" / f"{c.id}.jpg"
         dest.parent.mkdir(parents=True, exist_ok=True)
-        cv2.imwrite(str(dest), cv2.imread(str(sheet)), [cv2.IMWRITE_JPEG_QUALITY, 85])
-        res["sheet"] = str(dest.relative_to(out))
+        img = cv2.imread(str(sheet))
+        if img is not None:
+            cv2.imwrite(str(dest), img, [cv2.IMWRITE_JPEG_QUALITY, 85])
+            res["sheet"] = str(dest.relative_to(out))
     res["passed"] = bool(report.passed and not misses)
     return res

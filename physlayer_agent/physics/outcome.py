@@ -643,7 +643,7 @@ def intent_for(scene: Scene, instruction: str, plan=None) -> Intent:
         direction = Vec3(x=0.0, y=-1.0, z=0.0)
     leave = bool(sense and sense.leaves_frame) or any(w in ("off", "out") for w in words) or \
         ("away" in words and away_words is None)
-    off = _after(words, ("off",))
+    off = _after(words, ("off",)) or []
     off_support = bool(off) and not set(off[:2]) & L.FRAME_WORDS and bool(
         set(off[:3]) & set(L.SUPPORT_WORDS) or _resolve(scene, off[:3]))
     spin: Literal["cw", "ccw"] | None = "ccw" if any(w in L.SPIN_CCW for w in words) else \

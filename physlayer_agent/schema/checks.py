@@ -7,6 +7,7 @@ observed, what is allowed, and a hint naming the plan field to change.
 from __future__ import annotations
 
 from enum import StrEnum
+from typing import Any
 
 from pydantic import Field
 
@@ -58,7 +59,7 @@ class Violation(Model):
         msg = f"{self.check}" + (f" at frame {self.frame}" if self.frame is not None else "")
         if self.hint:
             msg += f": {self.hint}"
-        out = {"loc": loc, "msg": msg, "observed": self.observed, "allowed": self.allowed}
+        out: dict[str, Any] = {"loc": loc, "msg": msg, "observed": self.observed, "allowed": self.allowed}
         for k in ("time_s", "limit", "unit"):
             if getattr(self, k) is not None:
                 out[k] = getattr(self, k)
