@@ -79,7 +79,6 @@ def test_demo_scene_each_task(tmp_path, demo_photo, task):
 @pytest.mark.parametrize("instruction,check,view", [
     ("push the cup to the left", "cup_left", "top"),
     ("remove the spoon", "spoon_gone", "top"),
-    ("drop a red rubber ball on the saucer", "ball_hits_saucer", "side"),  # a drop needs gravity
 ])
 def test_real_photo_each_task(tmp_path, coffee_photo, instruction, check, view):
     out = tmp_path / "run"
@@ -92,11 +91,27 @@ def test_real_photo_each_task(tmp_path, coffee_photo, instruction, check, view):
         assert summary["task_type"] == "remove" and traj.track("spoon").removed and not traj.path("spoon")
         a, b = start_end(traj, "cup")
         assert abs(a.x - b.x) < 1 and abs(a.y - b.y) < 1  # nothing else was touched
-    else:  # it falls in from above and strikes the saucer
-        (ball,) = [t for t in traj.tracks if t.source == "inserted"]
-        a, b = start_end(traj, ball.id)
-        assert b.y - a.y > 100
-        assert any({e.a, e.b} == {ball.id, "saucer"} for e in traj.events)
+
+
+def test_real_textures_drop_lands_on_the_book(tmp_path):
+    """A drop needs a side view: a book and a ball on a shelf built from the packages' photos
+    (the coffee photo is seen from above: a ball dropped "on the saucer" hits the cup first
+    and bounces out, which the outcome checks refuse)."""
+    from physlayer_agent.evaluation.built_scenes import build
+
+    shelf = build("book_ball")
+    photo = save_rgb(tmp_path / "shelf.png", shelf.rgb)
+    hints = [f"{label}={box}" for label, box in shelf.object_hints().items()]
+    surfaces = [arg for label, box in shelf.surfaces.items() for arg in ("--surface", f"{label}={box}")]
+    out = tmp_path / "run"
+    assert animate(photo, "drop a red rubber ball on the book", out, hints, *surfaces) == 0
+    traj, _ = outputs(out)
+    (ball,) = [t for t in traj.tracks if t.source == "inserted"]
+    a, b = start_end(traj, ball.id)
+    book = next(o for o in shelf.objects if o.label == "book").box
+    assert b.y - a.y > 50 and book[0] <= b.x <= book[2] and b.y < book[1]  # it rests on the book's top
+    first = min((e for e in traj.events if ball.id in (e.a, e.b)), key=lambda e: e.step)
+    assert {first.a, first.b} == {ball.id, "book"}
 
 
 def test_unsupported_instruction_exits_2_and_says_why(tmp_path, demo_photo, capsys):
