@@ -37,6 +37,7 @@ from .shapes import Geometry
 __all__ = ["SimBody", "World"]
 
 GHOST_MIN_PX = 0.5
+FLOOR_HALF_THICKNESS_PX = 8.0
 HELD_WAKE_PX_S = 20.0  # a held body is let go when something faster than this touches it  # touching (or a sliver of overlap) is a contact, not an occlusion
 
 
@@ -106,8 +107,11 @@ class World:
                 # (simulation.bounds), and then as the thick walls below, which nothing tunnels.
                 continue
             r = max(s.segment.radius, 0.5)
-            # A floor's segment is its top face: the thickness goes below it, so what stands
-            # on the row above it does not start inside it.
+            # A floor's segment is its top face: the floor is solid below it (thick, so a fast
+            # thin thing does not tunnel through), and what stands on the row above it does
+            # not start inside it.
+            if s.kind == "floor":
+                r = max(r, FLOOR_HALF_THICKNESS_PX)
             dy = r if s.kind == "floor" else 0.0
             seg = pymunk.Segment(sb, (s.segment.a.x, s.segment.a.y + dy), (s.segment.b.x, s.segment.b.y + dy), r)
             seg.friction, seg.elasticity = s.friction, s.elasticity
