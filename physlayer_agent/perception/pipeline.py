@@ -110,7 +110,7 @@ def _surface_masks(options: AnalyzeOptions, shape: tuple[int, int]) -> dict[int,
 def _support_graph(rgb, objs, union, options: AnalyzeOptions, horizon: float, measured: bool, depth_map,
                    surface_masks: dict[int, np.ndarray]):
     """Candidate surfaces (user/planner hints, detected edges) and who holds whom."""
-    from .support_graph import support_graph
+    from .support_graph import set_floor, support_graph
     from .supports import floor_boundary, surface_candidates
     from .surfaces import hint_surface, horizontal_lines
 
@@ -129,8 +129,8 @@ def _support_graph(rgb, objs, union, options: AnalyzeOptions, horizon: float, me
                     for o in objs}
     graph = support_graph(masks, candidates, options.view, horizon, depth_of)
     boundary = floor_boundary(candidates, {s.id for s in graph.surfaces}, horizon, w)
-    if boundary is not None:
-        graph = support_graph(masks, candidates, options.view, horizon, depth_of, floor_row=boundary)
+    if boundary is not None and options.view == "side":
+        set_floor(graph, boundary, horizon)
     return graph, candidates
 
 

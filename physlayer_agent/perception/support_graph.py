@@ -26,7 +26,7 @@ import numpy as np
 
 from ..schema.scene import Surface
 
-__all__ = ["SupportGraph", "support_graph", "base_profile", "contact_tolerance"]
+__all__ = ["SupportGraph", "support_graph", "set_floor", "base_profile", "contact_tolerance"]
 
 
 @dataclass
@@ -36,6 +36,20 @@ class SupportGraph:
     on_floor: dict[str, str] = field(default_factory=dict)  # object -> floor source (detected | guessed)
     touching: list[tuple[str, str]] = field(default_factory=list)
     groups: list[list[str]] = field(default_factory=list)
+    bottoms: dict[str, int] = field(default_factory=dict)  # lowest mask row per object
+    height: int = 0
+
+
+def set_floor(g: SupportGraph, floor_row: float | None, horizon: float | None) -> None:
+    """Decide again which objects with nothing under them stand on the floor, given a
+    floor/wall boundary found after the graph (``floor_row``)."""
+    tol = contact_tolerance(g.height)
+    g.on_floor = {}
+    for a, held in g.held_by.items():
+        if not held and a in g.bottoms:
+            src = _floor_source(g.bottoms[a], g.height, tol, floor_row, horizon)
+            if src is not None:
+                g.on_floor[a] = src
 
 
 def contact_tolerance(h: int) -> int:
@@ -170,17 +184,25 @@ def _touching(masks: dict[str, np.ndarray], ids: list[str], bottoms: dict[str, i
               depth_of: dict[str, float] | None, tol: int) -> list[tuple[str, str]]:
     """Outlines sharing a side boundary (within 2 px horizontally) at one depth."""
     out = []
+    boxes = {}
+    for i in ids:
+        ys, xs = np.nonzero(masks[i].any(axis=1))[0], np.nonzero(masks[i].any(axis=0))[0]
+        boxes[i] = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
     for i, a in enumerate(ids):
-        ma = masks[a]
-        grown = ma.copy()
-        for dx in (1, 2):
-            grown[:, dx:] |= ma[:, :-dx]
-            grown[:, :-dx] |= ma[:, dx:]
         for b in ids[i + 1:]:
             if b in held[a] or a in held[b]:
                 continue
-            shared = int((grown & masks[b]).sum())
-            if shared < 3:
+            (ax0, ay0, ax1, ay1), (bx0, by0, bx1, by1) = boxes[a], boxes[b]
+            x0, x1, y0, y1 = max(ax0, bx0) - 2, min(ax1, bx1) + 2, max(ay0, by0), min(ay1, by1)
+            if x1 <= x0 or y1 <= y0:
+                continue  # the boxes, grown by 2 px sideways, do not meet
+            x0 = max(0, x0 - 2)
+            ma, mb = masks[a][y0:y1, x0:x1 + 2], masks[b][y0:y1, x0:x1 + 2]
+            grown = ma.copy()
+            for dx in (1, 2):
+                grown[:, dx:] |= ma[:, :-dx]
+                grown[:, :-dx] |= ma[:, dx:]
+            if int((grown & mb).sum()) < 3:
                 continue
             same_ground = abs(bottoms[a] - bottoms[b]) <= 2 * tol or bool(set(held[a]) & set(held[b]))
             if depth_of is not None:
@@ -303,10 +325,8 @@ def support_graph(masks: dict[str, np.ndarray], candidates: list[Surface], view:
         sid = _held_by_surface(c, a, g.held_by[a])
         if sid is not None:
             g.held_by[a].append(sid)
-        if not g.held_by[a]:
-            src = _floor_source(bottoms[a], h, tol, floor_row, horizon)
-            if src is not None:
-                g.on_floor[a] = src
+    g.bottoms, g.height = bottoms, h
+    set_floor(g, floor_row, horizon)
     g.surfaces = list(c.used.values())
     g.touching = _touching(masks, ids, bottoms, g.held_by, measured_depth, tol)
     g.groups = _groups(ids, g, c.used)
