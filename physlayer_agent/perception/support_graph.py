@@ -185,9 +185,9 @@ def _touching(masks: dict[str, np.ndarray], ids: list[str], bottoms: dict[str, i
     """Outlines sharing a side boundary (within 2 px horizontally) at one depth."""
     out = []
     boxes = {}
-    for i in ids:
-        ys, xs = np.nonzero(masks[i].any(axis=1))[0], np.nonzero(masks[i].any(axis=0))[0]
-        boxes[i] = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
+    for oid in ids:
+        ys, xs = np.nonzero(masks[oid].any(axis=1))[0], np.nonzero(masks[oid].any(axis=0))[0]
+        boxes[oid] = (int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1)
     for i, a in enumerate(ids):
         for b in ids[i + 1:]:
             if b in held[a] or a in held[b]:
