@@ -140,6 +140,13 @@ def scene_source(spec: PhotoScene | DescribedScene) -> str:
 
 def load_photo(spec: PhotoScene, base: str | Path):
     """The RGB array of a photo scene (uint8 HxWx3)."""
+    try:
+        return _load_photo(spec, base)
+    except ImportError as e:
+        raise UserError(f"photo {spec.photo!r} needs {e.name}: pip install 'physlayer-agent[eval]'") from None
+
+
+def _load_photo(spec: PhotoScene, base: str | Path):
     import numpy as np
 
     kind, _, name = spec.photo.partition(":")
