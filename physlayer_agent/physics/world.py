@@ -90,9 +90,15 @@ class World:
         self.contacts = Contacts()
         self.step_index = 0
         self._event_pairs_this_step: set = set()
-        self._add_supports()
+        # PhysGen's semantics: its edges are added after its objects (the solver visits
+        # contacts in insertion order, which a break of touching balls depends on).
+        self.physgen = setup.plan.simulation.semantics == "physgen"
+        if not self.physgen:
+            self._add_supports()
         for spec in setup.bodies:
             self._add_body(spec)
+        if self.physgen:
+            self._add_supports()
         self.space.on_collision(None, None, begin=self._begin, separate=self._separate)
 
     # -- building ----------------------------------------------------------------------
@@ -106,13 +112,14 @@ class World:
                 # The picture's border closes the world only when the plan asks for it
                 # (simulation.bounds), and then as the thick walls below, which nothing tunnels.
                 continue
-            r = max(s.segment.radius, 0.5)
+            # Half a pixel of thickness at least, against tunnelling; PhysGen's edges have none.
+            r = s.segment.radius if self.physgen else max(s.segment.radius, 0.5)
             # A floor's segment is its top face: the floor is solid below it (thick, so a fast
             # thin thing does not tunnel through), and what stands on the row above it does
             # not start inside it.
-            if s.kind == "floor":
+            if s.kind == "floor" and not self.physgen:
                 r = max(r, FLOOR_HALF_THICKNESS_PX)
-            dy = r if s.kind == "floor" else 0.0
+            dy = r if s.kind == "floor" and not self.physgen else 0.0
             seg = pymunk.Segment(sb, (s.segment.a.x, s.segment.a.y + dy), (s.segment.b.x, s.segment.b.y + dy), r)
             seg.friction, seg.elasticity = s.friction, s.elasticity
             seg.filter = support_filter(s.layers)
@@ -186,8 +193,10 @@ class World:
         acceleration. Chipmunk moves positions with the velocity of the previous sub-step and
         then adds ``a h`` to it, so after n sub-steps ``x = v0 t + 1/2 a t^2 - a h t / 2``;
         starting from ``v0 + a h / 2`` (the velocity at t = h/2: leapfrog) removes the bias,
-        so free fall and projectiles follow 1/2 a t^2 at every sub-step."""
+        so free fall and projectiles follow 1/2 a t^2 at every sub-step. PhysGen's semantics
+        start from ``v0`` itself, as PhysGen does."""
         g = self.setup.gravity_px_s2
+        half = 0.0 if self.physgen else self.h / 2
         for sb in self.bodies.values():
             if sb.spec.static or sb.spec.id in self.held:
                 continue
@@ -195,9 +204,9 @@ class World:
             fx, fy, fz = schedule.force_at_start(sb.spec.id)
             m = sb.spec.mass
             ax, ay = fx * self.ppm / m, g + fy * self.ppm / m
-            sb.body.velocity = (vx * self.ppm + ax * self.h / 2, vy * self.ppm + ay * self.h / 2)
+            sb.body.velocity = (vx * self.ppm + ax * half, vy * self.ppm + ay * half)
             sb.body.angular_velocity = sb.spec.omega
-            sb.depth.set_velocity(vz - fz / m * self.h / 2)
+            sb.depth.set_velocity(vz - fz / m * half)
             sb.depth_active = vz != 0.0 or fz != 0.0
 
     def settle_initial_overlaps(self) -> None:
