@@ -37,19 +37,33 @@ class SupportGraph:
     touching: list[tuple[str, str]] = field(default_factory=list)
     groups: list[list[str]] = field(default_factory=list)
     bottoms: dict[str, int] = field(default_factory=dict)  # lowest mask row per object
+    centres: dict[str, float] = field(default_factory=dict)  # base centre column per object
+    edges: list[Surface] = field(default_factory=list)  # the horizontal candidates
     height: int = 0
 
 
 def set_floor(g: SupportGraph, floor_row: float | None, horizon: float | None) -> None:
     """Decide again which objects with nothing under them stand on the floor, given a
-    floor/wall boundary found after the graph (``floor_row``)."""
+    floor/wall boundary found after the graph (``floor_row``). A guessed floor is never
+    put above a shelf or table edge that runs under the object: it is airborne over it."""
     tol = contact_tolerance(g.height)
     g.on_floor = {}
     for a, held in g.held_by.items():
         if not held and a in g.bottoms:
             src = _floor_source(g.bottoms[a], g.height, tol, floor_row, horizon)
+            if src == "guessed" and g.bottoms[a] < g.height - 1 - tol and _edge_below(g, a, tol):
+                src = None
             if src is not None:
                 g.on_floor[a] = src
+
+
+def _edge_below(g: SupportGraph, a: str, tol: int) -> bool:
+    x = g.centres.get(a)
+    for s in g.edges:
+        y = s.y_at(x) if x is not None else None
+        if y is not None and y > g.bottoms[a] + tol:
+            return True
+    return False
 
 
 def contact_tolerance(h: int) -> int:
@@ -325,7 +339,8 @@ def support_graph(masks: dict[str, np.ndarray], candidates: list[Surface], view:
         sid = _held_by_surface(c, a, g.held_by[a])
         if sid is not None:
             g.held_by[a].append(sid)
-    g.bottoms, g.height = bottoms, h
+    g.bottoms, g.height, g.edges = bottoms, h, c.horizontal
+    g.centres = {i: float(prof[i][0][prof[i][1] >= bottoms[i] - tol].mean()) for i in ids}
     set_floor(g, floor_row, horizon)
     g.surfaces = list(c.used.values())
     g.touching = _touching(masks, ids, bottoms, g.held_by, measured_depth, tol)

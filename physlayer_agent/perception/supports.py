@@ -130,7 +130,7 @@ def finish_surfaces(used: list[Surface], held_by: dict[str, list[str]], on_floor
         on = [oid for oid, hb in held_by.items() if s.id in hb]
         layers = sorted({layer[o] for o in on}) if on else list(s.layers)
         d = float(np.median([depth[o] for o in on])) if on else s.depth
-        out.append(s.model_copy(update={"layers": layers, "depth": d}))
+        out.append(_at_bases(s, [bottoms[o] for o in on]).model_copy(update={"layers": layers, "depth": d}))
     plane = {oid: src for oid, src in on_floor.items() if bottoms[oid] < h - 1 - tol}
     lines, holder = _floor_lines(plane, bottoms, boxes, layer, masks, w, tol)
     out += lines
@@ -141,6 +141,19 @@ def finish_surfaces(used: list[Surface], held_by: dict[str, list[str]], on_floor
         if oid not in plane:  # at the image bottom
             held_by[oid] = ["floor"]
     return out + walls
+
+
+def _at_bases(s: Surface, bottoms: list[float]) -> Surface:
+    """A level surface's row where the objects on it stand: at the highest base among them
+    (+1 row), so none floats above it; the others start a few px into it and physics lifts
+    them clear without a visible move. Things on a shelf stand behind its front edge, which
+    is what the detector finds, a few px lower."""
+    seg = s.segment
+    if not bottoms or seg.a.y != seg.b.y or not s.horizontal:
+        return s
+    y = min(bottoms) + 1.0
+    return s.model_copy(update={"segment": seg.model_copy(update={"a": seg.a.model_copy(update={"y": y}),
+                                                                   "b": seg.b.model_copy(update={"y": y})})})
 
 
 def wall_surfaces(depth: np.ndarray, exclude: np.ndarray, layers: list[Layer]) -> list[Surface]:

@@ -33,7 +33,7 @@ from ..schema.scene import SupportKind, Surface, SurfaceSource
 __all__ = ["LEVEL_DEG", "SurfaceHint", "parse_surface_hint", "hint_surface", "horizontal_lines", "level_segment",
            "frame_surfaces", "guessed_floor"]
 
-LEVEL_DEG = 3.0  # edges flatter than this are made exactly level (perspective tilts a level shelf a little)
+LEVEL_DEG = 4.0  # edges flatter than this are made exactly level (perspective tilts a level shelf a few degrees)
 MAX_SLOPE_DEG = 6.0  # steeper edges are not surfaces things stand on
 
 _KIND_WORDS = {"floor": SupportKind.floor, "ground": SupportKind.floor, "table": SupportKind.table,
