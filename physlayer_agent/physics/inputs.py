@@ -154,6 +154,16 @@ def _default_mass(mat, area_px: float, z: float, scene: Scene) -> float:
     return clamp_mass(mat.density * 0.5 * area_m2**1.5)
 
 
+def _cached_shape(cache: dict[str, Geometry] | None, oid: str, mask: np.ndarray) -> Geometry:
+    """The collision shape of a mask, made once per ``cache`` (None: no cache)."""
+    if cache is not None and oid in cache:
+        return cache[oid]
+    geo = shape_from_mask(mask, name=f"masks[{oid!r}]")
+    if cache is not None:
+        cache[oid] = geo
+    return geo
+
+
 def _acted_on(plan: AnimationPlan, targets: bool = True) -> set[str]:
     """Objects the plan sets in motion (an action, or an initial velocity or spin), and the
     targets of a control plan ("drop the ball": the instruction is about them)."""
@@ -195,11 +205,7 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
         if g is not None and g.primitive is not None:
             geo = primitive_geometry(full[o.id], g.primitive, name=f"masks[{o.id!r}]")
         else:
-            geo = geometries.get(o.id) if geometries is not None else None
-            if geo is None:
-                geo = shape_from_mask(full[o.id], name=f"masks[{o.id!r}]")
-                if geometries is not None:
-                    geometries[o.id] = geo
+            geo = _cached_shape(geometries, o.id, full[o.id])
         po = plan.physics_for(o.id)
         if po is not None:
             mass, fr, el = po.mass_kg, po.friction, po.elasticity
