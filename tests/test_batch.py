@@ -131,6 +131,7 @@ def test_jobs_file_yaml_and_jsonl_read_the_same(tmp_path, photos):
     ('{"id": "a", "photo": "a.png", "instruction": "x"}\n{"id": "a", "photo": "b.png", "instruction": "x"}\n',
      "line 2: field 'id': 'a' already names the different job on line 1"),
     ("[1, 2]\n", "line 1: expected an object"),
+    ('{"id": "summary.csv", "photo": "a.png", "instruction": "x"}\n', "'summary.csv' is the name of a batch summary"),
     ("", "no jobs in the file"),
 ])
 def test_bad_jobs_file_exits_2_naming_line_and_field(tmp_path, capsys, content, expected):
@@ -329,11 +330,15 @@ def test_local_pool_worker_killed_mid_job_runs_again(tmp_path, photos):
 
 
 # -- Dask ---------------------------------------------------------------------------------------------------
+# The scheduler serves HTTP (health routes) even without a dashboard, by default on 8787: any
+# free loopback port instead, so a cluster elsewhere on the machine does not collide with it.
+LOOPBACK_ANY_PORT = "127.0.0.1:0"
+
 @pytest.fixture(scope="module")
 def dask_cluster():
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, host="127.0.0.1",
-                                  dashboard_address=None) as cluster:
+                                  dashboard_address=LOOPBACK_ANY_PORT) as cluster:
         yield cluster
 
 
@@ -368,7 +373,8 @@ def test_dask_worker_killed_mid_job_runs_again(tmp_path, photos, dask_cluster):
 def test_dask_in_process_cluster(tmp_path, photos):
     distributed = pytest.importorskip("distributed")
     jobs = load_jobs(write_jobs(tmp_path / "jobs.jsonl", six_jobs(photos)))
-    with distributed.LocalCluster(n_workers=2, processes=False, threads_per_worker=1, dashboard_address=None) as c:
+    with distributed.LocalCluster(n_workers=2, processes=False, threads_per_worker=1,
+                                  dashboard_address=LOOPBACK_ANY_PORT) as c:
         result = run_batch(jobs, tmp_path / "out", scheduler=c)
     assert_six_outcomes(tmp_path / "out")
     assert {r["worker"] for r in result.records} == {f"{os.uname().nodename}-{os.getpid()}"}

@@ -132,7 +132,7 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def _conformance(cmd: list[str], baseline: str, tmp_path: Path) -> set[str]:
+def _conformance(cmd: list[str], baseline: str, tmp_path: Path, scenarios: str = "active") -> set[str]:
     """Start an HTTP server with ``cmd`` + --port, run the whole active suite against it with
     ``baseline`` as the expected failures; return the scenarios whose checks all passed."""
     port = _free_port()
@@ -149,7 +149,7 @@ def _conformance(cmd: list[str], baseline: str, tmp_path: Path) -> set[str]:
         suite = NODE_DIR / "node_modules" / "@modelcontextprotocol" / "conformance" / "dist" / "index.js"
         out = tmp_path / "results"
         run = subprocess.run([str(NODE_DIR / "bin" / "node"), str(suite), "server", "--url", f"http://127.0.0.1:{port}/mcp",
-                              "--expected-failures", str(REPO / "tools" / baseline), "-o", str(out)],
+                              "--expected-failures", str(REPO / "tools" / baseline), "-o", str(out), "--suite", scenarios],
                              capture_output=True, text=True, timeout=300, env=_env())
     finally:
         proc.terminate()
@@ -168,16 +168,26 @@ def test_conformance_suite_against_the_physlayer_server(tmp_path):
     """The shipped server: every scenario that needs no fixture passes."""
     passed = _conformance([sys.executable, "-m", "physlayer_agent", "mcp", "--transport", "http", "--root", str(tmp_path)],
                           "conformance_baseline.yml", tmp_path)
-    assert {"server-initialize", "ping", "tools-list", "tools-call-error", "resources-list", "prompts-list",
+    assert {"server-initialize", "ping", "logging-set-level", "completion-complete", "tools-list", "tools-call-error",
+            "resources-list", "resources-subscribe", "resources-unsubscribe", "prompts-list",
             "server-sse-multiple-streams", "dns-rebinding-protection"} <= passed, sorted(passed)
 
 
 @needs_node
 def test_conformance_suite_with_fixtures(tmp_path):
-    """The same server plus the suite's fixture names: content types, progress, sampling,
-    resources and prompts pass too; the baseline lists the capabilities PhysLayer lacks."""
+    """The same server plus the suite's fixture names: every scenario of the active suite
+    passes -- content types, progress, sampling, logging, completions, elicitation (the
+    SEP-1034 defaults and SEP-1330 enums), subscriptions, resources and prompts."""
     passed = _conformance([sys.executable, str(REPO / "tools" / "conformance_server.py"), "--root", str(tmp_path)],
-                          "conformance_fixture_baseline.yml", tmp_path)
+                          "conformance_fixture_baseline.yml", tmp_path, scenarios="all")
     assert {"tools-list", "tools-call-image", "tools-call-with-progress", "tools-call-sampling", "tools-call-mixed-content",
-            "resources-read-binary", "resources-templates-read", "prompts-get-with-image", "prompts-list"} <= passed, sorted(passed)
-    assert len(passed) >= 22, sorted(passed)  # of the 30 active scenarios; the other 8 are the baseline
+            "resources-read-binary", "resources-templates-read", "prompts-get-with-image", "prompts-list",
+            "logging-set-level", "tools-call-with-logging", "completion-complete", "tools-call-elicitation",
+            "elicitation-sep1034-defaults", "elicitation-sep1330-enums", "resources-subscribe",
+            "resources-unsubscribe"} <= passed, sorted(passed)
+    # The whole active suite of conformance 0.1.16 (30) and, of the two pending scenarios,
+    # json-schema-2020-12 (server-sse-polling is the baseline's one entry).
+    assert "json-schema-2020-12" in passed and len(passed) == 31, sorted(passed)
+    pin = re.search(r'CONFORMANCE_VERSION:-([0-9.]+)', (REPO / "tools" / "node_tools.sh").read_text()).group(1)
+    pkg = NODE_DIR / "node_modules" / "@modelcontextprotocol" / "conformance" / "package.json"
+    assert json.loads(pkg.read_text())["version"] == pin  # the version CI installs is the one tested
