@@ -3,7 +3,8 @@
 # with known masks and supports (physlayer_agent/evaluation/built_scenes.py; their objects and
 # surfaces come from the builder). Boxes are x0,y0,x1,y1 in image px. Each case's verdict is a
 # person's, from looking at the run's contact sheet (right, or failure words); verdict_commit
-# is the commit it was judged at. Outcome keys: label or id (slugified label), $new = inserted.
+# is the commit it was judged at (re-run at 15:30 UTC on 25406f4, changed runs looked at
+# again). Outcome keys: label or id (slugified label), $new = inserted.
 version: 1
 scenes:
   coffee:  # cup with a spoon on a saucer, seen from above
@@ -55,152 +56,152 @@ cases:
   # -- real photos ----------------------------------------------------------------------
   - {id: coffee-push-cup, scene: coffee, kind: outcome, text: push the cup to the left, task: control, targets: [cup],
      outcome: {cup: {moved: left, min_px: 30}},
-     verdict: right, appearance: [GHOST, SMEAR], verdict_note: "slides left on the saucer at constant speed; only the rim is in the mask, the body and handle stay behind", verdict_commit: ecb30bb}
+     verdict: right, appearance: [GHOST, SMEAR], verdict_note: "slides left on the saucer at constant speed; only the rim is in the mask, the body and handle stay behind", verdict_commit: 25406f4}
   - {id: coffee-spin-saucer, scene: coffee, kind: outcome, text: spin the saucer clockwise, task: control, targets: [saucer],
      outcome: {saucer: {tips: 45}},
-     verdict: [NONSENSE, LEFT-FRAME], verdict_note: "the saucer wanders instead of turning in place and flings the cup out of the picture", verdict_commit: ecb30bb}
+     verdict: [NONSENSE, LEFT-FRAME], verdict_note: "the saucer wanders instead of turning in place and flings the cup out of the picture", verdict_commit: 25406f4}
   - {id: coffee-remove-spoon, scene: coffee, kind: outcome, text: remove the spoon, task: remove, targets: [spoon],
      outcome: {spoon: removed, saucer: still},
-     verdict: right, appearance: [GHOST, SMEAR], verdict_note: "nothing else moves; part of the handle stays, the hole is a dark blur", verdict_commit: ecb30bb}
+     verdict: right, appearance: [GHOST, SMEAR], verdict_note: "nothing else moves; part of the handle stays, the hole is a dark blur", verdict_commit: 25406f4}
   - {id: coffee-slide-spoon, scene: coffee, kind: outcome, text: slide the spoon to the right, task: control, targets: [spoon],
      outcome: {spoon: {moved: right, min_px: 30}},
-     verdict: [NONSENSE], verdict_note: "the spoon slides right but pushes the saucer it lies on 78 px the other way", verdict_commit: ecb30bb}
+     verdict: [NONSENSE], verdict_note: "the spoon slides right but pushes the saucer it lies on 78 px the other way", verdict_commit: 25406f4}
   - {id: moto-push-bottle-off, scene: motorcycle, kind: outcome, text: push the yellow bottle off the shelf, task: control,
      targets: [yellow_bottle], outcome: {yellow bottle: {falls: 40}, cardboard box: still},
-     verdict: right, verdict_note: "slides past the shelf's left end and falls behind the motorcycle to the floor", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "slides past the shelf's left end and falls behind the motorcycle to the floor", verdict_commit: 25406f4}
   - {id: moto-remove-box, scene: motorcycle, kind: outcome, text: remove the cardboard box, task: remove,
      targets: [cardboard_box], outcome: {cardboard box: removed, yellow bottle: still, white basin: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "the box goes, the bottle and basin stay", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the box goes, the bottle and basin stay", verdict_commit: 25406f4}
   - {id: moto-drop-ball-box, scene: motorcycle, kind: outcome, text: drop a ball on the cardboard box, task: insert,
      outcome: {$new: {lands_on: cardboard box}, yellow bottle: still},
-     verdict: [LEFT-FRAME], verdict_note: "lands on the box, drifts off its flat top and rolls out of the picture", verdict_commit: ecb30bb}
+     verdict: [LEFT-FRAME], verdict_note: "lands on the box, drifts off its flat top and rolls out of the picture", verdict_commit: 25406f4}
   - {id: moto-push-basin, scene: motorcycle, kind: outcome, text: push the white basin to the left, task: control,
      targets: [white_basin], outcome: {white basin: {moved: left, min_px: 30}},
-     verdict: right, verdict_note: "moves a short way left on its shelf", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "moves a short way left on its shelf", verdict_commit: 25406f4}
   - {id: moto-push-motorcycle, scene: motorcycle, kind: outcome, text: gently push the motorcycle to the right, task: control,
      targets: [motorcycle], outcome: {motorcycle: {moved: right, min_px: 30}, yellow bottle: still},
-     verdict: right, appearance: [GHOST, SMEAR], verdict_note: "rolls a little to the right; a dark silhouette stays where it stood", verdict_commit: ecb30bb}
+     verdict: right, appearance: [GHOST, SMEAR], verdict_note: "rolls a little to the right; a dark silhouette stays where it stood", verdict_commit: 25406f4}
   - {id: rocket-launch, scene: rocket, kind: outcome, text: launch the rocket, task: control, targets: [rocket],
      outcome: {rocket: {moved: up, min_px: 40}},
-     verdict: [NONSENSE], verdict_note: "one kick: flies out of the top, falls back and lies down on the pad", verdict_commit: ecb30bb}
+     verdict: [NONSENSE], verdict_note: "one kick: flies out of the top, falls back and lies down on the pad", verdict_commit: 25406f4}
   - {id: rocket-push, scene: rocket, kind: outcome, text: push the rocket to the left, task: control, targets: [rocket],
      outcome: {rocket: {moved: left, min_px: 30}},
-     verdict: right, verdict_note: "the tall rocket tips over to the left onto the pad", verdict_commit: ecb30bb}
+     verdict: right, appearance: [GHOST], verdict_note: "the tall rocket tips over to the left onto the pad; a faint copy of its top stays in the sky", verdict_commit: 25406f4}
   - {id: rocket-drop-ball, scene: rocket, kind: outcome, text: drop a ball on the rocket, task: insert,
      outcome: {$new: {lands_on: rocket}},
-     verdict: [NONSENSE, LEFT-FRAME], verdict_note: "a small ball knocks the rocket over, then rolls out of the picture", verdict_commit: ecb30bb}
+     verdict: [NONSENSE, LEFT-FRAME], verdict_note: "a small ball knocks the rocket over, then rolls out of the picture", verdict_commit: 25406f4}
   - {id: coins-push-big, scene: coins, kind: outcome, text: push the biggest coin to the left, task: control, targets: [big_coin],
      outcome: {big coin: {moved: left, min_px: 20}, top coin: still},
-     verdict: right, verdict_note: "pushes the small coin, which nudges the round coin (a short chain); glides, no table friction", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "pushes the small coin, which nudges the round coin (a short chain); glides, no table friction", verdict_commit: 25406f4}
   - {id: coins-flick-row, scene: coins, kind: outcome, text: flick the leftmost coin to the right, task: control,
      targets: [left_coin], outcome: {left coin: {moved: right, min_px: 15}, top coin: still},
-     verdict: right, verdict_note: "a chain along the row, each coin nudging the next", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "a chain along the row, each coin nudging the next", verdict_commit: 25406f4}
   - {id: coins-remove-top, scene: coins, kind: outcome, text: remove the top coin, task: remove, targets: [top_coin],
      outcome: {top coin: removed, big coin: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "the coin goes, nothing else moves", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the coin goes, nothing else moves", verdict_commit: 25406f4}
   - {id: coins-spin-big, scene: coins, kind: outcome, text: spin the biggest coin counterclockwise, task: control,
      targets: [big_coin], outcome: {big coin: {tips: 45}, top coin: still},
-     verdict: right, verdict_note: "turns in place", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "turns in place", verdict_commit: 25406f4}
   - {id: astronaut-drop-ball, scene: astronaut, kind: outcome, text: drop a ball on the astronaut, task: insert,
      outcome: {$new: {lands_on: astronaut}},
-     verdict: right, appearance: [BAD-MASK], verdict_note: "lands on her collar and stays; it passes her face because the mask misses the head", verdict_commit: ecb30bb}
+     verdict: right, appearance: [BAD-MASK], verdict_note: "lands on her collar and stays; it passes her face because the mask misses the head", verdict_commit: 25406f4}
   - {id: astronaut-remove-shuttle, scene: astronaut, kind: outcome, text: remove the shuttle model, task: remove,
      targets: [shuttle_model], outcome: {shuttle model: removed, astronaut: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "the model goes, she stays", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the model goes, she stays", verdict_commit: 25406f4}
   - {id: astronaut-push-shuttle, scene: astronaut, kind: outcome, text: push the shuttle model to the right, task: control,
      targets: [shuttle_model], outcome: {shuttle model: {moved: right, min_px: 20}, astronaut: still},
-     verdict: right, appearance: [GHOST], verdict_note: "slides a little to the right", verdict_commit: ecb30bb}
+     verdict: right, appearance: [GHOST], verdict_note: "slides a little to the right", verdict_commit: 25406f4}
   - {id: chelsea-push-cat, scene: chelsea, kind: outcome, text: push the cat to the right, task: control, targets: [cat],
      outcome: {cat: {moved: right, min_px: 20}},
-     verdict: right, appearance: [SMEAR], verdict_note: "the whole cat shifts right", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the whole cat shifts right", verdict_commit: 25406f4}
   - {id: chelsea-drop-ball, scene: chelsea, kind: outcome, text: drop a tennis ball on the cat, task: insert,
      outcome: {$new: {lands_on: cat}},
-     verdict: [FROZEN], verdict_note: "the ball lands on the cat's head above the frame: nothing visible happens", verdict_commit: ecb30bb}
+     verdict: [FROZEN], verdict_note: "the ball lands on the cat's head above the frame: nothing visible happens", verdict_commit: 25406f4}
   - {id: china-drop-rock, scene: china, kind: outcome, text: drop a rock on the temple, task: insert,
      outcome: {$new: {lands_on: temple}},
-     verdict: [NONSENSE], verdict_note: "a huge dark ball balances on the spire tip, half out of the picture, creeping sideways", verdict_commit: ecb30bb}
+     verdict: [NONSENSE], verdict_note: "a huge dark ball balances on the spire tip, half out of the picture, creeping sideways", verdict_commit: 25406f4}
   - {id: flower-drop-ball, scene: flower, kind: outcome, text: drop a ball on the flower, task: insert,
      outcome: {$new: {lands_on: flower}},
-     verdict: [NONSENSE, LEFT-FRAME], verdict_note: "the ball shoves the flower sideways and rolls out of the picture", verdict_commit: ecb30bb}
+     verdict: [NONSENSE, LEFT-FRAME], verdict_note: "the ball shoves the flower sideways and rolls out of the picture", verdict_commit: 25406f4}
   - {id: flower-remove, scene: flower, kind: outcome, text: remove the flower, task: remove, targets: [flower],
      outcome: {flower: removed},
-     verdict: right, appearance: [SMEAR], verdict_note: "the flower goes; the hole is a radial blur", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the flower goes; the hole is a radial blur", verdict_commit: 25406f4}
   # -- built scenes -----------------------------------------------------------------------
   - {id: stack-push-top, scene: stack, kind: outcome, text: push the top block to the left, task: control,
      targets: [top_block], outcome: {top block: {moved: left, min_px: 30}, bottom block: still, ball: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "the top block is pushed off to the left and lands on the floor; the others stay", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the top block is pushed off to the left and lands on the floor; the others stay", verdict_commit: 25406f4}
   - {id: stack-remove-bottom, scene: stack, kind: outcome, text: remove the bottom block, task: remove,
      targets: [bottom_block], outcome: {bottom block: removed, middle block: {falls: 30}, top block: {falls: 30}, ball: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "the middle block drops to the floor and the top block drops onto it", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the middle block drops to the floor and the top block drops onto it", verdict_commit: 25406f4}
   - {id: stack-drop-ball, scene: stack, kind: outcome, text: drop a ball on the top block, task: insert,
      outcome: {$new: {lands_on: top block}, ball: still},
-     verdict: right, verdict_note: "the ball lands on the top block and stays", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "the ball lands on the top block and stays", verdict_commit: 25406f4}
   - {id: stack-roll-ball, scene: stack, kind: outcome, text: roll the ball to the right, task: control, targets: [ball],
      outcome: {ball: {moved: right, min_px: 30}, bottom block: still, top block: still},
-     verdict: right, verdict_note: "rolls right and stops by the wall", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "rolls right and stops by the wall", verdict_commit: 25406f4}
   - {id: row-push-first, scene: row, kind: outcome, text: push the leftmost block to the right, task: control, targets: [block_1],
      outcome: {block 1: {moved: right, min_px: 10}},
-     verdict: [THROUGH], verdict_note: "block 1 slides into block 2, the outlines overlap", verdict_commit: ecb30bb}
+     verdict: [THROUGH], verdict_note: "block 1 slides into block 2, the outlines overlap", verdict_commit: 25406f4}
   - {id: row-remove-middle, scene: row, kind: outcome, text: remove the middle block, task: remove, targets: [block_2],
      outcome: {block 2: removed, block 1: still, block 3: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "the neighbours stay", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the neighbours stay", verdict_commit: 25406f4}
   - {id: row-push-off, scene: row, kind: outcome, text: push the rightmost block off the table, task: control, targets: [block_3],
      outcome: {block 3: {falls: 40}, block 1: still},
-     verdict: right, verdict_note: "slides off the table's end and falls out to the right, as asked", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "slides off the table's end and falls out to the right, as asked", verdict_commit: 25406f4}
   - {id: pyramid-remove-top, scene: pyramid, kind: outcome, text: remove the top block, task: remove, targets: [block_6],
      outcome: {block 6: removed, block 1: still, block 4: still, block 5: still},
-     verdict: right, verdict_note: "nothing else moves", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "nothing else moves", verdict_commit: 25406f4}
   - {id: pyramid-remove-corner, scene: pyramid, kind: outcome, text: remove the leftmost block, task: remove, targets: [block_1],
      outcome: {block 1: removed, block 4: {max_drop: 20}, block 3: still},
-     verdict: right, verdict_note: "block 4 tilts a little on block 2 and stays (its centre of mass is at block 2's edge)", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "block 4 tilts a little on block 2 and stays (its centre of mass is at block 2's edge)", verdict_commit: 25406f4}
   - {id: pyramid-drop-ball, scene: pyramid, kind: outcome, text: drop a ball on the top block, task: insert,
      outcome: {$new: {lands_on: block 6}, block 1: still},
-     verdict: [LEFT-FRAME], verdict_note: "lands on the top block, bounces down the steps and rolls out of the picture", verdict_commit: ecb30bb}
+     verdict: [LEFT-FRAME], verdict_note: "lands on the top block, bounces down the steps and rolls out of the picture", verdict_commit: 25406f4}
   - {id: pyramid-push-base, scene: pyramid, kind: outcome, text: push the rightmost block to the right, task: control, targets: [block_3],
      outcome: {block 3: {moved: right, min_px: 20}, block 1: still},
-     verdict: right, verdict_note: "the corner block slides out; the blocks it held tumble down to the right", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "the corner block slides out; the blocks it held tumble down to the right", verdict_commit: 25406f4}
   - {id: dominoes-push-first, scene: dominoes, kind: outcome, text: push the leftmost domino to the right, task: control,
      targets: [domino_1], outcome: {domino 1: {moved: right, min_px: 20}, domino 5: still},
-     verdict: right, verdict_note: "slides upright into domino 2 (friction 0.4 x 0.5 = 0.2 < width/height 0.23: no tipping)", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "slides upright into domino 2 (friction 0.4 x 0.5 = 0.2 < width/height 0.23: no tipping)", verdict_commit: 25406f4}
   - {id: dominoes-knock-first, scene: dominoes, kind: outcome, text: knock over the leftmost domino, task: control, targets: [domino_1],
      outcome: {domino 1: {tips: 30}},
-     verdict: right, verdict_note: "all five fall in a chain to the right", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "all five fall in a chain to the right", verdict_commit: 25406f4}
   - {id: dominoes-remove-third, scene: dominoes, kind: outcome, text: remove the middle domino, task: remove, targets: [domino_3],
      outcome: {domino 3: removed, domino 2: still, domino 4: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "nothing else moves", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "nothing else moves", verdict_commit: 25406f4}
   - {id: balls-roll-off-end, scene: balls_shelf, kind: outcome, text: roll the rightmost ball to the right, task: control,
      targets: [ball_3], outcome: {ball 3: {moved: right, min_px: 40}, ball 1: still},
-     verdict: right, verdict_note: "rolls past the shelf's end, falls to the floor, rolls on", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "rolls past the shelf's end, falls to the floor, rolls on", verdict_commit: 25406f4}
   - {id: balls-push-first, scene: balls_shelf, kind: outcome, text: push the leftmost ball to the right, task: control, targets: [ball_1],
      outcome: {ball 1: {moved: right, min_px: 20}},
-     verdict: right, verdict_note: "ball 1 knocks ball 2 into ball 3", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "ball 1 knocks ball 2 into ball 3", verdict_commit: 25406f4}
   - {id: balls-remove-middle, scene: balls_shelf, kind: outcome, text: remove the middle ball, task: remove, targets: [ball_2],
      outcome: {ball 2: removed, ball 1: still, ball 3: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "the others stay", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the others stay", verdict_commit: 25406f4}
   - {id: bookball-push-book, scene: book_ball, kind: outcome, text: push the book to the right, task: control, targets: [book],
      outcome: {book: {moved: right, min_px: 20}},
-     verdict: right, verdict_note: "slides right, stops short of the ball", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "slides right, stops short of the ball", verdict_commit: 25406f4}
   - {id: bookball-roll-ball, scene: book_ball, kind: outcome, text: roll the ball to the left, task: control, targets: [ball],
      outcome: {ball: {moved: left, min_px: 20}},
-     verdict: right, verdict_note: "rolls left into the book and nudges it", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "rolls left into the book and nudges it", verdict_commit: 25406f4}
   - {id: bookball-drop-on-book, scene: book_ball, kind: outcome, text: drop a rubber ball on the book, task: insert,
      outcome: {$new: {lands_on: book}, ball: still},
-     verdict: right, verdict_note: "lands on the book and stays", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "lands on the book and stays", verdict_commit: 25406f4}
   - {id: candle-remove-blue, scene: candle_books, kind: outcome, text: remove the blue book, task: remove, targets: [blue_book],
      outcome: {blue book: removed, candle: {falls: 15}, red book: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "the candle drops onto the red book and stands", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the candle drops onto the red book and stands", verdict_commit: 25406f4}
   - {id: candle-remove-red, scene: candle_books, kind: outcome, text: remove the red book, task: remove, targets: [red_book],
      outcome: {red book: removed, blue book: {falls: 15}, candle: {falls: 15}},
-     verdict: right, appearance: [SMEAR], verdict_note: "the blue book drops to the table, the candle drops with it and stands", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "the blue book drops to the table, the candle drops with it and stands", verdict_commit: 25406f4}
   - {id: candle-push, scene: candle_books, kind: outcome, text: push the candle to the left, task: control, targets: [candle],
      outcome: {candle: {moved: left, min_px: 15}, red book: still},
-     verdict: right, verdict_note: "slides off the books to the left and falls onto the table", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "slides off the books to the left and falls onto the table", verdict_commit: 25406f4}
   - {id: tabletop-push-cup, scene: table_top, kind: outcome, text: push the cup to the right, task: control, targets: [cup],
      outcome: {cup: {moved: right, min_px: 30}, big coin: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "glides right at constant speed (no friction in top views)", verdict_commit: ecb30bb}
+     verdict: right, appearance: [SMEAR], verdict_note: "glides right at constant speed (no friction in top views)", verdict_commit: 25406f4}
   - {id: tabletop-remove-coin, scene: table_top, kind: outcome, text: remove the smallest coin, task: remove, targets: [coin],
      outcome: {coin: removed, cup: still},
-     verdict: right, verdict_note: "nothing else moves", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "nothing else moves", verdict_commit: 25406f4}
   - {id: tabletop-spin-big-coin, scene: table_top, kind: outcome, text: spin the biggest coin clockwise, task: control,
      targets: [big_coin], outcome: {big coin: {tips: 45}, cup: still},
-     verdict: right, verdict_note: "turns in place", verdict_commit: ecb30bb}
+     verdict: right, verdict_note: "turns in place", verdict_commit: 25406f4}
