@@ -26,6 +26,7 @@ COMMANDS = [
     "refine",
     "batch",
     "demo",
+    "eval",
     "import_physgen",
     "mcp",
     "schema",

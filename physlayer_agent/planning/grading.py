@@ -226,7 +226,7 @@ def _cos(a, b) -> float:
     return sum(x * y for x, y in zip(a, b, strict=True)) / (na * nb) if na and nb else 0.0
 
 
-def _direction_ok(plan: AnimationPlan, scene: Scene, expected: Any) -> bool:
+def direction_ok(plan: AnimationPlan, scene: Scene, expected: Any) -> bool:
     first = plan.targets[0]
     if isinstance(expected, str) and expected.startswith("spin:"):
         spins = [
@@ -288,7 +288,7 @@ def score_plan(case: dict[str, Any], plan: AnimationPlan | None, refused: str | 
     if not (s.task_ok and s.targets_ok):
         s.notes.append(f"got {plan.task_type} {plan.targets}")
     if "direction" in case:
-        s.direction_ok = _direction_ok(plan, scene, case["direction"])
+        s.direction_ok = direction_ok(plan, scene, case["direction"])
         if not s.direction_ok:
             s.notes.append(f"direction {plan_direction(plan, plan.targets[0])}")
     for oid, ranges in (case.get("props") or {}).items():

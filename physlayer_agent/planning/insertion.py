@@ -402,7 +402,7 @@ class Insertion:
     def _floor_at(self, x: float, default: float) -> float:
         """Row of the support under column x (ground/table/shelf), else ``default``."""
         rows = []
-        for s in self.sv.scene.supports if self.sv.scene is not None else []:
+        for s in self.sv.scene.surfaces if self.sv.scene is not None else []:
             a, b = s.segment.a, s.segment.b
             if s.kind != "wall" and min(a.x, b.x) <= x <= max(a.x, b.x) and a.x != b.x:
                 rows.append(a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x))

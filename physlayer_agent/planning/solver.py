@@ -11,9 +11,8 @@
 * The repair step (``solve_speed``) bisects on a speed factor between "too weak" and
   "overshot", from a violation's numbers.
 
-What holds an object up is read through ONE accessor, :func:`support_of`; it reads today's
-``scene.supports`` segments and objects underneath, and is where ``scene.surfaces`` and
-``SceneObject.held_by`` plug in once the Scene carries them.
+What holds an object up is read through ONE accessor, :func:`support_of`: the support graph
+(``SceneObject.held_by``) first, then the objects and ``scene.surfaces`` under its base.
 """
 
 from __future__ import annotations
@@ -80,14 +79,20 @@ def support_of(sv: SceneView, o: Obj) -> Support | None:
         u = min(under, key=lambda x: abs(x.box[1] - base))
         mu = materials.material(u.material or materials.guess_material(u.label)).friction
         return Support(u.id, "object", u.box[0], u.box[2], u.box[1], mu)
+    scene = sv.scene
+    surfaces = list(scene.surfaces) if scene is not None else []
+    held = set(scene.object(o.id).held_by) if scene is not None and o.id in scene.object_ids else set()
     best = None
-    for s in sv.scene.supports if sv.scene is not None else []:
+    for s in sorted(surfaces, key=lambda s: s.id not in held):  # the support graph's own first
         a, b = s.segment.a, s.segment.b
-        if s.kind == "wall" or a.x == b.x or not min(a.x, b.x) <= o.cx <= max(a.x, b.x):
+        if s.kind in ("wall", "frame") or a.x == b.x or not min(a.x, b.x) <= o.cx <= max(a.x, b.x):
             continue
         y = a.y + (b.y - a.y) * (o.cx - a.x) / (b.x - a.x)
+        found = Support(s.id, str(s.kind), min(a.x, b.x), max(a.x, b.x), y, float(s.friction))
+        if s.id in held:
+            return found
         if y >= base - tol and (best is None or y < best.y):
-            best = Support(s.id, str(s.kind), min(a.x, b.x), max(a.x, b.x), y, float(s.friction))
+            best = found
     return best
 
 

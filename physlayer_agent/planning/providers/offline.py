@@ -35,8 +35,13 @@ OVERSHOOT = {
     CheckName.depth_range,
     CheckName.scale_range,
     CheckName.non_finite,
+    # the outcome checks (physics/outcome.py) that a slower push fixes
+    CheckName.stays_visible,
+    CheckName.pass_through,
+    CheckName.verb_speed,
+    CheckName.bystander,
 }
-SHORTFALL = {CheckName.direction, CheckName.falls, CheckName.collision}
+SHORTFALL = {CheckName.direction, CheckName.falls, CheckName.collision, CheckName.asked_motion}
 MAX_GROW = 8.0
 
 
@@ -117,7 +122,8 @@ def _shortfall(v: Violation, strength: float) -> float | None:
     """The speed factor for the missing distance of a direction shortfall (d ~ v^2), with a
     margin; None when it hardly moved (the numbers say nothing then)."""
     want, got = _wanted(v), v.observed
-    if v.check != CheckName.direction or want is None or not isinstance(got, (int, float)) or got <= 0.5:
+    shortfalls = (CheckName.direction, CheckName.asked_motion)
+    if v.check not in shortfalls or want is None or not isinstance(got, (int, float)) or got <= 0.5:
         return None
     return strength * min(MAX_GROW, max(1.2, 1.2 * (want / got) ** 0.5))
 
