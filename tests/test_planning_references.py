@@ -81,11 +81,11 @@ def test_a_push_uses_v_sqrt_2_mu_g_d_with_the_support_friction():
     ppm = p.simulation.px_per_m
     d = next(e.min_distance_px for e in p.expectations if e.kind == "moves") / 0.3 / ppm
     v = speed_of(p, "book_0")
-    assert v == pytest.approx(math.sqrt(2 * _mu(p, "book_0", scene.supports[0].friction) * G * d), rel=0.02)
+    assert v == pytest.approx(math.sqrt(2 * _mu(p, "book_0", scene.surfaces[0].friction) * G * d), rel=0.02)
     assert v < 1.5  # not the 3.4-4.3 m/s that sent things out of the picture in 0.4 s
-    slippery = scene.model_copy(update={"supports": [scene.supports[0].model_copy(update={"friction": 0.15})]})
+    slippery = scene.model_copy(update={"surfaces": [scene.surfaces[0].model_copy(update={"friction": 0.15})]})
     v2 = speed_of(plan_instruction(slippery, "push the book to the right").plan, "book_0")
-    assert v2 == pytest.approx(v * math.sqrt(0.15 / scene.supports[0].friction), rel=0.02)
+    assert v2 == pytest.approx(v * math.sqrt(0.15 / scene.surfaces[0].friction), rel=0.02)
 
 
 def test_adverbs_scale_the_distance():

@@ -208,7 +208,9 @@ def test_unsupported_task_offers_the_nearest_supported_ones(app):
     assert "cannot animate" in seen[0].message and 2 <= len(options) <= 8
     assert all("left ball" in o or "right ball" in o for o in options)  # names that pick one ball each
     sc = r.structured_content
-    assert sc["status"] == "planned" and sc["instruction"] == options[0]
+    # the chosen instruction is planned (whether its physics then passes the outcome checks is
+    # the physics' business: "spin the left ball" on a floor rolls it away, and they say so)
+    assert sc["status"] in ("planned", "checks_failed") and sc["instruction"] == options[0]
 
 
 def test_physics_failure_is_asked_mid_call_in_the_handshake_era(app, root):

@@ -131,17 +131,16 @@ def _analyze(base: str, spec: PhotoScene, run_dir: Path):
 
 def _mask_iou(name: str, run, scene) -> dict[str, float]:
     """Perceived mask vs the built scene's known mask, per object (BAD-MASK below ~0.8)."""
-    import cv2
-
+    from ..imageio import read_image
     from .built_scenes import build
 
     known = {o.label: o.mask for o in build(name).objects}
     out = {}
     for o in scene.objects:
         truth = known.get(o.label)
-        m = cv2.imread(str(run.file(o.mask)), cv2.IMREAD_GRAYSCALE)
-        if truth is None or m is None:
+        if truth is None or not run.exists(o.mask):
             continue
+        m = read_image(run.file(o.mask), "gray")
         got = m > 127
         out[o.id] = round(float((got & truth).sum() / max(1, (got | truth).sum())), 3)
     return out
@@ -181,13 +180,11 @@ def _outcome(base: str, spec: PhotoScene, c: Case, out: Path, provider: str, mod
         res["mask_iou"] = _mask_iou(spec.photo.split(":", 1)[1], run, scene)
     sheet = run_dir / "sheet.png"
     if sheet.is_file():  # the contact sheet, as a JPEG: a scorecard of 50 runs stays a few MB
-        import cv2
+        from ..imageio import encode_image, read_image
 
         dest = out / "sheets" / f"{c.id}.jpg"
         dest.parent.mkdir(parents=True, exist_ok=True)
-        img = cv2.imread(str(sheet))
-        if img is not None:
-            cv2.imwrite(str(dest), img, [cv2.IMWRITE_JPEG_QUALITY, 85])
-            res["sheet"] = str(dest.relative_to(out))
+        dest.write_bytes(encode_image(read_image(sheet), ".jpg"))
+        res["sheet"] = str(dest.relative_to(out))
     res["passed"] = bool(report.passed and not misses)
     return res

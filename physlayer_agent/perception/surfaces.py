@@ -109,16 +109,13 @@ def level_segment(x0: float, y0: float, x1: float, y1: float) -> tuple[float, fl
 
 
 def load_surface_mask(path: str | Path, shape: tuple[int, int]) -> np.ndarray:
-    import cv2
-
     from ..errors import InputFileError
+    from ..imageio import read_image
 
     p = Path(path)
     if not p.is_file():
         raise InputFileError(p, "surface mask not found")
-    m = cv2.imread(str(p), cv2.IMREAD_GRAYSCALE)
-    if m is None:
-        raise InputFileError(p, "is not a readable image (a surface mask PNG: white = surface)")
+    m = read_image(p, "gray", what="surface mask")
     if m.shape != shape:
         raise InputFileError(p, f"surface mask is {m.shape[1]}x{m.shape[0]}; the photo is {shape[1]}x{shape[0]}")
     if not (m > 127).any():

@@ -625,15 +625,8 @@ def intent_for(scene: Scene, instruction: str, plan=None) -> Intent:
     words = _WORD.findall(instruction.lower())
     verb = next(((w, _stem(w, L.VERBS)) for w in words if _stem(w, L.VERBS)), None)
     sense = L.VERBS[verb[1]] if verb and verb[1] else None
-    i_verb = words.index(verb[0]) if verb else -1
     strength = next((L.ADVERBS[w] for w in words if w in L.ADVERBS), 1.0)
-    direction = None
-    for j, w in enumerate(words):
-        particle = j == i_verb + 1 and w in L.PARTICLES
-        if w in L.DIRECTIONS and not particle and not (w == "away" and words[j + 1:j + 2] == ["from"]):
-            x, y, z = L.DIRECTIONS[w]
-            direction = Vec3(x=x, y=y, z=z)
-            break
+    direction = _motion_direction(scene, instruction)
     away_words = _after(words, ("from",)) if "away" in words else None
     preps = ("toward", "towards", "into", "against", "at") + (("to",) if direction is None else ())
     toward_words = _after(words, preps)
@@ -660,6 +653,29 @@ def intent_for(scene: Scene, instruction: str, plan=None) -> Intent:
                   direction=direction, toward=_first(_resolve(scene, toward_words)) if toward_words else None,
                   away_from=_first(_resolve(scene, away_words)) if away_words else None,
                   spin=spin, strength=strength, leave_ok=leave, off_support=off_support, lands_on=lands)
+
+
+def _motion_direction(scene: Scene, instruction: str) -> Vec3 | None:
+    """The first direction word that says where to go. Words inside a noun phrase ("the
+    ball on the right", "the left domino": the planner's parser marks what each phrase
+    consumed) pick an object out instead; a particle right after the verb ("knock over")
+    and "away from" are not directions either."""
+    from ..planning import lexicon as L
+    from ..planning.resolver import view_of
+    from ..planning.sentence import Parser, verb_stem
+
+    p = Parser(instruction, view_of(scene).is_noun)
+    p.phrases()
+    t = p.t
+    i_verb = next((i for i, w in enumerate(t) if verb_stem(w) in L.VERBS), -1)
+    for j, w in enumerate(t):
+        if j in p.consumed or w not in L.DIRECTIONS:
+            continue
+        if (j == i_verb + 1 and w in L.PARTICLES) or (w == "away" and t[j + 1:j + 2] == ["from"]):
+            continue
+        x, y, z = L.DIRECTIONS[w]
+        return Vec3(x=x, y=y, z=z)
+    return None
 
 
 def _first(ids: list[str]) -> str | None:

@@ -182,11 +182,14 @@ class Motion:
             return vis
         room = S.room_ahead(sv, o, ux, uy, self.sup if self.side and abs(uy) < 0.5 else None, stay_on=True)
         gap = self._clear_ahead(ux, uy, room)
-        if gap is not None and gap >= 0.5 * min(o.w, o.h):
+        # what was asked must be seen: the outcome checks want >= 5% of the image, so stopping
+        # short of a neighbour is only worth it when that still leaves a visible move
+        visible = 0.06 * max(sv.W, sv.H)
+        if gap is not None and gap >= max(0.5 * min(o.w, o.h), visible):
             room = gap  # stop before the next thing rather than knock it over (an adjacent one gets pushed)
-        elif gap is not None:
+        elif gap is not None and gap < 0.5 * min(o.w, o.h):
             self.pl.blocked.add(o.id)  # something touches it on that side: a shove may not do
-        return max(min(vis, 0.8 * room), min(vis, 4.0))
+        return max(min(vis, 0.8 * room), min(vis, visible))
 
     def _clear_ahead(self, ux: float, uy: float, reach: float) -> float | None:
         """Pixels to the nearest object of the same layer in the way, if any."""

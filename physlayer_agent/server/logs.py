@@ -121,7 +121,7 @@ def _scene_notes(scene: Any) -> list[tuple[str, str]]:
                                 "pass horizon_row if you know it"))
     for s in scene.surfaces:
         if s.source == "guessed":
-            notes.append(("notice", f"surface {s.id} ({s.kind}) guessed: nothing in the photo showed it"))
+            notes.append(("notice", f"support {s.id} ({s.kind}) guessed: nothing in the photo showed it"))
     if scene.settle is not None:
         for r in scene.settle.repairs:
             level = "warning" if r.action == "hold_static" else "notice"
