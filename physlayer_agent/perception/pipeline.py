@@ -97,7 +97,8 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     from .occlusion import exclusive_masks
     from .sam import SamModel
     from .scale import camera_height_from_sizes
-    from .segment import propose_objects, segment_box, segment_point
+    from .joint import segment_objects
+    from .segment import propose_objects
     from .sheet import scene_sheet
     from .stacking import rests_on
     from .supports import ObjectFootprint, estimate_supports
@@ -137,19 +138,13 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
             if not m.any():
                 raise UserError(f"--object {hint.label}: the SAM model returned an empty mask")
             segs.append((hint.label, m, score, f"sam:{sam.name}"))
-    else:
-        def one(hint):
-            if hint.box is not None:
-                return segment_box(rgb, hint.box, options.work_side, options.grabcut_iters)
-            return segment_point(rgb, hint.point, options.work_side, options.grabcut_iters)
-
-        # OpenCV releases the GIL inside grabCut, so objects segment in parallel threads.
-        workers = max(1, min(len(options.objects), os.cpu_count() or 1, 8))
-        with ThreadPoolExecutor(max_workers=workers) as pool:
-            for i, (hint, s) in enumerate(zip(options.objects, pool.map(one, options.objects))):
-                segs.append((hint.label, s.mask, s.score, "grabcut"))
-                if progress:
-                    progress(STAGE, 0.05 + 0.3 * (i + 1) / len(options.objects), f"segmented {hint.label}")
+    elif options.objects:
+        # All objects at once: contested pixels go to the object whose colours explain them.
+        joint = segment_objects(rgb, list(options.objects), options.work_side, options.grabcut_iters)
+        for i, (hint, s) in enumerate(zip(options.objects, joint)):
+            segs.append((hint.label, s.mask, s.score, "grabcut"))
+            if progress:
+                progress(STAGE, 0.05 + 0.3 * (i + 1) / len(joint), f"segmented {hint.label}")
     proposed = not options.objects
     if proposed and options.max_proposals > 0:
         for s in propose_objects(rgb, options.max_proposals, options.work_side):

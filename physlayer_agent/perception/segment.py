@@ -84,13 +84,32 @@ def mask_score(rgb: np.ndarray, mask: np.ndarray, box) -> float:
     return float(np.clip(1.0 - np.minimum(hf, hb).sum(), 0.0, 1.0))
 
 
+def _run_grabcut(small: np.ndarray, gc: np.ndarray, iters: int) -> np.ndarray:
+    """GrabCut from an initial label mask (not modified); the object pixels."""
+    import cv2
+
+    gc = gc.copy()
+    bgd = np.zeros((1, 65), np.float64)
+    fgd = np.zeros((1, 65), np.float64)
+    try:
+        # GrabCut seeds its colour models' k-means from OpenCV's per-thread RNG: reseed it so
+        # the same photo and box give the same mask whatever ran before on this thread.
+        cv2.setRNGSeed(0x5EED)
+        cv2.grabCut(small, gc, None, bgd, fgd, iters, cv2.GC_INIT_WITH_MASK)
+        return (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
+    except cv2.error:
+        # Degenerate colour statistics (a flat box): fall back to the box itself.
+        return gc != cv2.GC_BGD
+
+
 def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: int, iters: int,
-                    seed_fg: np.ndarray | None = None) -> np.ndarray:
+                    seed_fg: np.ndarray | None = None, fixed_bg: np.ndarray | None = None) -> np.ndarray:
     """GrabCut inside ``box`` (+ margin) at ``work_side`` px, watershed back at full size.
 
     ``init`` (crop-sized bool, optional) marks probable object pixels inside the box
-    (a point's region); ``seed_fg`` marks certain object pixels (a clicked point).
-    Returns a full-size bool mask.
+    (a point's region); ``seed_fg`` marks certain object pixels (a clicked point);
+    ``fixed_bg`` (full-size bool) marks pixels that belong to other objects. Returns a full-size
+    bool mask.
     """
     import cv2
 
@@ -104,6 +123,10 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
     s = min(1.0, work_side / max(ch, cw))
     sw, sh = max(2, round(cw * s)), max(2, round(ch * s))
     small = cv2.resize(crop, (sw, sh), interpolation=cv2.INTER_AREA) if s < 1 else crop.copy()
+    # Flat or grey regions give GrabCut's colour GMMs singular covariances (it then fails or
+    # keeps the box): a fixed +-1 dither keeps them invertible without changing the picture.
+    dither = np.random.default_rng(7).integers(-1, 2, small.shape, dtype=np.int16)
+    small = np.clip(small.astype(np.int16) + dither, 0, 255).astype(np.uint8)
     sx, sy = sw / cw, sh / ch
     gc = np.full((sh, sw), cv2.GC_BGD, np.uint8)
     bx0, by0 = int(np.floor((x0 - X0) * sx)), int(np.floor((y0 - Y0) * sy))
@@ -116,22 +139,29 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
     if seed_fg is not None:
         small_seed = cv2.resize(seed_fg.astype(np.uint8), (sw, sh), interpolation=cv2.INTER_NEAREST).astype(bool)
         gc[small_seed] = cv2.GC_FGD
+    other = None
+    if fixed_bg is not None:
+        other = fixed_bg[Y0:Y1, X0:X1]
+        small_other = cv2.resize(other.astype(np.uint8), (sw, sh), interpolation=cv2.INTER_NEAREST).astype(bool)
+        gc[small_other & (gc != cv2.GC_FGD)] = cv2.GC_BGD
     if not (gc == cv2.GC_BGD).any():
         # The box is the whole picture: let its outermost ring be probable background so the
         # background model has samples.
         gc[0, :] = gc[-1, :] = cv2.GC_PR_BGD
         gc[:, 0] = gc[:, -1] = cv2.GC_PR_BGD
-    bgd = np.zeros((1, 65), np.float64)
-    fgd = np.zeros((1, 65), np.float64)
-    try:
-        # GrabCut seeds its colour models' k-means from OpenCV's per-thread RNG: reseed it so
-        # the same photo and box give the same mask whatever ran before on this thread.
-        cv2.setRNGSeed(0x5EED)
-        cv2.grabCut(small, gc, None, bgd, fgd, iters, cv2.GC_INIT_WITH_MASK)
-        fg_small = (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
-    except cv2.error:
-        # Degenerate colour statistics (a flat box): fall back to the box itself.
-        fg_small = gc != cv2.GC_BGD
+    fg_small = _run_grabcut(small, gc, iters)
+    box_area = (by1 - by0) * (bx1 - bx0)
+    if fg_small.sum() < 0.08 * box_area:
+        # GrabCut collapsed to "all background" (an object that resembles its surroundings,
+        # or a box that is mostly background): a user's box is drawn around the object, so
+        # its centre is the object -- retry with that as certain object.
+        retry = gc.copy()
+        cy, cx = (by0 + by1) // 2, (bx0 + bx1) // 2
+        ry, rx = max(1, (by1 - by0) // 10), max(1, (bx1 - bx0) // 10)
+        retry[cy - ry:cy + ry + 1, cx - rx:cx + rx + 1] = cv2.GC_FGD
+        again = _run_grabcut(small, retry, iters)
+        if again.sum() > fg_small.sum():
+            fg_small = again
     if not fg_small.any():
         fg_small = np.zeros_like(fg_small)
         fg_small[by0:by1, bx0:bx1] = True
@@ -145,6 +175,8 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
         box_crop = np.zeros((ch, cw), bool)
         box_crop[y0 - Y0:y1 - Y0, x0 - X0:x1 - X0] = True
         sure_bg |= ~box_crop
+        if other is not None:
+            sure_bg |= other
         if seed_fg is not None:
             sure_fg |= seed_fg
         markers = np.zeros((ch, cw), np.int32)
@@ -158,6 +190,8 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
         fg &= box_crop
     else:
         fg = fg_small
+    if other is not None:
+        fg &= ~other
     fg = _fill_small_holes(_largest_parts(fg))
     out = np.zeros((h, w), bool)
     out[Y0:Y1, X0:X1] = fg

@@ -1,0 +1,118 @@
+"""Joint segmentation of all given objects: contested pixels go to the object that explains them.
+
+Each object is first cut out on its own (box- or point-seeded GrabCut, segment.py). Boxes of
+objects that touch, nest (a cup in its saucer) or stack overlap, so two masks claim the same
+pixels. Then, per object, GrabCut runs again with the other objects' uncontested pixels as
+fixed background: the saucer becomes a ring round the cup instead of a disc under it, a
+book loses the piggy bank standing on it. Pixels still claimed twice go to the object whose
+colour model (a Lab histogram of its own uncontested pixels) gives them the higher
+likelihood -- not to the smaller box -- smoothed so the split follows regions, not noise.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from .segment import Segmentation, _clip_box, _grabcut_refine, mask_score, segment_box, segment_point
+
+__all__ = ["segment_objects", "resolve_contested"]
+
+BINS = 12  # Lab histogram bins per channel: coarse enough to generalise from a few thousand pixels
+
+
+def _boxes_overlap(a, b) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def _lab_bins(rgb: np.ndarray) -> np.ndarray:
+    import cv2
+
+    lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(np.int32)
+    q = np.minimum(lab * BINS // 256, BINS - 1)
+    return (q[..., 0] * BINS + q[..., 1]) * BINS + q[..., 2]
+
+
+def _colour_model(bins: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """Smoothed log-likelihood of each Lab bin under the masked pixels."""
+    import cv2
+
+    hist = np.bincount(bins[mask], minlength=BINS**3).astype(np.float32).reshape(BINS, BINS * BINS)
+    hist = cv2.GaussianBlur(hist.reshape(BINS, BINS, BINS).reshape(BINS, -1), (3, 3), 0).ravel()
+    hist = hist + 1.0
+    return np.log(hist / hist.sum())
+
+
+def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray]) -> list[np.ndarray]:
+    """Masks with each pixel claimed by several given to the best colour model among them."""
+    import cv2
+
+    n = len(masks)
+    if n < 2:
+        return [m.copy() for m in masks]
+    count = np.sum([m.astype(np.uint8) for m in masks], axis=0)
+    contested = count > 1
+    if not contested.any():
+        return [m.copy() for m in masks]
+    ys, xs = np.nonzero(contested)
+    y0, y1, x0, x1 = ys.min(), ys.max() + 1, xs.min(), xs.max() + 1
+    bins = _lab_bins(np.ascontiguousarray(rgb[y0:y1, x0:x1]))
+    full_bins = _lab_bins(rgb)
+    score = np.full((n, y1 - y0, x1 - x0), -np.inf, np.float32)
+    areas = [max(1, int(m.sum())) for m in masks]
+    for i, m in enumerate(masks):
+        own = m & ~contested
+        if own.sum() < 50:  # hardly any pixels of its own: judge it by all of them
+            own = m
+        model = _colour_model(full_bins, own)
+        claim = m[y0:y1, x0:x1]
+        # Likelihoods are noisy per pixel: average them over a small window before voting.
+        s = cv2.blur(model[bins].astype(np.float32), (7, 7))
+        # The smaller object is more often the one in front (a cup on its saucer): a prior of
+        # half a nat per e-fold of area, which a clear colour difference overrides.
+        score[i][claim] = s[claim] + 0.5 * np.log(max(areas) / areas[i])
+    winner = np.argmax(score, axis=0)
+    sub = contested[y0:y1, x0:x1]
+    out = [m.copy() for m in masks]
+    for i in range(n):
+        region = out[i][y0:y1, x0:x1]
+        region[sub & (winner != i)] = False
+    return out
+
+
+def _first_pass(rgb: np.ndarray, hint, work_side: int, iters: int) -> Segmentation:
+    if hint.box is not None:
+        return segment_box(rgb, hint.box, work_side, iters)
+    return segment_point(rgb, hint.point, work_side, iters)
+
+
+def segment_objects(rgb: np.ndarray, hints: list, work_side: int = 192, iters: int = 3,
+                    rounds: int = 1) -> list[Segmentation]:
+    """Segment all ``hints`` (objects with a box or a point) together; one mask per hint."""
+    h, w = rgb.shape[:2]
+    workers = max(1, min(len(hints), os.cpu_count() or 1, 8))
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        segs = list(pool.map(lambda hint: _first_pass(rgb, hint, work_side, iters), hints))
+        for _ in range(rounds):
+            masks = [s.mask for s in segs]
+            todo = [i for i, s in enumerate(segs)
+                    if any(j != i and _boxes_overlap(s.box, t.box) and (s.mask & t.mask).any() for j, t in enumerate(segs))]
+            if not todo:
+                break
+
+            def again(i: int) -> np.ndarray:
+                others = np.zeros((h, w), bool)
+                for j, m in enumerate(masks):
+                    if j != i:
+                        others |= m
+                fixed = others & ~masks[i]  # the others' uncontested pixels
+                m = _grabcut_refine(rgb, segs[i].box, None, work_side, iters, fixed_bg=fixed)
+                return m if m.sum() >= 0.3 * masks[i].sum() else masks[i]
+
+            for i, m in zip(todo, pool.map(again, todo)):
+                segs[i] = Segmentation(mask=m, score=segs[i].score, box=segs[i].box)
+    final = resolve_contested(rgb, [s.mask for s in segs])
+    return [Segmentation(mask=m, score=mask_score(rgb, m, _clip_box(s.box, w, h)), box=s.box)
+            for m, s in zip(final, segs)]
