@@ -25,8 +25,9 @@ def register(sub) -> None:
 
 def add_perception_arguments(p) -> None:
     """Perception flags, shared with ``physlayer animate``."""
-    p.add_argument("--object", dest="objects", action="append", default=[], metavar="LABEL=x0,y0,x1,y1|LABEL@x,y",
-                   help="an object by box or point in image pixels; repeat for several")
+    p.add_argument("--object", dest="objects", action="append", default=[], metavar="LABEL=x0,y0,x1,y1|LABEL@x,y|LABEL=mask.png",
+                   help="an object by box or point in image pixels, or by a mask image of the photo's size "
+                        "(non-zero = the object, e.g. SAM output); repeat for several")
     p.add_argument("--depth", metavar="FILE", help="depth map: float .npy or 16-bit PNG (mm), same size as the image")
     p.add_argument("--depth-model", metavar="M.onnx", help="Depth Anything V2 / MiDaS ONNX model")
     p.add_argument("--depth-normalize", choices=["auto", "imagenet", "unit"], default="auto",
@@ -34,7 +35,8 @@ def add_perception_arguments(p) -> None:
     p.add_argument("--sam-encoder", metavar="E.onnx", help="SAM / MobileSAM / EfficientSAM encoder")
     p.add_argument("--sam-decoder", metavar="D.onnx", help="SAM / MobileSAM / EfficientSAM decoder")
     p.add_argument("--inpaint-model", metavar="LAMA.onnx", help="LaMa ONNX inpainting model")
-    p.add_argument("--inpaint", choices=["telea", "ns", "fsr"], default="telea", help="embedded inpainting (default: telea)")
+    p.add_argument("--inpaint", choices=["patch", "telea", "ns", "fsr"], default="patch",
+                   help="embedded inpainting: patch (shift-map, default), telea, ns, fsr")
     p.add_argument("--horizon", type=float, metavar="ROW", help="horizon row (default: estimated)")
     p.add_argument("--fov", type=float, default=60.0, metavar="DEG", help="horizontal field of view (default 60)")
     p.add_argument("--focal", type=float, metavar="PX", help="focal length in pixels (overrides --fov)")

@@ -1,4 +1,10 @@
-"""The background with the objects removed: OpenCV Telea/NS, xphoto FSR, or LaMa ONNX.
+"""The background with the objects removed: patch-based shift-map (default), OpenCV
+Telea/NS, xphoto FSR, or LaMa ONNX.
+
+Telea and NS diffuse the hole's border inwards: a shelf's white edge becomes a bright cone,
+texture becomes a blur. The default copies real patches instead (xphoto's shift-map, a graph
+cut over patch offsets), which continues straight edges and texture across the hole. It
+costs ~2 s on a whole 512x512 photo, so it runs per hole on a crop around it.
 
 The object masks are dilated first so the halo of object-coloured pixels at the outline
 (anti-aliasing, segmentation slack) is filled too, not smeared into the background.
@@ -19,9 +25,12 @@ import numpy as np
 from ..errors import InputFileError, UserError
 from .onnx_models import load_session, static_hw
 
-__all__ = ["METHODS", "dilate_hole", "inpaint", "LamaModel"]
+__all__ = ["METHODS", "dilate_hole", "contact_shadow", "fill_region", "inpaint", "patch_fill", "LamaModel"]
 
-METHODS = ("telea", "ns", "fsr")
+METHODS = ("patch", "telea", "ns", "fsr")
+PATCH_SIDE = 128  # shift-map works on crops of at most this side
+MIN_PATCH_SCALE = 0.5  # below this the hole is diffused (Telea) instead
+PATCH_HOLE_PX = 1500  # ... and on at most this many hole pixels: its cost grows faster than the hole's area
 
 
 def dilate_hole(mask: np.ndarray, px: int | None = None) -> np.ndarray:
@@ -33,7 +42,124 @@ def dilate_hole(mask: np.ndarray, px: int | None = None) -> np.ndarray:
     return cv2.dilate(mask.astype(np.uint8), k).astype(bool)
 
 
-def inpaint(rgb: np.ndarray, hole: np.ndarray, method: str = "telea", work_side: int = 256) -> np.ndarray:
+def contact_shadow(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray | None = None) -> np.ndarray:
+    """The dark region touching the object's base: its contact shadow, which must go with it.
+
+    Pixels just under and beside the base that are clearly darker (Lab L below 75% of the
+    surface's median a little further out) and connected to the object; capped at 30% of
+    the object's area so a dark floor is not taken for a shadow.
+    """
+    import cv2
+
+    h, w = mask.shape
+    ys, xs = np.nonzero(mask)
+    if len(xs) == 0:
+        return np.zeros_like(mask)
+    oh, ow = int(np.ptp(ys)) + 1, int(np.ptp(xs)) + 1
+    y0, y1 = max(0, ys.max() - int(0.2 * oh)), min(h, ys.max() + 1 + int(0.12 * oh) + 2)
+    x0, x1 = max(0, xs.min() - int(0.15 * ow)), min(w, xs.max() + 1 + int(0.15 * ow))
+    ry0, ry1 = max(0, y0 - int(0.1 * oh)), min(h, y1 + int(0.3 * oh))
+    rx0, rx1 = max(0, x0 - int(0.3 * ow)), min(w, x1 + int(0.3 * ow))
+    L = cv2.cvtColor(np.ascontiguousarray(rgb[ry0:ry1, rx0:rx1]), cv2.COLOR_RGB2LAB)[..., 0].astype(np.float32)
+    busy = mask[ry0:ry1, rx0:rx1].copy()
+    if others is not None:
+        busy |= others[ry0:ry1, rx0:rx1]
+    band = np.zeros_like(busy)
+    band[y0 - ry0:y1 - ry0, x0 - rx0:x1 - rx0] = True
+    surface = ~busy & ~band
+    if surface.sum() < 20:
+        return np.zeros_like(mask)
+    dark = (L < 0.75 * float(np.median(L[surface]))) & band & ~busy
+    near = cv2.dilate(mask[ry0:ry1, rx0:rx1].astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
+    n, lab = cv2.connectedComponents(dark.astype(np.uint8), connectivity=8)
+    touching = np.unique(lab[dark & near])
+    shadow = np.isin(lab, touching[touching > 0])
+    out = np.zeros_like(mask)
+    if 0 < shadow.sum() <= 0.3 * len(xs):
+        out[ry0:ry1, rx0:rx1] = shadow
+    return out
+
+
+def fill_region(rgb: np.ndarray, masks: list[np.ndarray]) -> np.ndarray:
+    """What inpainting must replace: the objects with their soft rims and contact shadows."""
+    h, w = rgb.shape[:2]
+    union = np.zeros((h, w), bool)
+    for m in masks:
+        union |= m
+    if not union.any():
+        return union
+    region = dilate_hole(union)
+    for m in masks:
+        region |= dilate_hole(contact_shadow(rgb, m, union & ~m), 2)
+    return region
+
+
+def _hole_crops(hole: np.ndarray, margin_k: float) -> list[tuple[int, int, int, int]]:
+    """Crops (x0, y0, x1, y1) around the hole's parts, with room for source patches; parts
+    whose crops overlap share one."""
+    import cv2
+
+    h, w = hole.shape
+    n, _, stats, _ = cv2.connectedComponentsWithStats(hole.astype(np.uint8), connectivity=8)
+    rects = []
+    for i in range(1, n):
+        x, y, bw, bh, _ = stats[i]
+        m = int(max(16, margin_k * max(bw, bh)))
+        rects.append([max(0, x - m), max(0, y - m), min(w, x + bw + m), min(h, y + bh + m)])
+    merged = True
+    while merged:
+        merged = False
+        for i in range(len(rects)):
+            for j in range(i + 1, len(rects)):
+                a, b = rects[i], rects[j]
+                if a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]:
+                    rects[i] = [min(a[0], b[0]), min(a[1], b[1]), max(a[2], b[2]), max(a[3], b[3])]
+                    del rects[j]
+                    merged = True
+                    break
+            if merged:
+                break
+    return [tuple(r) for r in rects]
+
+
+def patch_fill(rgb: np.ndarray, hole: np.ndarray, margin_k: float = 1.0, side: int = PATCH_SIDE) -> np.ndarray:
+    """Shift-map fill of ``hole`` on a crop around each part; large crops are filled at
+    ``side`` px and only the hole is pasted back (upsampled)."""
+    import cv2
+
+    out = rgb.copy()
+    coarse = np.zeros_like(hole)
+    for x0, y0, x1, y1 in _hole_crops(hole, margin_k):
+        crop = cv2.cvtColor(np.ascontiguousarray(rgb[y0:y1, x0:x1]), cv2.COLOR_RGB2BGR)
+        hm = hole[y0:y1, x0:x1]
+        ch, cw = hm.shape
+        s = min(1.0, side / max(ch, cw), math.sqrt(PATCH_HOLE_PX / max(1, int(hm.sum()))))
+        if s < MIN_PATCH_SCALE:
+            # Copied at a quarter of the size, patches come back as blocks and sometimes
+            # from the wrong place entirely (a face into a helmet's hole): big holes are
+            # diffused instead -- smooth, but never absurd.
+            coarse[y0:y1, x0:x1] |= hm
+            continue
+        src, small_hole = crop, hm.astype(np.uint8)
+        if s < 1:
+            size = (max(8, round(cw * s)), max(8, round(ch * s)))
+            src = cv2.resize(crop, size, interpolation=cv2.INTER_AREA)
+            small_hole = cv2.dilate(cv2.resize(small_hole, size, interpolation=cv2.INTER_NEAREST), np.ones((3, 3), np.uint8))
+        src = src.copy()
+        src[small_hole > 0] = 0
+        dst = np.zeros_like(src)
+        # xphoto takes the mask of *valid* pixels and a preallocated output.
+        cv2.xphoto.inpaint(src, (1 - small_hole).astype(np.uint8), dst, cv2.xphoto.INPAINT_SHIFTMAP)
+        if s < 1:
+            dst = cv2.resize(dst, (cw, ch), interpolation=cv2.INTER_LINEAR)
+        region = out[y0:y1, x0:x1]
+        region[hm] = cv2.cvtColor(dst, cv2.COLOR_BGR2RGB)[hm]
+    if coarse.any():
+        out = inpaint(out, coarse, "telea")
+    return out
+
+
+def inpaint(rgb: np.ndarray, hole: np.ndarray, method: str = "patch", work_side: int = 256) -> np.ndarray:
     """Fill ``hole`` (HxW bool) in ``rgb``; the pixels outside the hole are returned unchanged."""
     import cv2
 
@@ -41,6 +167,8 @@ def inpaint(rgb: np.ndarray, hole: np.ndarray, method: str = "telea", work_side:
         raise UserError(f"--inpaint {method!r}; allowed: {', '.join(METHODS)}")
     if not hole.any():
         return rgb.copy()
+    if method == "patch":
+        return patch_fill(rgb, hole)
     h, w = hole.shape
     # Telea/NS cost grows with the hole's pixel count: big holes are filled coarser (their
     # fill is smooth anyway), keeping the fill at ~20k pixels.

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import InputFileError
 
-__all__ = ["DEFAULT_MAX_PIXELS", "load_image", "as_rgb", "load_depth_file", "fill_invalid", "load_supports_file"]
+__all__ = ["DEFAULT_MAX_PIXELS", "load_image", "load_mask_file", "as_rgb", "load_depth_file", "fill_invalid", "load_supports_file"]
 
 DEFAULT_MAX_PIXELS = 40_000_000  # 40 MP: above this GrabCut/inpainting memory gets silly
 MIN_SIDE = 8  # below this there is nothing to segment (and gradients/GrabCut degenerate)
@@ -175,3 +175,31 @@ def load_supports_file(path: str | Path) -> list:
     except ValidationError as e:
         probs = "; ".join(str(p) for p in pydantic_problems(e)[:5])
         raise InputFileError(path, f"is not a valid list of supports: {probs}") from None
+
+
+def load_mask_file(path: str | Path, size: tuple[int, int], label: str) -> np.ndarray:
+    """A user's object mask (PNG/JPEG..., non-zero or alpha = the object) as HxW bool.
+
+    ``size`` is the photo's (height, width); the mask must match it exactly and mark at
+    least one pixel.
+    """
+    from PIL import Image, UnidentifiedImageError
+
+    p = Path(path)
+    if not p.is_file():
+        raise InputFileError(p, f"--object {label}: no such mask file")
+    try:
+        with Image.open(p) as im:
+            im.load()
+            a = np.asarray(im.getchannel("A") if im.mode in ("RGBA", "LA") else im.convert("L"))
+    except (UnidentifiedImageError, OSError) as e:
+        raise InputFileError(p, f"--object {label}: cannot read the mask as an image ({e})") from None
+    h, w = size
+    if a.shape != (h, w):
+        raise InputFileError(p, f"--object {label}: mask is {a.shape[1]}x{a.shape[0]} px; the photo is {w}x{h} "
+                                "(the mask must have the photo's size)")
+    m = a > 127
+    if not m.any():
+        raise InputFileError(p, f"--object {label}: the mask is empty (no pixel above 127); "
+                                "mark the object with non-zero pixels")
+    return m

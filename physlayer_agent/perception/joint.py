@@ -82,6 +82,11 @@ def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray]) -> list[np.ndarr
     return out
 
 
+def _mask_box(mask: np.ndarray) -> tuple[int, int, int, int]:
+    ys, xs = np.nonzero(mask)
+    return int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1
+
+
 def _first_pass(rgb: np.ndarray, hint, work_side: int, iters: int) -> Segmentation:
     if hint.box is not None:
         return segment_box(rgb, hint.box, work_side, iters)
@@ -89,16 +94,27 @@ def _first_pass(rgb: np.ndarray, hint, work_side: int, iters: int) -> Segmentati
 
 
 def segment_objects(rgb: np.ndarray, hints: list, work_side: int = 192, iters: int = 3,
-                    rounds: int = 1) -> list[Segmentation]:
-    """Segment all ``hints`` (objects with a box or a point) together; one mask per hint."""
+                    rounds: int = 1, given: dict[int, np.ndarray] | None = None) -> list[Segmentation]:
+    """Segment all ``hints`` (objects with a box or a point) together; one mask per hint.
+
+    ``given`` maps hint indices to the user's own masks: those are kept exactly, and their
+    pixels are fixed background for every other object.
+    """
     h, w = rgb.shape[:2]
+    given = given or {}
     workers = max(1, min(len(hints), os.cpu_count() or 1, 8))
+
+    def first(i: int) -> Segmentation:
+        if i in given:
+            return Segmentation(mask=given[i].copy(), score=1.0, box=_mask_box(given[i]))
+        return _first_pass(rgb, hints[i], work_side, iters)
+
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        segs = list(pool.map(lambda hint: _first_pass(rgb, hint, work_side, iters), hints))
+        segs = list(pool.map(first, range(len(hints))))
         for _ in range(rounds):
             masks = [s.mask for s in segs]
-            todo = [i for i, s in enumerate(segs)
-                    if any(j != i and _boxes_overlap(s.box, t.box) and (s.mask & t.mask).any() for j, t in enumerate(segs))]
+            todo = [i for i, s in enumerate(segs) if i not in given
+                    and any(j != i and _boxes_overlap(s.box, t.box) and (s.mask & t.mask).any() for j, t in enumerate(segs))]
             if not todo:
                 break
 
@@ -114,5 +130,7 @@ def segment_objects(rgb: np.ndarray, hints: list, work_side: int = 192, iters: i
             for i, m in zip(todo, pool.map(again, todo)):
                 segs[i] = Segmentation(mask=m, score=segs[i].score, box=segs[i].box)
     final = resolve_contested(rgb, [s.mask for s in segs])
+    for i, m in given.items():  # the user's masks win their pixels, whatever the colours say
+        final = [f & ~m if j != i else m.copy() for j, f in enumerate(final)]
     return [Segmentation(mask=m, score=mask_score(rgb, m, _clip_box(s.box, w, h)), box=s.box)
             for m, s in zip(final, segs)]

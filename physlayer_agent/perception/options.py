@@ -16,17 +16,19 @@ __all__ = ["ObjectHint", "AnalyzeOptions", "parse_object_hint"]
 
 @dataclass(frozen=True)
 class ObjectHint:
-    """An object the user points at: a label plus a box (x0, y0, x1, y1) or a point (x, y)."""
+    """An object the user points at: a label plus a box (x0, y0, x1, y1), a point (x, y), or
+    a mask image of the photo's size (SAM output, a painted mask: non-zero = the object)."""
 
     label: str
     box: tuple[float, float, float, float] | None = None
     point: tuple[float, float] | None = None
+    mask: str | Path | None = None
 
     def __post_init__(self) -> None:
         if not self.label or not self.label.strip():
-            raise UserError("object hint: the label is empty; write LABEL=x0,y0,x1,y1 or LABEL@x,y")
-        if (self.box is None) == (self.point is None):
-            raise UserError(f"object {self.label!r}: give exactly one of a box or a point")
+            raise UserError("object hint: the label is empty; write LABEL=x0,y0,x1,y1, LABEL@x,y or LABEL=mask.png")
+        if sum(v is not None for v in (self.box, self.point, self.mask)) != 1:
+            raise UserError(f"object {self.label!r}: give exactly one of a box, a point or a mask file")
         if self.box is not None:
             x0, y0, x1, y1 = self.box
             if not all(math.isfinite(v) for v in self.box):
@@ -38,7 +40,9 @@ class ObjectHint:
 
     def check_inside(self, width: int, height: int) -> None:
         """Refuse a box/point outside the image, naming both (1 px of slack, as detectors
-        round box edges outwards; the segmenter clips)."""
+        round box edges outwards; the segmenter clips). Masks are checked when read."""
+        if self.mask is not None:
+            return
         if self.box is not None:
             x0, y0, x1, y1 = self.box
             if x0 < -1 or y0 < -1 or x1 > width + 1 or y1 > height + 1 or x0 >= width or y0 >= height or x1 <= 0 or y1 <= 0:
@@ -62,6 +66,8 @@ def parse_object_hint(text: str) -> ObjectHint:
     (10.0, 20.0, 110.0, 140.0)
     >>> parse_object_hint("ball@5,6").point
     (5.0, 6.0)
+    >>> parse_object_hint("cup=masks/cup.png").mask
+    'masks/cup.png'
     """
     t = text.strip()
     m = re.fullmatch(rf"(.+?)=\s*({_NUM})\s*,\s*({_NUM})\s*,\s*({_NUM})\s*,\s*({_NUM})", t)
@@ -70,7 +76,11 @@ def parse_object_hint(text: str) -> ObjectHint:
     m = re.fullmatch(rf"(.+?)@\s*({_NUM})\s*,\s*({_NUM})", t)
     if m:
         return ObjectHint(label=m.group(1).strip(), point=(float(m.group(2)), float(m.group(3))))
-    raise UserError(f"--object {text!r}: expected LABEL=x0,y0,x1,y1 (a box) or LABEL@x,y (a point), in image pixels")
+    m = re.fullmatch(r"(.+?)=\s*(.+\.(?:png|jpe?g|bmp|tiff?|webp))", t, flags=re.IGNORECASE)
+    if m:
+        return ObjectHint(label=m.group(1).strip(), mask=m.group(2).strip())
+    raise UserError(f"--object {text!r}: expected LABEL=x0,y0,x1,y1 (a box), LABEL@x,y (a point), in image pixels, "
+                    "or LABEL=mask.png (a mask of the photo's size)")
 
 
 @dataclass
@@ -94,7 +104,7 @@ class AnalyzeOptions:
     sam_encoder: str | Path | None = None
     sam_decoder: str | Path | None = None
     inpaint_model: str | Path | None = None
-    inpaint: str = "telea"
+    inpaint: str = "patch"
     horizon_row: float | None = None
     fov_deg: float = 60.0
     focal_px: float | None = None
@@ -119,8 +129,8 @@ class AnalyzeOptions:
             raise UserError(f"camera height {self.camera_height_m!r} m: must be > 0")
         if self.view not in ("side", "top"):
             raise UserError(f"--view {self.view!r}: allowed side, top")
-        if self.inpaint not in ("telea", "ns", "fsr"):
-            raise UserError(f"--inpaint {self.inpaint!r}: allowed telea, ns, fsr")
+        if self.inpaint not in ("patch", "telea", "ns", "fsr"):
+            raise UserError(f"--inpaint {self.inpaint!r}: allowed patch, telea, ns, fsr")
         if self.max_pixels < 1:
             raise UserError(f"--max-pixels {self.max_pixels}: must be >= 1")
         if self.depth_file is not None and self.depth_model is not None:

@@ -31,6 +31,9 @@ STAGE = "analyze"
 Progress = Callable[[str, float, str], None] | None
 
 
+_SOURCES = {"proposal": "proposed", "given_mask": "given_mask"}
+
+
 class _Timer:
     def __init__(self, progress: Progress):
         self.times: dict[str, float] = {}
@@ -90,9 +93,9 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     from . import depth as depth_mod
     from .describe import describe, unique_id
     from .horizon import ground_fit_horizon, prior_horizon, vanishing_horizon
-    from .inpaint import LamaModel, dilate_hole, inpaint
+    from .inpaint import LamaModel, fill_region, inpaint
     from .intrinsics import fit_light, normals_from_depth, shading_albedo
-    from .io import as_rgb, load_depth_file, load_image
+    from .io import as_rgb, load_depth_file, load_image, load_mask_file
     from .lines import line_segments
     from .occlusion import exclusive_masks
     from .sam import SamModel
@@ -117,6 +120,8 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     h, w = rgb.shape[:2]
     for hint in options.objects:
         hint.check_inside(w, h)
+    given = {i: load_mask_file(hint.mask, (h, w), hint.label) for i, hint in enumerate(options.objects)
+             if hint.mask is not None}
     if len(options.objects) > 256:
         raise UserError(f"{len(options.objects)} objects given; at most 256")
     user_depth = load_depth_file(options.depth_file, (h, w)) if options.depth_file else None
@@ -133,16 +138,20 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     segs: list[tuple[str, np.ndarray, float, str]] = []  # (label, mask, score, source)
     if sam is not None and options.objects:
         sam.set_image(rgb)
-        for hint in options.objects:
+        for i, hint in enumerate(options.objects):
+            if i in given:
+                segs.append((hint.label, given[i], 1.0, "given_mask"))
+                continue
             m, score = sam.predict(box=hint.box, point=hint.point)
             if not m.any():
                 raise UserError(f"--object {hint.label}: the SAM model returned an empty mask")
             segs.append((hint.label, m, score, f"sam:{sam.name}"))
     elif options.objects:
-        # All objects at once: contested pixels go to the object whose colours explain them.
-        joint = segment_objects(rgb, list(options.objects), options.work_side, options.grabcut_iters)
+        # All objects at once: contested pixels go to the object whose colours explain them;
+        # a user's own mask is taken as it is and holds its pixels against the others.
+        joint = segment_objects(rgb, list(options.objects), options.work_side, options.grabcut_iters, given=given)
         for i, (hint, s) in enumerate(zip(options.objects, joint)):
-            segs.append((hint.label, s.mask, s.score, "grabcut"))
+            segs.append((hint.label, s.mask, s.score, "given_mask" if i in given else "grabcut"))
             if progress:
                 progress(STAGE, 0.05 + 0.3 * (i + 1) / len(joint), f"segmented {hint.label}")
     proposed = not options.objects
@@ -254,7 +263,7 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     timer.done("supports", 0.56, f"{len(supports)} support(s)")
 
     # -- background, intrinsics ------------------------------------------------------------
-    hole = dilate_hole(union) if union.any() else union
+    hole = fill_region(rgb, [o["mask"] for o in objs])  # rims and contact shadows go too
     if lama is not None and hole.any():
         background = lama(rgb, hole)
     else:
@@ -275,7 +284,7 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
             depth_source=o["depth_source"], contact_row=float(o["contact"]), rests_on=o.get("rests_on"),
             layer=o["layer"], movable=o["movable"],
             material=guess_material(o["label"]), color=o["colour"], shape=o["shape"],
-            source=ObjectSource.proposed if o["how"] == "proposal" else ObjectSource.segmented,
+            source=ObjectSource(_SOURCES.get(o["how"], "segmented")),
             score=float(np.clip(o["score"], 0.0, 1.0)),
         ))
     scene = Scene(

@@ -21,7 +21,10 @@ from .compose import Composed
 from .cutout import Canvas, Layer
 from .placement import Placement
 
-__all__ = ["QualityMeter", "flow_warping_error", "vbench_flicker"]
+__all__ = ["QualityMeter", "flow_warping_error", "vbench_flicker", "ghost_fraction", "smear_ratio"]
+
+GHOST_TOL = 8  # max channel difference that still counts as "the photo, unchanged"
+RING_PX = 8
 
 PSNR_CAP = 100.0  # identical pixels: report a finite, clearly-perfect figure
 FLOW_SIZE = 256
@@ -56,12 +59,49 @@ def flow_warping_error(a: np.ndarray, b: np.ndarray, dis=None) -> float | None:
     return float(np.mean(cv2.mean(d * d, valid.astype(np.uint8))[:3])) / 255.0 ** 2
 
 
+def ghost_fraction(photo: np.ndarray, last: np.ndarray, extent: np.ndarray, final: np.ndarray) -> float | None:
+    """Share of the place an object left (``extent`` at t=0 minus ``final``, where it is in the
+    last frame; HxW bool) whose pixels in ``last`` still equal the photo: the object's ghost.
+    None when it did not leave any place."""
+    left = extent & ~final
+    n = int(left.sum())
+    if n == 0:
+        return None
+    same = np.abs(last.astype(np.int16) - photo.astype(np.int16)).max(axis=2) <= GHOST_TOL
+    return float((same & left).sum() / n)
+
+
+def smear_ratio(image: np.ndarray, hole: np.ndarray, ring_px: int = RING_PX) -> float | None:
+    """Mean |Laplacian| inside ``hole`` over the ring of ``ring_px`` around it (1 = as textured
+    as its surroundings, near 0 = a blur). None when there is no hole or no texture around."""
+    import cv2
+
+    if not hole.any():
+        return None
+    g = cv2.cvtColor(np.ascontiguousarray(image), cv2.COLOR_RGB2GRAY)
+    lap = np.abs(cv2.Laplacian(g, cv2.CV_32F))
+    k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * ring_px + 1, 2 * ring_px + 1))
+    ring = cv2.dilate(hole.astype(np.uint8), k).astype(bool) & ~hole
+    outside = float(lap[ring].mean()) if ring.any() else 0.0
+    if outside <= 1e-6:
+        return None
+    return float(lap[hole].mean() / outside)
+
+
+def _frame_mask(shape: tuple[int, int], rect: tuple[int, int, int, int], crop: np.ndarray) -> np.ndarray:
+    m = np.zeros(shape, bool)
+    x0, y0, x1, y1 = rect
+    m[y0:y1, x0:x1] = crop[: y1 - y0, : x1 - x0]
+    return m
+
+
 class QualityMeter:
     def __init__(self, inputs, canvas: Canvas, layers: list[Layer], placement: Placement, max_pairs: int = 24):
         self.canvas, self.layers, self.placement = canvas, layers, placement
         self.max_pairs = max_pairs
         self.swept = np.zeros((canvas.height, canvas.width), np.uint8)
         self.errors: dict[int, list[float]] = {i: [] for i in placement.moving}
+        self.last: tuple[np.ndarray, object] | None = None
         self.states = []
         for f in inputs.trajectory.frames:
             self.states.append({s.id: s for s in f.objects})
@@ -80,6 +120,8 @@ class QualityMeter:
             if not d.identity:
                 x0, y0, x1, y1 = d.rect
                 self.swept[y0:y1, x0:x1] = 1
+        if k == len(self.placement.frames) - 1:
+            self.last = (c.image.copy(), ops)
         unmoved = set(ops.unmoved)
         states = self.states[k]
         for li, errs in self.errors.items():
@@ -147,7 +189,43 @@ class QualityMeter:
             motion_max_px=float(np.max(all_errs)) if all_errs else None,
             motion=per, background_psnr_db=psnr, static_fraction=n_static / (W * H),
             temporal_flicker=vbench_flicker(diffs),
-            flow_warping_error=float(np.mean(warp_errs)) if warp_errs else None, flow_pairs=len(warp_errs))
+            flow_warping_error=float(np.mean(warp_errs)) if warp_errs else None, flow_pairs=len(warp_errs),
+            **self._ghosts_and_smears())
+
+    def _ghosts_and_smears(self) -> dict:
+        """GHOST per moved/removed photo object (its own mask as its extent), SMEAR per hole."""
+        import cv2
+
+        H, W = self.canvas.height, self.canvas.width
+        ghosts: dict[str, float] = {}
+        smears: dict[str, float] = {}
+        for lay in self.layers:
+            if lay.hole is None or lay.hole_rect is None or lay.kind == "static":
+                continue
+            sm = smear_ratio(self.canvas.background, _frame_mask((H, W), lay.hole_rect, lay.hole > 0.5))
+            if sm is not None:
+                smears[lay.id] = round(sm, 4)
+            if self.last is None:
+                continue
+            last, ops = self.last
+            final = np.zeros((H, W), bool)
+            for d in ops.draws:
+                if d.layer != lay.index:
+                    continue
+                if d.identity:
+                    final = None
+                    break
+                x0, y0, x1, y1 = d.rect
+                if d.M is not None and x1 > x0 and y1 > y0:
+                    a = cv2.warpAffine(lay.premul[..., 3], d.M, (x1 - x0, y1 - y0), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP)
+                    final[y0:y1, x0:x1] |= a > 0.1
+            if final is None:
+                continue
+            g = ghost_fraction(self.canvas.photo, last, _frame_mask((H, W), lay.rect, lay.premul[..., 3] > 0.5), final)
+            if g is not None:
+                ghosts[lay.id] = round(g, 4)
+        return dict(ghosts=ghosts, ghost_max=max(ghosts.values()) if ghosts else None,
+                    smears=smears, smear_min=min(smears.values()) if smears else None)
 
     @staticmethod
     def _frames(video: Path, W: int, H: int):

@@ -38,6 +38,7 @@ class ObjectSource(StrEnum):
     proposed = "proposed"  # automatic proposal, no user hint
     inserted = "inserted"  # added by an insert plan
     imported = "imported"  # read from another format (PhysGen)
+    given_mask = "given_mask"  # the user's own mask (--object LABEL=mask.png)
 
 
 class SupportKind(StrEnum):

@@ -50,12 +50,15 @@ class ObjectHint(BaseModel):
     label: str = Field(min_length=1, max_length=200, description="What it is, e.g. 'coffee cup'; the object id is made from it.")
     box: Box | None = Field(default=None, description="Bounding box in image px (x0, y0, x1, y1); give a box or a point.")
     point: Point | None = Field(default=None, description="A click on the object, image px.")
+    mask: str | None = Field(default=None, max_length=4096, description="Path (under the server's roots) of a mask "
+                             "image of the photo's size, non-zero = the object (SAM output, a painted mask); "
+                             "give one of box, point or mask.")
     movable: bool | None = Field(default=None, description="False for things that stay put (a table); null = movable.")
 
     @model_validator(mode="after")
     def _one_locator(self) -> ObjectHint:
-        if (self.box is None) == (self.point is None):
-            raise ValueError(f"object {self.label!r}: give exactly one of box or point")
+        if sum(v is not None for v in (self.box, self.point, self.mask)) != 1:
+            raise ValueError(f"object {self.label!r}: give exactly one of box, point or mask")
         return self
 
 

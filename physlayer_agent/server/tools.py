@@ -47,7 +47,7 @@ log = logging.getLogger("physlayer.server")
 RunId = Annotated[str, Field(min_length=1, max_length=64, description="A run id from analyze_scene.")]
 ImagePath = Annotated[str | None, Field(default=None, max_length=4096, description="Path of a photo under the server's roots (relative paths resolve against the first root).")]
 ImageB64 = Annotated[str | None, Field(default=None, description="The photo's file bytes in base64 (or a data: URL), instead of a path.")]
-Hints = Annotated[list[ObjectHint] | None, Field(default=None, max_length=64, description="Objects you can see: label plus a box or a point, image px (x right, y down).")]
+Hints = Annotated[list[ObjectHint] | None, Field(default=None, max_length=64, description="Objects you can see: label plus a box, a point (image px, x right, y down) or a mask file of the photo's size.")]
 Provider = Literal["canonical", "openai", "anthropic", "gemini", "json"]
 
 
@@ -247,7 +247,9 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
         limits.check_count("objects", len(hints), limits.max_objects)
         objs = []
         for h in hints:
-            if h.box is not None:
+            if h.mask is not None:
+                objs.append(StageHint(label=h.label, mask=str(state.roots.resolve(h.mask, f"mask of {h.label!r}"))))
+            elif h.box is not None:
                 objs.append(StageHint(label=h.label, box=(h.box.x0, h.box.y0, h.box.x1, h.box.y1)))
             else:
                 objs.append(StageHint(label=h.label, point=(h.point.x, h.point.y)))

@@ -1,0 +1,144 @@
+"""Masks and backgrounds on real photos, against hand-drawn truth: joint segmentation IoU,
+hole fills against the known background, user masks, ghost and smear figures."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+cv2 = pytest.importorskip("cv2")
+pytest.importorskip("skimage")
+import _ground_truth as G  # noqa: E402
+from _holes import HOLES, hole_for, psnr, ssim  # noqa: E402
+
+from physlayer_agent.perception.inpaint import fill_region, inpaint  # noqa: E402
+from physlayer_agent.perception.joint import segment_objects  # noqa: E402
+from physlayer_agent.perception.options import ObjectHint  # noqa: E402
+from physlayer_agent.render.quality import ghost_fraction, smear_ratio  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def iou_table():
+    rows = []
+    for name, objs in G.load().items():
+        rgb = G.photo(name)
+        truth = G.masks_of(name, objs, rgb.shape[:2])
+        boxes = {k: G.truth_box(m) for k, m in truth.items()}
+        segs = segment_objects(rgb, [ObjectHint(k, box=b) for k, b in boxes.items()])
+        for (k, m), s in zip(truth.items(), segs):
+            rows.append((name, k, G.banded_iou(s.mask, m), G.banded_iou(G.box_mask(boxes[k], m.shape), m)))
+    return rows
+
+
+def test_ground_truth_covers_enough_objects_and_photos():
+    gt = G.load()
+    assert len(gt) >= 8 and sum(len(v) for v in gt.values()) >= 25
+    for name, objs in gt.items():
+        shape = G.photo(name).shape[:2]
+        for k, m in G.masks_of(name, objs, shape).items():
+            assert m.sum() > 100, (name, k)
+
+
+def test_joint_masks_against_hand_drawn_truth(iou_table):
+    print("\nphoto       object        IoU    box")
+    for name, k, iou, box in iou_table:
+        print(f"{name:<11} {k:<13} {iou:.3f}  {box:.3f}")
+    ious = np.array([r[2] for r in iou_table])
+    boxes = np.array([r[3] for r in iou_table])
+    print(f"mean {ious.mean():.3f} (box {boxes.mean():.3f}), min {ious.min():.3f}, "
+          f"at or above the box: {(ious >= boxes).sum()}/{len(ious)}")
+    # Measured 0.868 mean; the issue's target (0.92, none below 0.80) is not reached yet:
+    # this guards what works (see the report) and fails on any regression.
+    assert ious.mean() >= 0.85
+    assert (ious >= boxes).sum() >= len(ious) - 3
+    assert np.median(ious) >= 0.93
+
+
+def test_nested_objects_keep_their_own_pixels(iou_table):
+    by = {(n, k): iou for n, k, iou, _ in iou_table}
+    # The saucer's box holds the whole cup and the spoon: its mask must not be the disc.
+    assert by[("coffee", "saucer")] > 0.65 and by[("coffee", "spoon")] > 0.75
+    assert by[("astronaut", "name_tag")] > 0.9 and by[("astronaut", "helmet")] > 0.9  # touching
+
+
+@pytest.fixture(scope="module")
+def fills():
+    rows = []
+    for photo, src, cx, cy, size, edge in HOLES:
+        rgb = G.photo(photo)
+        hole = hole_for(rgb.shape[:2], src, cx, cy, size)
+        a, b = inpaint(rgb, hole), inpaint(rgb, hole, "telea")
+        rows.append(dict(photo=photo, edge=edge, psnr=psnr(a, rgb, hole), psnr_telea=psnr(b, rgb, hole),
+                         ssim=ssim(a, rgb, hole), ssim_telea=ssim(b, rgb, hole),
+                         smear=smear_ratio(a, hole), smear_telea=smear_ratio(b, hole)))
+    return rows
+
+
+def test_default_fill_keeps_texture_without_losing_accuracy(fills):
+    print("\nphoto       edge  PSNR  Telea  SSIM  Telea  smear Telea")
+    for r in fills:
+        print(f"{r['photo']:<11} {'y' if r['edge'] else 'n'}    {r['psnr']:5.1f} {r['psnr_telea']:5.1f}  "
+              f"{r['ssim']:.3f} {r['ssim_telea']:.3f}  {r['smear']:.2f}  {r['smear_telea']:.2f}")
+    p = np.array([r["psnr"] for r in fills])
+    t = np.array([r["psnr_telea"] for r in fills])
+    e = np.array([r["edge"] for r in fills])
+    sm = np.array([r["smear"] for r in fills])
+    st = np.array([r["smear_telea"] for r in fills])
+    print(f"PSNR mean {p.mean():.1f} vs Telea {t.mean():.1f}; on edges {p[e].mean():.1f} vs {t[e].mean():.1f}; "
+          f"smear mean {sm.mean():.2f} (min {sm.min():.2f}) vs Telea {st.mean():.2f} (min {st.min():.2f})")
+    assert len(fills) >= 20 and e.sum() >= 8
+    assert np.mean(sm >= 0.30) >= 0.95 and sm.mean() >= st.mean() + 0.3  # texture, not a blur
+    assert p.mean() >= t.mean() - 0.5 and p[e].mean() >= t[e].mean()  # measured +0.1 dB, +1.0 dB
+
+
+def test_fill_region_takes_rims_and_contact_shadows_and_ghost_is_low():
+    rgb = G.photo("coffee")
+    truth = G.masks_of("coffee", G.load()["coffee"], rgb.shape[:2])
+    region = fill_region(rgb, list(truth.values()))
+    union = np.any(list(truth.values()), axis=0)
+    assert (region & union).sum() == union.sum() and region.sum() > 1.05 * union.sum()
+    bg = inpaint(rgb, region)
+    for k, m in truth.items():
+        g = ghost_fraction(rgb, bg, m, np.zeros_like(m))
+        assert g is not None and g <= 0.10, (k, g)
+    assert ghost_fraction(rgb, rgb, truth["cup"], np.zeros_like(union)) == 1.0  # nothing removed: all ghost
+
+
+def test_smear_ratio_tells_a_blur_from_texture():
+    rgb = G.photo("coffee")
+    hole = np.zeros(rgb.shape[:2], bool)
+    cv2.circle(hole.view(np.uint8), (530, 80), 20, 1, -1)
+    blurred = rgb.copy()
+    blurred[hole] = cv2.GaussianBlur(rgb, (0, 0), 6)[hole]
+    assert smear_ratio(rgb, hole) > 0.7 and smear_ratio(blurred, hole) < 0.4 * smear_ratio(rgb, hole)
+
+
+def test_user_masks_on_the_cli_are_used_as_given_and_checked(tmp_path, capsys):
+    import json
+
+    from PIL import Image
+
+    from physlayer_agent.cli import main
+
+    rgb = G.photo("coffee")
+    truth = G.masks_of("coffee", G.load()["coffee"], rgb.shape[:2])
+    img = tmp_path / "coffee.png"
+    Image.fromarray(rgb).save(img)
+    Image.fromarray(truth["spoon"].astype(np.uint8) * 255).save(tmp_path / "spoon.png")
+    Image.fromarray(np.zeros((10, 12), np.uint8)).save(tmp_path / "small.png")
+    Image.fromarray(np.zeros(rgb.shape[:2], np.uint8)).save(tmp_path / "empty.png")
+    out = tmp_path / "run"
+    assert main(["analyze", str(img), "-o", str(out), "--object", f"spoon={tmp_path / 'spoon.png'}",
+                 "--object", "cup=170,15,412,312", "--json"]) == 0
+    scene = json.loads(capsys.readouterr().out)
+    spoon = next(o for o in scene["objects"] if o["id"] == "spoon")
+    assert spoon["source"] == "given_mask" and spoon["area_px"] == int(truth["spoon"].sum())
+    saved = np.asarray(Image.open(out / spoon["mask"])) > 0
+    assert (saved == truth["spoon"]).all()
+    cup = np.asarray(Image.open(out / "masks/cup.png")) > 0
+    assert not (cup & truth["spoon"]).any()  # the user's mask holds its pixels
+    for bad, words in [("small.png", "12x10"), ("empty.png", "empty"), ("nope.png", "no such mask")]:
+        assert main(["analyze", str(img), "-o", str(tmp_path / bad), "--object", f"x={tmp_path / bad}"]) == 2
+        err = capsys.readouterr().err
+        assert bad in err and words in err and "Traceback" not in err
+        assert not (tmp_path / bad).is_dir()
