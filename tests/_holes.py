@@ -7,9 +7,8 @@ the horizon line, a flag's stripe, a table's border).
 
 from __future__ import annotations
 
-import numpy as np
-
 import _ground_truth as G
+import numpy as np
 
 # photo, (photo, object) of the shape, centre x, y, size px, crosses a straight edge
 HOLES = [
@@ -50,9 +49,8 @@ def psnr(a: np.ndarray, b: np.ndarray, m: np.ndarray) -> float:
 
 def ssim(a: np.ndarray, b: np.ndarray, m: np.ndarray) -> float:
     """Mean SSIM (grey, 7x7 windows) over the hole's pixels."""
-    from skimage.metrics import structural_similarity
-
     import cv2
+    from skimage.metrics import structural_similarity
 
     ga, gb = cv2.cvtColor(a, cv2.COLOR_RGB2GRAY), cv2.cvtColor(b, cv2.COLOR_RGB2GRAY)
     _, full = structural_similarity(ga, gb, full=True, data_range=255)

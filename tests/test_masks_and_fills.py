@@ -25,7 +25,7 @@ def iou_table():
         truth = G.masks_of(name, objs, rgb.shape[:2])
         boxes = {k: G.truth_box(m) for k, m in truth.items()}
         segs = segment_objects(rgb, [ObjectHint(k, box=b) for k, b in boxes.items()])
-        for (k, m), s in zip(truth.items(), segs):
+        for (k, m), s in zip(truth.items(), segs, strict=True):
             rows.append((name, k, G.banded_iou(s.mask, m), G.banded_iou(G.box_mask(boxes[k], m.shape), m)))
     return rows
 

@@ -60,7 +60,7 @@ def contact_shadow(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray | None 
     x0, x1 = max(0, xs.min() - int(0.15 * ow)), min(w, xs.max() + 1 + int(0.15 * ow))
     ry0, ry1 = max(0, y0 - int(0.1 * oh)), min(h, y1 + int(0.3 * oh))
     rx0, rx1 = max(0, x0 - int(0.3 * ow)), min(w, x1 + int(0.3 * ow))
-    L = cv2.cvtColor(np.ascontiguousarray(rgb[ry0:ry1, rx0:rx1]), cv2.COLOR_RGB2LAB)[..., 0].astype(np.float32)
+    lum = cv2.cvtColor(np.ascontiguousarray(rgb[ry0:ry1, rx0:rx1]), cv2.COLOR_RGB2LAB)[..., 0].astype(np.float32)
     busy = mask[ry0:ry1, rx0:rx1].copy()
     if others is not None:
         busy |= others[ry0:ry1, rx0:rx1]
@@ -69,13 +69,14 @@ def contact_shadow(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray | None 
     surface = ~busy & ~band
     if surface.sum() < 20:
         return np.zeros_like(mask)
-    dark = (L < 0.75 * float(np.median(L[surface]))) & band & ~busy
+    dark = (lum < 0.75 * float(np.median(lum[surface]))) & band & ~busy
     near = cv2.dilate(mask[ry0:ry1, rx0:rx1].astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
     n, lab = cv2.connectedComponents(dark.astype(np.uint8), connectivity=8)
     touching = np.unique(lab[dark & near])
     shadow = np.isin(lab, touching[touching > 0])
     out = np.zeros_like(mask)
-    if 0 < shadow.sum() <= 0.3 * len(xs):
+    n_shadow = int(shadow.sum())
+    if n_shadow and n_shadow <= 0.3 * len(xs):
         out[ry0:ry1, rx0:rx1] = shadow
     return out
 
@@ -140,11 +141,13 @@ def patch_fill(rgb: np.ndarray, hole: np.ndarray, margin_k: float = 1.0, side: i
             # diffused instead -- smooth, but never absurd.
             coarse[y0:y1, x0:x1] |= hm
             continue
-        src, small_hole = crop, hm.astype(np.uint8)
+        src: np.ndarray = crop
+        small_hole: np.ndarray = hm.astype(np.uint8)
         if s < 1:
             size = (max(8, round(cw * s)), max(8, round(ch * s)))
             src = cv2.resize(crop, size, interpolation=cv2.INTER_AREA)
-            small_hole = cv2.dilate(cv2.resize(small_hole, size, interpolation=cv2.INTER_NEAREST), np.ones((3, 3), np.uint8))
+            small_hole = cv2.resize(small_hole, size, interpolation=cv2.INTER_NEAREST)
+            small_hole = cv2.dilate(small_hole, np.ones((3, 3), np.uint8))
         src = src.copy()
         src[small_hole > 0] = 0
         dst = np.zeros_like(src)

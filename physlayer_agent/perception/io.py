@@ -13,7 +13,8 @@ import numpy as np
 
 from ..errors import InputFileError
 
-__all__ = ["DEFAULT_MAX_PIXELS", "load_image", "load_mask_file", "as_rgb", "load_depth_file", "fill_invalid", "load_supports_file"]
+__all__ = ["DEFAULT_MAX_PIXELS", "load_image", "load_mask_file", "as_rgb", "load_depth_file", "fill_invalid",
+           "load_supports_file"]
 
 DEFAULT_MAX_PIXELS = 40_000_000  # 40 MP: above this GrabCut/inpainting memory gets silly
 MIN_SIDE = 8  # below this there is nothing to segment (and gradients/GrabCut degenerate)

@@ -39,10 +39,9 @@ def _colour_model(bins: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """Smoothed log-likelihood of each Lab bin under the masked pixels."""
     import cv2
 
-    hist = np.bincount(bins[mask], minlength=BINS**3).astype(np.float32).reshape(BINS, BINS * BINS)
-    hist = cv2.GaussianBlur(hist.reshape(BINS, BINS, BINS).reshape(BINS, -1), (3, 3), 0).ravel()
-    hist = hist + 1.0
-    return np.log(hist / hist.sum())
+    counts = np.bincount(bins[mask], minlength=BINS**3).astype(np.float32).reshape(BINS, BINS * BINS)
+    smooth = cv2.GaussianBlur(counts, (3, 3), 0).ravel() + 1.0
+    return np.log(smooth / smooth.sum())
 
 
 def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray]) -> list[np.ndarray]:
@@ -113,12 +112,12 @@ def segment_objects(rgb: np.ndarray, hints: list, work_side: int = 192, iters: i
         segs = list(pool.map(first, range(len(hints))))
         for _ in range(rounds):
             masks = [s.mask for s in segs]
-            todo = [i for i, s in enumerate(segs) if i not in given
-                    and any(j != i and _boxes_overlap(s.box, t.box) and (s.mask & t.mask).any() for j, t in enumerate(segs))]
+            todo = [i for i, s in enumerate(segs) if i not in given and any(
+                j != i and _boxes_overlap(s.box, t.box) and (s.mask & t.mask).any() for j, t in enumerate(segs))]
             if not todo:
                 break
 
-            def again(i: int) -> np.ndarray:
+            def again(i: int, masks: list[np.ndarray] = masks) -> np.ndarray:
                 others = np.zeros((h, w), bool)
                 for j, m in enumerate(masks):
                     if j != i:
@@ -127,10 +126,10 @@ def segment_objects(rgb: np.ndarray, hints: list, work_side: int = 192, iters: i
                 m = _grabcut_refine(rgb, segs[i].box, None, work_side, iters, fixed_bg=fixed)
                 return m if m.sum() >= 0.3 * masks[i].sum() else masks[i]
 
-            for i, m in zip(todo, pool.map(again, todo)):
+            for i, m in zip(todo, pool.map(again, todo), strict=True):
                 segs[i] = Segmentation(mask=m, score=segs[i].score, box=segs[i].box)
     final = resolve_contested(rgb, [s.mask for s in segs])
     for i, m in given.items():  # the user's masks win their pixels, whatever the colours say
         final = [f & ~m if j != i else m.copy() for j, f in enumerate(final)]
     return [Segmentation(mask=m, score=mask_score(rgb, m, _clip_box(s.box, w, h)), box=s.box)
-            for m, s in zip(final, segs)]
+            for m, s in zip(final, segs, strict=True)]

@@ -96,11 +96,11 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     from .inpaint import LamaModel, fill_region, inpaint
     from .intrinsics import fit_light, normals_from_depth, shading_albedo
     from .io import as_rgb, load_depth_file, load_image, load_mask_file
+    from .joint import segment_objects
     from .lines import line_segments
     from .occlusion import exclusive_masks
     from .sam import SamModel
     from .scale import camera_height_from_sizes
-    from .joint import segment_objects
     from .segment import propose_objects
     from .sheet import scene_sheet
     from .stacking import rests_on

@@ -19,7 +19,7 @@ import numpy as np
 from ..schema.render import ObjectFidelity, QualityFigures
 from .compose import Composed
 from .cutout import Canvas, Layer
-from .placement import Placement
+from .placement import FrameOps, Placement
 
 __all__ = ["QualityMeter", "flow_warping_error", "vbench_flicker", "ghost_fraction", "smear_ratio"]
 
@@ -101,7 +101,7 @@ class QualityMeter:
         self.max_pairs = max_pairs
         self.swept = np.zeros((canvas.height, canvas.width), np.uint8)
         self.errors: dict[int, list[float]] = {i: [] for i in placement.moving}
-        self.last: tuple[np.ndarray, object] | None = None
+        self.last: tuple[np.ndarray, FrameOps] | None = None
         self.states = []
         for f in inputs.trajectory.frames:
             self.states.append({s.id: s for s in f.objects})
@@ -209,18 +209,15 @@ class QualityMeter:
                 continue
             last, ops = self.last
             final = np.zeros((H, W), bool)
-            for d in ops.draws:
-                if d.layer != lay.index:
-                    continue
-                if d.identity:
-                    final = None
-                    break
+            draws = [d for d in ops.draws if d.layer == lay.index]
+            if any(d.identity for d in draws):
+                continue  # it did not move
+            for d in draws:
                 x0, y0, x1, y1 = d.rect
                 if d.M is not None and x1 > x0 and y1 > y0:
-                    a = cv2.warpAffine(lay.premul[..., 3], d.M, (x1 - x0, y1 - y0), flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP)
+                    a = cv2.warpAffine(lay.premul[..., 3], d.M, (x1 - x0, y1 - y0),
+                                       flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP)
                     final[y0:y1, x0:x1] |= a > 0.1
-            if final is None:
-                continue
             g = ghost_fraction(self.canvas.photo, last, _frame_mask((H, W), lay.rect, lay.premul[..., 3] > 0.5), final)
             if g is not None:
                 ghosts[lay.id] = round(g, 4)

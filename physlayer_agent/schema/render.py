@@ -41,11 +41,15 @@ class QualityFigures(Model):
     temporal_flicker: float | None = Field(default=None, le=1, description="VBench temporal_flickering score on the static region (1 = none).")
     flow_warping_error: float | None = Field(default=None, ge=0, description="Mean squared colour error (0..1 colours) after DIS-flow warping of frame t+1 onto t.")
     flow_pairs: int = Field(default=0, ge=0, description="Consecutive frame pairs the flow error was measured on.")
-    ghost_max: float | None = Field(default=None, ge=0, le=1, description="GHOST: the largest share, over moved or removed objects, of the "
-                                    "place an object left that is still unchanged from the photo in the last frame (target <= 0.10).")
+    ghost_max: float | None = Field(
+        default=None, ge=0, le=1,
+        description="GHOST: the largest share, over moved or removed objects, of the place an object left "
+                    "that is still unchanged from the photo in the last frame (target <= 0.10).")
     ghosts: dict[str, float] = Field(default_factory=dict, description="Object id -> its ghost share.")
-    smear_min: float | None = Field(default=None, ge=0, description="SMEAR: the lowest, over filled holes, mean |Laplacian| inside "
-                                    "the hole over the ring around it in the background (target >= 0.30; a blur is near 0).")
+    smear_min: float | None = Field(
+        default=None, ge=0,
+        description="SMEAR: the lowest, over filled holes, mean |Laplacian| inside the hole over the ring "
+                    "around it in the background (target >= 0.30; a blur is near 0).")
     smears: dict[str, float] = Field(default_factory=dict, description="Object id -> its hole's texture ratio.")
 
 
