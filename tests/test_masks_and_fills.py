@@ -88,7 +88,7 @@ def test_default_fill_keeps_texture_without_losing_accuracy(fills):
           f"smear mean {sm.mean():.2f} (min {sm.min():.2f}) vs Telea {st.mean():.2f} (min {st.min():.2f})")
     assert len(fills) >= 20 and e.sum() >= 8
     assert np.mean(sm >= 0.30) >= 0.95 and sm.mean() >= st.mean() + 0.3  # texture, not a blur
-    assert p.mean() >= t.mean() - 0.5 and p[e].mean() >= t[e].mean()  # measured +0.1 dB, +1.0 dB
+    assert p.mean() >= t.mean() + 1.5 and p[e].mean() >= t[e].mean() + 3.0  # measured +2.0 dB, +4.2 dB
 
 
 def test_fill_region_takes_rims_and_contact_shadows_and_ghost_is_low():

@@ -1,10 +1,10 @@
-"""The background with the objects removed: patch-based shift-map (default), OpenCV
-Telea/NS, xphoto FSR, or LaMa ONNX.
+"""The background with the objects removed: exemplar patches (default), xphoto shift-map,
+OpenCV Telea/NS, xphoto FSR, or LaMa ONNX.
 
 Telea and NS diffuse the hole's border inwards: a shelf's white edge becomes a bright cone,
-texture becomes a blur. The default copies real patches instead (xphoto's shift-map, a graph
-cut over patch offsets), which continues straight edges and texture across the hole. It
-costs ~2 s on a whole 512x512 photo, so it runs per hole on a crop around it.
+texture becomes a blur. The default copies real patches instead, edges first (exemplar.py),
+so straight edges and texture continue across the hole. It runs per hole on a crop around
+it; a big hole is filled at a smaller scale and its patch offsets copied at full size.
 
 The object masks are dilated first so the halo of object-coloured pixels at the outline
 (anti-aliasing, segmentation slack) is filled too, not smeared into the background.
@@ -27,10 +27,8 @@ from .onnx_models import load_session, static_hw
 
 __all__ = ["METHODS", "dilate_hole", "contact_shadow", "fill_region", "inpaint", "patch_fill", "LamaModel"]
 
-METHODS = ("patch", "telea", "ns", "fsr")
-PATCH_SIDE = 128  # shift-map works on crops of at most this side
-MIN_PATCH_SCALE = 0.5  # below this the hole is diffused (Telea) instead
-PATCH_HOLE_PX = 1500  # ... and on at most this many hole pixels: its cost grows faster than the hole's area
+METHODS = ("patch", "shiftmap", "telea", "ns", "fsr")
+PATCH_HOLE_PX = 2500  # larger hole parts are filled at a scale that brings them to this many pixels
 
 
 def dilate_hole(mask: np.ndarray, px: int | None = None) -> np.ndarray:
@@ -123,42 +121,69 @@ def _hole_crops(hole: np.ndarray, margin_k: float) -> list[tuple[int, int, int, 
     return [tuple(r) for r in rects]
 
 
-def patch_fill(rgb: np.ndarray, hole: np.ndarray, margin_k: float = 1.0, side: int = PATCH_SIDE) -> np.ndarray:
-    """Shift-map fill of ``hole`` on a crop around each part; large crops are filled at
-    ``side`` px and only the hole is pasted back (upsampled)."""
+def _upsampled_copy(crop: np.ndarray, hole: np.ndarray, small_hole: np.ndarray, sy: np.ndarray, sx: np.ndarray,
+                    small_fill: np.ndarray) -> np.ndarray:
+    """Full-resolution fill from a fill found at a smaller scale: each hole pixel copies the
+    full-resolution pixel at the offset its low-resolution pixel was copied from (so texture
+    comes back sharp); where that lands in the hole, the upsampled low-resolution fill."""
     import cv2
 
+    ch, cw = hole.shape
+    sh, sw = small_hole.shape
+    ys, xs = np.nonzero(hole)
+    ly = np.clip(((ys + 0.5) * sh / ch).astype(int), 0, sh - 1)
+    lx = np.clip(((xs + 0.5) * sw / cw).astype(int), 0, sw - 1)
+    qy, qx = sy[ly, lx], sx[ly, lx]
+    ty = np.round(ys + (qy - ly) * ch / sh).astype(int)
+    tx = np.round(xs + (qx - lx) * cw / sw).astype(int)
+    ok = (qy >= 0) & (ty >= 0) & (ty < ch) & (tx >= 0) & (tx < cw)
+    ok[ok] &= ~hole[ty[ok], tx[ok]]
+    out = crop.copy()
+    up = cv2.resize(small_fill, (cw, ch), interpolation=cv2.INTER_LINEAR)
+    out[ys, xs] = up[ys, xs]
+    out[ys[ok], xs[ok]] = crop[ty[ok], tx[ok]]
+    return out
+
+
+def patch_fill(rgb: np.ndarray, hole: np.ndarray, margin_k: float = 1.0, hole_px: int = PATCH_HOLE_PX,
+               method: str = "exemplar") -> np.ndarray:
+    """Exemplar (or xphoto shift-map) fill of ``hole`` on a crop around each part.
+
+    A part with more than ``hole_px`` pixels is filled at a scale that brings it there, and
+    the patch offsets found are then copied at full resolution.
+    """
+    import cv2
+
+    from .exemplar import exemplar_fill_with_sources
+
     out = rgb.copy()
-    coarse = np.zeros_like(hole)
     for x0, y0, x1, y1 in _hole_crops(hole, margin_k):
-        crop = cv2.cvtColor(np.ascontiguousarray(rgb[y0:y1, x0:x1]), cv2.COLOR_RGB2BGR)
+        crop = np.ascontiguousarray(rgb[y0:y1, x0:x1])
         hm = hole[y0:y1, x0:x1]
         ch, cw = hm.shape
-        s = min(1.0, side / max(ch, cw), math.sqrt(PATCH_HOLE_PX / max(1, int(hm.sum()))))
-        if s < MIN_PATCH_SCALE:
-            # Copied at a quarter of the size, patches come back as blocks and sometimes
-            # from the wrong place entirely (a face into a helmet's hole): big holes are
-            # diffused instead -- smooth, but never absurd.
-            coarse[y0:y1, x0:x1] |= hm
-            continue
-        src: np.ndarray = crop
+        s = min(1.0, math.sqrt(hole_px / max(1, int(hm.sum()))))
+        small: np.ndarray = crop
         small_hole: np.ndarray = hm.astype(np.uint8)
         if s < 1:
             size = (max(8, round(cw * s)), max(8, round(ch * s)))
-            src = cv2.resize(crop, size, interpolation=cv2.INTER_AREA)
+            small = cv2.resize(crop, size, interpolation=cv2.INTER_AREA)
             small_hole = cv2.resize(small_hole, size, interpolation=cv2.INTER_NEAREST)
             small_hole = cv2.dilate(small_hole, np.ones((3, 3), np.uint8))
-        src = src.copy()
-        src[small_hole > 0] = 0
-        dst = np.zeros_like(src)
-        # xphoto takes the mask of *valid* pixels and a preallocated output.
-        cv2.xphoto.inpaint(src, (1 - small_hole).astype(np.uint8), dst, cv2.xphoto.INPAINT_SHIFTMAP)
-        if s < 1:
-            dst = cv2.resize(dst, (cw, ch), interpolation=cv2.INTER_LINEAR)
+        if method == "shiftmap":
+            src = cv2.cvtColor(small, cv2.COLOR_RGB2BGR)
+            src[small_hole > 0] = 0
+            dst = np.zeros_like(src)
+            # xphoto takes the mask of *valid* pixels and a preallocated output.
+            cv2.xphoto.inpaint(src, (1 - small_hole).astype(np.uint8), dst, cv2.xphoto.INPAINT_SHIFTMAP)
+            filled = cv2.cvtColor(dst, cv2.COLOR_BGR2RGB)
+            if s < 1:
+                filled = cv2.resize(filled, (cw, ch), interpolation=cv2.INTER_LINEAR)
+        else:
+            filled, sy, sx = exemplar_fill_with_sources(small, small_hole.astype(bool))
+            if s < 1:
+                filled = _upsampled_copy(crop, hm, small_hole.astype(bool), sy, sx, filled)
         region = out[y0:y1, x0:x1]
-        region[hm] = cv2.cvtColor(dst, cv2.COLOR_BGR2RGB)[hm]
-    if coarse.any():
-        out = inpaint(out, coarse, "telea")
+        region[hm] = filled[hm]
     return out
 
 
@@ -170,8 +195,8 @@ def inpaint(rgb: np.ndarray, hole: np.ndarray, method: str = "patch", work_side:
         raise UserError(f"--inpaint {method!r}; allowed: {', '.join(METHODS)}")
     if not hole.any():
         return rgb.copy()
-    if method == "patch":
-        return patch_fill(rgb, hole)
+    if method in ("patch", "shiftmap"):
+        return patch_fill(rgb, hole, method="exemplar" if method == "patch" else "shiftmap")
     h, w = hole.shape
     # Telea/NS cost grows with the hole's pixel count: big holes are filled coarser (their
     # fill is smooth anyway), keeping the fill at ~20k pixels.
