@@ -47,7 +47,7 @@ def test_joint_masks_against_hand_drawn_truth(iou_table):
     boxes = np.array([r[3] for r in iou_table])
     print(f"mean {ious.mean():.3f} (box {boxes.mean():.3f}), min {ious.min():.3f}, "
           f"at or above the box: {(ious >= boxes).sum()}/{len(ious)}")
-    # Measured 0.868 mean; the target (0.92, none below 0.80) is not reached yet:
+    # Measured 0.879 mean; the target (0.92, none below 0.80) is not reached yet:
     # this guards what works (see the report) and fails on any regression.
     assert ious.mean() >= 0.85
     assert (ious >= boxes).sum() >= len(ious) - 3

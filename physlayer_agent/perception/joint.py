@@ -81,6 +81,30 @@ def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray]) -> list[np.ndarr
     return out
 
 
+def _area(box) -> int:
+    return max(1, (box[2] - box[0]) * (box[3] - box[1]))
+
+
+def _contains(outer, inner, slack: float = 0.05) -> bool:
+    """``inner`` box lies within ``outer`` (give or take ``slack`` of outer's size)."""
+    sx, sy = slack * (outer[2] - outer[0]), slack * (outer[3] - outer[1])
+    return (inner[0] >= outer[0] - sx and inner[1] >= outer[1] - sy and inner[2] <= outer[2] + sx
+            and inner[3] <= outer[3] + sy and _area(inner) < _area(outer))
+
+
+def _others_background(segs: list[Segmentation], i: int) -> np.ndarray:
+    """Pixels object ``i`` cannot have: all of an object in front of it (one whose box lies in
+    its box), the uncontested pixels of a neighbour; an object behind it (whose box holds
+    its box) takes nothing from it."""
+    me = segs[i]
+    fixed = np.zeros_like(me.mask)
+    for j, o in enumerate(segs):
+        if j == i or _contains(o.box, me.box):
+            continue
+        fixed |= o.mask if _contains(me.box, o.box) else o.mask & ~me.mask
+    return fixed
+
+
 def _mask_box(mask: np.ndarray) -> tuple[int, int, int, int]:
     ys, xs = np.nonzero(mask)
     return int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1
@@ -110,23 +134,17 @@ def segment_objects(rgb: np.ndarray, hints: list, work_side: int = 192, iters: i
 
     with ThreadPoolExecutor(max_workers=workers) as pool:
         segs = list(pool.map(first, range(len(hints))))
-        for _ in range(rounds):
-            masks = [s.mask for s in segs]
-            todo = [i for i, s in enumerate(segs) if i not in given and any(
-                j != i and _boxes_overlap(s.box, t.box) and (s.mask & t.mask).any() for j, t in enumerate(segs))]
-            if not todo:
-                break
-
-            def again(i: int, masks: list[np.ndarray] = masks) -> np.ndarray:
-                others = np.zeros((h, w), bool)
-                for j, m in enumerate(masks):
-                    if j != i:
-                        others |= m
-                fixed = others & ~masks[i]  # the others' uncontested pixels
-                m = _grabcut_refine(rgb, segs[i].box, None, work_side, iters, fixed_bg=fixed)
-                return m if m.sum() >= 0.3 * masks[i].sum() else masks[i]
-
-            for i, m in zip(todo, pool.map(again, todo), strict=True):
+    for _ in range(rounds):
+        todo = [i for i, s in enumerate(segs) if i not in given and any(
+            j != i and _boxes_overlap(s.box, t.box) and (s.mask & t.mask).any() for j, t in enumerate(segs))]
+        # Objects in front first (a box inside another's: the cup in its saucer's box), so
+        # the object behind is cut with their final masks as background.
+        todo.sort(key=lambda i: _area(segs[i].box))
+        for i in todo:
+            fixed = _others_background(segs, i)
+            m = _grabcut_refine(rgb, segs[i].box, None, work_side, iters, fixed_bg=fixed,
+                                tight=hints[i].box is not None)
+            if m.sum() >= 0.3 * segs[i].mask.sum():
                 segs[i] = Segmentation(mask=m, score=segs[i].score, box=segs[i].box)
     final = resolve_contested(rgb, [s.mask for s in segs])
     for i, m in given.items():  # the user's masks win their pixels, whatever the colours say

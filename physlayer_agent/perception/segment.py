@@ -84,8 +84,9 @@ def mask_score(rgb: np.ndarray, mask: np.ndarray, box) -> float:
     return float(np.clip(1.0 - np.minimum(hf, hb).sum(), 0.0, 1.0))
 
 
-def _run_grabcut(small: np.ndarray, gc: np.ndarray, iters: int) -> np.ndarray:
-    """GrabCut from an initial label mask (not modified); the object pixels."""
+def _run_grabcut(small: np.ndarray, gc: np.ndarray, iters: int, models: list | None = None) -> np.ndarray:
+    """GrabCut from an initial label mask (not modified); the object pixels. ``models``, if
+    given, receives GrabCut's (background, object) colour GMMs."""
     import cv2
 
     gc = gc.copy()
@@ -96,20 +97,70 @@ def _run_grabcut(small: np.ndarray, gc: np.ndarray, iters: int) -> np.ndarray:
         # the same photo and box give the same mask whatever ran before on this thread.
         cv2.setRNGSeed(0x5EED)
         cv2.grabCut(small, gc, None, bgd, fgd, iters, cv2.GC_INIT_WITH_MASK)
+        if models is not None:
+            models[:] = [bgd, fgd]
         return (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
     except cv2.error:
         # Degenerate colour statistics (a flat box): fall back to the box itself.
         return gc != cv2.GC_BGD
 
 
+def gmm_loglik(model: np.ndarray, px: np.ndarray) -> np.ndarray:
+    """Log-likelihood of pixels (N x 3) under one of GrabCut's 5-component GMMs (1 x 65:
+    weights, means, covariances)."""
+    m = model.ravel()
+    k = 5
+    w, mu, cov = m[:k], m[k:4 * k].reshape(k, 3), m[4 * k:].reshape(k, 3, 3)
+    x = px.astype(np.float64)
+    out = np.full(len(x), -np.inf)
+    for i in range(k):
+        if w[i] <= 0:
+            continue
+        c = cov[i] + np.eye(3) * 1e-3
+        d = x - mu[i]
+        inv = np.linalg.inv(c)
+        q = np.einsum("ni,ij,nj->n", d, inv, d)
+        ll = np.log(w[i]) - 0.5 * (q + np.log(np.linalg.det(c)) + 3 * np.log(2 * np.pi))
+        out = np.logaddexp(out, ll)
+    return out
+
+
+TIGHT_INSET = 0.08  # a user's box is drawn within this share of the object's size of its edges
+
+
+def _tightness_seeds(small: np.ndarray, fg: np.ndarray, models: list, rect: tuple[int, int, int, int]) -> np.ndarray:
+    """Certain-object seeds that make the mask touch every row and column of a tight box.
+
+    A box drawn around an object touches it on all four sides, so each of its rows and
+    columns (but for a thin margin) crosses the object. Where the mask misses a row or
+    column, the pixel of that line the colour models find most object-like is seeded.
+    """
+    bx0, by0, bx1, by1 = rect
+    seeds = np.zeros_like(fg)
+    if len(models) != 2:
+        return seeds
+    iy, ix = int(TIGHT_INSET * (by1 - by0)), int(TIGHT_INSET * (bx1 - bx0))
+    sub = small[by0:by1, bx0:bx1].reshape(-1, 3)
+    score = (gmm_loglik(models[1], sub) - gmm_loglik(models[0], sub)).reshape(by1 - by0, bx1 - bx0)
+    inner = fg[by0:by1, bx0:bx1]
+    for r in range(iy, by1 - by0 - iy):
+        if not inner[r].any():
+            seeds[by0 + r, bx0 + int(np.argmax(score[r]))] = True
+    for c in range(ix, bx1 - bx0 - ix):
+        if not inner[:, c].any():
+            seeds[by0 + int(np.argmax(score[:, c])), bx0 + c] = True
+    return seeds
+
+
 def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: int, iters: int,
-                    seed_fg: np.ndarray | None = None, fixed_bg: np.ndarray | None = None) -> np.ndarray:
+                    seed_fg: np.ndarray | None = None, fixed_bg: np.ndarray | None = None,
+                    tight: bool = False) -> np.ndarray:
     """GrabCut inside ``box`` (+ margin) at ``work_side`` px, watershed back at full size.
 
     ``init`` (crop-sized bool, optional) marks probable object pixels inside the box
     (a point's region); ``seed_fg`` marks certain object pixels (a clicked point);
-    ``fixed_bg`` (full-size bool) marks pixels that belong to other objects. Returns a full-size
-    bool mask.
+    ``fixed_bg`` (full-size bool) marks pixels that belong to other objects; ``tight``: the box
+    was drawn around the object (it touches all four sides). Returns a full-size bool mask.
     """
     import cv2
 
@@ -149,7 +200,8 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
         # background model has samples.
         gc[0, :] = gc[-1, :] = cv2.GC_PR_BGD
         gc[:, 0] = gc[:, -1] = cv2.GC_PR_BGD
-    fg_small = _run_grabcut(small, gc, iters)
+    models: list = []
+    fg_small = _run_grabcut(small, gc, iters, models)
     box_area = (by1 - by0) * (bx1 - bx0)
     if fg_small.sum() < 0.08 * box_area:
         # GrabCut collapsed to "all background" (an object that resembles its surroundings,
@@ -159,9 +211,16 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
         cy, cx = (by0 + by1) // 2, (bx0 + bx1) // 2
         ry, rx = max(1, (by1 - by0) // 10), max(1, (bx1 - bx0) // 10)
         retry[cy - ry:cy + ry + 1, cx - rx:cx + rx + 1] = cv2.GC_FGD
-        again = _run_grabcut(small, retry, iters)
+        again_models: list = []
+        again = _run_grabcut(small, retry, iters, again_models)
         if again.sum() > fg_small.sum():
-            fg_small = again
+            fg_small, gc, models = again, retry, again_models
+    if tight and fg_small.any():
+        seeds = _tightness_seeds(small, fg_small, models, (bx0, by0, bx1, by1))
+        if seeds.any():
+            gc = gc.copy()
+            gc[seeds & (gc != cv2.GC_BGD)] = cv2.GC_FGD
+            fg_small = _run_grabcut(small, gc, iters)
     if not fg_small.any():
         fg_small = np.zeros_like(fg_small)
         fg_small[by0:by1, bx0:bx1] = True
@@ -198,11 +257,12 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
     return out
 
 
-def segment_box(rgb: np.ndarray, box, work_side: int = 192, iters: int = 3) -> Segmentation:
-    """Segment the object inside ``box`` = (x0, y0, x1, y1) in image pixels."""
+def segment_box(rgb: np.ndarray, box, work_side: int = 192, iters: int = 3, tight: bool = True) -> Segmentation:
+    """Segment the object inside ``box`` = (x0, y0, x1, y1) in image pixels; ``tight``: the
+    box was drawn around the object (not a padded guess)."""
     h, w = rgb.shape[:2]
     b = _clip_box(box, w, h)
-    mask = _grabcut_refine(rgb, b, None, work_side, iters)
+    mask = _grabcut_refine(rgb, b, None, work_side, iters, tight=tight)
     if not mask.any():
         mask[b[1]:b[3], b[0]:b[2]] = True
     return Segmentation(mask=mask, score=mask_score(rgb, mask, b), box=b)
@@ -313,7 +373,7 @@ def propose_objects(rgb: np.ndarray, max_objects: int = 3, work_side: int = 192)
         if len(out) >= max_objects:
             break
         pw, ph = 0.12 * (x1 - x0) + 4, 0.12 * (y1 - y0) + 4
-        seg = segment_box(rgb, (x0 - pw, y0 - ph, x1 + pw, y1 + ph), work_side=work_side, iters=3)
+        seg = segment_box(rgb, (x0 - pw, y0 - ph, x1 + pw, y1 + ph), work_side=work_side, iters=3, tight=False)
         area = seg.mask.sum()
         if area < 0.002 * h * w or area > 0.4 * h * w:
             continue
