@@ -105,6 +105,18 @@ def _others_background(segs: list[Segmentation], i: int) -> np.ndarray:
     return fixed
 
 
+def _waves(segs: list[Segmentation], todo: list[int]) -> list[list[int]]:
+    """``todo`` in waves: an object comes after every object whose box lies inside its box."""
+    left = sorted(todo, key=lambda i: _area(segs[i].box))
+    waves: list[list[int]] = []
+    while left:
+        wave = [i for i in left if not any(j != i and _contains(segs[i].box, segs[j].box) for j in left)]
+        wave = wave or left[:1]
+        waves.append(wave)
+        left = [i for i in left if i not in wave]
+    return waves
+
+
 def _mask_box(mask: np.ndarray) -> tuple[int, int, int, int]:
     ys, xs = np.nonzero(mask)
     return int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1
@@ -134,18 +146,20 @@ def segment_objects(rgb: np.ndarray, hints: list, work_side: int = 192, iters: i
 
     with ThreadPoolExecutor(max_workers=workers) as pool:
         segs = list(pool.map(first, range(len(hints))))
-    for _ in range(rounds):
-        todo = [i for i, s in enumerate(segs) if i not in given and any(
-            j != i and _boxes_overlap(s.box, t.box) and (s.mask & t.mask).any() for j, t in enumerate(segs))]
-        # Objects in front first (a box inside another's: the cup in its saucer's box), so
-        # the object behind is cut with their final masks as background.
-        todo.sort(key=lambda i: _area(segs[i].box))
-        for i in todo:
-            fixed = _others_background(segs, i)
-            m = _grabcut_refine(rgb, segs[i].box, None, work_side, iters, fixed_bg=fixed,
-                                tight=hints[i].box is not None)
-            if m.sum() >= 0.3 * segs[i].mask.sum():
-                segs[i] = Segmentation(mask=m, score=segs[i].score, box=segs[i].box)
+        for _ in range(rounds):
+            todo = [i for i, s in enumerate(segs) if i not in given and any(
+                j != i and _boxes_overlap(s.box, t.box) and (s.mask & t.mask).any() for j, t in enumerate(segs))]
+            # Objects in front first (a box inside another's: the cup in its saucer's box), so
+            # the object behind is cut with their final masks as background; objects of one
+            # wave do not hold one another and are cut in parallel.
+            for wave in _waves(segs, todo):
+                def again(i: int) -> np.ndarray:
+                    return _grabcut_refine(rgb, segs[i].box, None, work_side, iters,
+                                           fixed_bg=_others_background(segs, i), tight=hints[i].box is not None)
+
+                for i, m in zip(wave, pool.map(again, wave), strict=True):
+                    if m.sum() >= 0.3 * segs[i].mask.sum():
+                        segs[i] = Segmentation(mask=m, score=segs[i].score, box=segs[i].box)
     final = resolve_contested(rgb, [s.mask for s in segs])
     for i, m in given.items():  # the user's masks win their pixels, whatever the colours say
         final = [f & ~m if j != i else m.copy() for j, f in enumerate(final)]

@@ -220,7 +220,7 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
         if seeds.any():
             gc = gc.copy()
             gc[seeds & (gc != cv2.GC_BGD)] = cv2.GC_FGD
-            fg_small = _run_grabcut(small, gc, iters)
+            fg_small = _run_grabcut(small, gc, max(1, iters - 1))
     if not fg_small.any():
         fg_small = np.zeros_like(fg_small)
         fg_small[by0:by1, bx0:bx1] = True
