@@ -142,3 +142,79 @@ def test_user_masks_on_the_cli_are_used_as_given_and_checked(tmp_path, capsys):
         err = capsys.readouterr().err
         assert bad in err and words in err and "Traceback" not in err
         assert not (tmp_path / bad).is_dir()
+
+
+def _ball(body, disc=None, seed=0):
+    """A shaded ball photo: a body colour lit from the upper left (a shadowed lower right),
+    a specular highlight, optionally a number disc; (rgb, mask)."""
+    h = w = 120
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    mask = (xx - 60) ** 2 + (yy - 60) ** 2 <= 50**2
+    shade = np.clip(1.15 - 0.55 * np.hypot(xx - 40, yy - 40) / 70, 0.35, 1.0)[..., None]
+    rgb = np.full((h, w, 3), (40, 110, 50), np.float32)  # cloth
+    rgb[mask] = (np.array(body, np.float32) * shade)[mask]
+    if disc is not None:
+        d = (xx - 60) ** 2 + (yy - 55) ** 2 <= 16**2
+        rgb[d] = disc
+    rgb[(xx - 42) ** 2 + (yy - 40) ** 2 <= 6**2] = 255  # the shine
+    noise = np.random.default_rng(seed).normal(0, 3, rgb.shape)
+    return np.clip(rgb + noise, 0, 255).astype(np.uint8), mask
+
+
+def test_colour_words_survive_highlights_shadows_and_number_discs():
+    from physlayer_agent.perception.describe import color_name
+
+    assert color_name(*_ball((20, 20, 20), disc=(245, 245, 245))) == "black"  # the 8 ball
+    assert color_name(*_ball((245, 245, 240))) == "white"  # the cue ball, half in shadow
+    assert color_name(*_ball((200, 30, 30), disc=(245, 245, 245))) == "red"  # the 3 ball
+    words = {}
+    for name, objs in G.load().items():
+        rgb = G.photo(name)
+        for k, m in G.masks_of(name, objs, rgb.shape[:2]).items():
+            words[k] = color_name(rgb, m)
+    assert (words["helmet"], words["tub"], words["box"], words["flower"], words["saucer"], words["headlight"]) == (
+        "black", "white", "brown", "orange", "red", "grey")
+
+
+def test_soft_alpha_is_full_resolution_opaque_inside_and_soft_only_at_the_rim():
+    from physlayer_agent.render.cutout import _matte
+
+    rgb = G.photo("flower")
+    truth = G.masks_of("flower", G.load()["flower"], rgb.shape[:2])["flower"]
+    a = _matte(rgb, truth.astype(np.float32), 0.7)
+    assert a.shape == truth.shape
+    inner = cv2.erode(truth.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+    outer = cv2.dilate(truth.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
+    assert (a[inner] == 1.0).all() and (a[~outer] == 0.0).all()
+    soft = (a > 0) & (a < 1)
+    assert soft.sum() > 0.5 * G.band(truth, 1).sum()  # the rim is soft...
+    assert not (soft & inner).any()  # ...and only the rim
+
+
+def test_mcp_analyze_takes_a_mask_file_and_refuses_bad_ones(tmp_path):
+    mcp = pytest.importorskip("mcp")
+    import anyio
+    from PIL import Image
+
+    from physlayer_agent.server import ServerConfig, build_server
+
+    rgb = G.photo("coffee")
+    spoon = G.masks_of("coffee", G.load()["coffee"], rgb.shape[:2])["spoon"]
+    Image.fromarray(rgb).save(tmp_path / "coffee.png")
+    Image.fromarray(spoon.astype(np.uint8) * 255).save(tmp_path / "spoon.png")
+    Image.fromarray(np.zeros((40, 60), np.uint8)).save(tmp_path / "small.png")
+    app = build_server(ServerConfig(roots=[tmp_path]))
+
+    async def go(objects):
+        async with mcp.Client(app, mode="auto") as c:
+            return await c.call_tool("analyze_scene", {"image": "coffee.png", "objects": objects})
+
+    r = anyio.run(go, [{"label": "spoon", "mask": "spoon.png"}])
+    assert not r.is_error, r.content[0].text
+    obj = r.structured_content["objects"][0]
+    assert obj["source"] == "given_mask" and obj["area_px"] == int(spoon.sum())
+    for objects, words in [([{"label": "x", "mask": "small.png"}], "60x40"),
+                           ([{"label": "x", "mask": "../x.png"}], "'..'"),
+                           ([{"label": "x", "mask": "spoon.png", "box": {"x0": 0, "y0": 0, "x1": 5, "y1": 5}}], "one of")]:
+        r = anyio.run(go, objects)
+        assert r.is_error and words in r.content[0].text, r.content[0].text

@@ -17,32 +17,57 @@ _HUES = [(8, "red"), (20, "orange"), (33, "yellow"), (78, "green"), (100, "cyan"
          (150, "purple"), (170, "pink"), (181, "red")]
 
 
-def color_name(rgb: np.ndarray, mask: np.ndarray) -> str:
-    """Dominant colour name of the masked pixels (achromatic: white / grey / black)."""
+def _object_pixels(rgb: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """The masked pixels that show the object's own colour: the rim (mixed with the
+    background) and small specular highlights left out; at most ~20k of them."""
     import cv2
 
-    px = rgb[mask.astype(bool)]
-    if px.size == 0:
-        return "grey"
+    m = mask.astype(bool)
+    core = cv2.erode(m.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+    if core.sum() >= max(30, 0.3 * m.sum()):
+        m = core
+    px = rgb[m]
     if len(px) > 20000:  # a sample is plenty for a histogram
         px = px[:: len(px) // 20000 + 1]
-    hsv = cv2.cvtColor(px.reshape(-1, 1, 3).astype(np.uint8), cv2.COLOR_RGB2HSV).reshape(-1, 3).astype(np.int32)
+    return px
+
+
+def color_name(rgb: np.ndarray, mask: np.ndarray) -> str:
+    """Dominant colour name of the masked pixels (achromatic: white / grey / black).
+
+    Robust to what light does to a surface: small specular highlights are left out (a black
+    8 ball's shine does not make it grey), and an achromatic object is named from its lit
+    side (75th percentile of brightness), so a white cue ball half in shadow stays white while
+    a black ball with a white number disc stays black (the disc is a minority of its pixels).
+    """
+    import cv2
+
+    px = _object_pixels(rgb, mask)
+    if px.size == 0:
+        return "grey"
+    img = px.reshape(-1, 1, 3).astype(np.uint8)
+    hsv = cv2.cvtColor(img, cv2.COLOR_RGB2HSV).reshape(-1, 3).astype(np.int32)
+    lab = cv2.cvtColor(img, cv2.COLOR_RGB2LAB).reshape(-1, 3).astype(np.float32)
     h, s, v = hsv[:, 0], hsv[:, 1], hsv[:, 2]
-    chroma = (s > 60) & (v > 45)
+    cab = np.hypot(lab[:, 1] - 128.0, lab[:, 2] - 128.0)  # Lab chroma: warm light on white stays low
+    specular = (v > 240) & (s < 40)
+    if 0 < specular.mean() < 0.25:
+        h, s, v, cab = h[~specular], s[~specular], v[~specular], cab[~specular]
+    chroma = (cab > 20) & (s > 60) & (v > 45)
     if chroma.mean() < 0.3:
-        med = float(np.median(v))
-        return "white" if med > 175 else "black" if med < 60 else "grey"
+        lit = float(np.percentile(v, 75))
+        return "white" if lit > 170 else "black" if lit < 70 else "grey"
     hh = h[chroma]
     bounds = np.array([b for b, _ in _HUES])
     idx = np.searchsorted(bounds, hh, side="right")
     idx = np.minimum(idx, len(_HUES) - 1)
     names = [n for _, n in _HUES]
     counts: dict[str, int] = {}
-    for i, c in zip(*np.unique(idx, return_counts=True)):
+    for i, c in zip(*np.unique(idx, return_counts=True), strict=True):
         counts[names[i]] = counts.get(names[i], 0) + int(c)
-    name = max(counts, key=counts.get)
-    # Dark orange/red reads as brown to people.
-    if name in ("orange", "yellow") and float(np.median(v[chroma])) < 130:
+    name = max(counts, key=lambda k: counts[k])
+    # Dark or dull orange/yellow reads as brown to people (wood, cardboard).
+    if name in ("orange", "yellow") and (float(np.median(v[chroma])) < 130 or float(np.median(cab[chroma])) < 35):
         return "brown"
     return name
 

@@ -105,6 +105,26 @@ def _soft_alpha(mask: np.ndarray, sigma: float) -> np.ndarray:
     return a
 
 
+def _matte(photo: np.ndarray, mask: np.ndarray, sigma: float) -> np.ndarray:
+    """Soft alpha at full resolution that follows the photo's own edges: the binary mask
+    (physics' outline) through a guided filter with the photo as guide, so a rim of hair or
+    a blurred edge keeps its partial coverage instead of a uniform feather. The interior
+    stays exactly opaque and nothing beyond 2 px of the mask is taken."""
+    import cv2
+
+    m = (mask > 0.5).astype(np.float32)
+    if not m.any() or min(m.shape) < 5:
+        return _soft_alpha(mask, sigma)
+    a = cv2.ximgproc.guidedFilter(np.ascontiguousarray(photo), m, 2, 0.01 * 255.0**2)
+    k = np.ones((3, 3), np.uint8)
+    inner = cv2.erode(m.astype(np.uint8), k, iterations=2).astype(bool)
+    outer = cv2.dilate(m.astype(np.uint8), k, iterations=2).astype(bool)
+    a = np.clip(0.5 * a + 0.5 * _soft_alpha(mask, sigma), 0.0, 1.0)
+    a[inner] = 1.0
+    a[~outer] = 0.0
+    return _soft_alpha(a, 0.0)
+
+
 def _hull(alpha: np.ndarray, origin_in_crop: np.ndarray) -> np.ndarray:
     import cv2
 
@@ -136,7 +156,7 @@ def _photo_layer(canvas: Canvas, oid: str, index: int, kind: str, mask: np.ndarr
     x0, y0 = max(0, xs.min() - grow), max(0, ys.min() - grow)
     x1, y1 = min(canvas.width, xs.max() + 1 + grow), min(canvas.height, ys.max() + 1 + grow)
     mc = m[y0:y1, x0:x1]
-    alpha = _soft_alpha(mc, FEATHER_PX)
+    alpha = _matte(canvas.photo[y0:y1, x0:x1], mc, FEATHER_PX)
     rgb = canvas.photo[y0:y1, x0:x1].astype(np.float32)
     premul = np.dstack([rgb * alpha[..., None], alpha]).astype(np.float32)
     k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * HOLE_GROW_PX + 1, 2 * HOLE_GROW_PX + 1))
