@@ -137,7 +137,7 @@ def test_china_pagoda_roof_matches_a_sky_model_reference():
 def test_rocket_fast_path_agrees_with_full_resolution_grabcut():
     rgb = data.rocket()
     box = (290, 115, 355, 360)  # the rocket body against the evening sky
-    fast = segment_box(rgb, box).mask
+    fast = segment_box(rgb, box, tight=False).mask  # the same GrabCut, at the working size
     ref = _grabcut_refine(rgb, box, None, work_side=10_000, iters=10)
     assert ref.sum() > 0.1 * (box[2] - box[0]) * (box[3] - box[1])
     assert iou(fast, ref) >= 0.85

@@ -35,8 +35,9 @@ def add_perception_arguments(p) -> None:
     p.add_argument("--sam-encoder", metavar="E.onnx", help="SAM / MobileSAM / EfficientSAM encoder")
     p.add_argument("--sam-decoder", metavar="D.onnx", help="SAM / MobileSAM / EfficientSAM decoder")
     p.add_argument("--inpaint-model", metavar="LAMA.onnx", help="LaMa ONNX inpainting model")
-    p.add_argument("--inpaint", choices=["patch", "telea", "ns", "fsr"], default="patch",
-                   help="embedded inpainting: patch (shift-map, default), telea, ns, fsr")
+    p.add_argument("--inpaint", choices=["patch", "shiftmap", "telea", "ns", "fsr"], default="patch",
+                   help="embedded inpainting: patch (exemplar patches, edges first; default), "
+                        "shiftmap (xphoto), telea, ns, fsr")
     p.add_argument("--horizon", type=float, metavar="ROW", help="horizon row (default: estimated)")
     p.add_argument("--fov", type=float, default=60.0, metavar="DEG", help="horizontal field of view (default 60)")
     p.add_argument("--focal", type=float, metavar="PX", help="focal length in pixels (overrides --fov)")

@@ -44,8 +44,11 @@ def _colour_model(bins: np.ndarray, mask: np.ndarray) -> np.ndarray:
     return np.log(smooth / smooth.sum())
 
 
-def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray]) -> list[np.ndarray]:
-    """Masks with each pixel claimed by several given to the best colour model among them."""
+def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray], boxes: list | None = None) -> list[np.ndarray]:
+    """Masks with each pixel claimed by several given to the best colour model among them.
+
+    With ``boxes``, an object whose box holds another claimant's box is behind it (the
+    saucer under the cup) and gives way before any vote."""
     import cv2
 
     n = len(masks)
@@ -72,6 +75,12 @@ def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray]) -> list[np.ndarr
         # The smaller object is more often the one in front (a cup on its saucer): a prior of
         # half a nat per e-fold of area, which a clear colour difference overrides.
         score[i][claim] = s[claim] + 0.5 * np.log(max(areas) / areas[i])
+    if boxes is not None:
+        for i in range(n):
+            for j in range(n):
+                if i != j and _contains(boxes[j], boxes[i]):
+                    both = masks[i][y0:y1, x0:x1] & masks[j][y0:y1, x0:x1]
+                    score[j][both] = -np.inf
     winner = np.argmax(score, axis=0)
     sub = contested[y0:y1, x0:x1]
     out = [m.copy() for m in masks]
@@ -86,22 +95,21 @@ def _area(box) -> int:
 
 
 def _contains(outer, inner, slack: float = 0.05) -> bool:
-    """``inner`` box lies within ``outer`` (give or take ``slack`` of outer's size)."""
+    """``inner`` box lies within ``outer`` (give or take ``slack`` of outer's size): the
+    nested object (a cup in its saucer's box) is the one in front."""
     sx, sy = slack * (outer[2] - outer[0]), slack * (outer[3] - outer[1])
     return (inner[0] >= outer[0] - sx and inner[1] >= outer[1] - sy and inner[2] <= outer[2] + sx
             and inner[3] <= outer[3] + sy and _area(inner) < _area(outer))
 
 
-def _others_background(segs: list[Segmentation], i: int) -> np.ndarray:
-    """Pixels object ``i`` cannot have: all of an object in front of it (one whose box lies in
-    its box), the uncontested pixels of a neighbour; an object behind it (whose box holds
-    its box) takes nothing from it."""
+def _others_background(segs: list[Segmentation], settled: list[np.ndarray], i: int) -> np.ndarray:
+    """Pixels object ``i`` cannot have: the other objects' settled pixels, but for an object
+    behind it (whose box holds its box: the saucer under the cup), which takes nothing."""
     me = segs[i]
     fixed = np.zeros_like(me.mask)
     for j, o in enumerate(segs):
-        if j == i or _contains(o.box, me.box):
-            continue
-        fixed |= o.mask if _contains(me.box, o.box) else o.mask & ~me.mask
+        if j != i and not _contains(o.box, me.box):
+            fixed |= settled[j]
     return fixed
 
 
@@ -152,15 +160,20 @@ def segment_objects(rgb: np.ndarray, hints: list, work_side: int = 192, iters: i
             # Objects in front first (a box inside another's: the cup in its saucer's box), so
             # the object behind is cut with their final masks as background; objects of one
             # wave do not hold one another and are cut in parallel.
+            # Contested pixels are settled first, and each object is cut against the others'
+            # settled masks: the spoon's bowl is the spoon's, so the cup must find the rows of
+            # its box elsewhere (its own lower body).
+            settled = resolve_contested(rgb, [s.mask for s in segs])
             for wave in _waves(segs, todo):
-                def again(i: int) -> np.ndarray:
+                def again(i: int, settled: list[np.ndarray] = settled) -> np.ndarray:
                     return _grabcut_refine(rgb, segs[i].box, None, work_side, iters,
-                                           fixed_bg=_others_background(segs, i), tight=hints[i].box is not None)
+                                           fixed_bg=_others_background(segs, settled, i),
+                                           tight=hints[i].box is not None)
 
                 for i, m in zip(wave, pool.map(again, wave), strict=True):
                     if m.sum() >= 0.3 * segs[i].mask.sum():
                         segs[i] = Segmentation(mask=m, score=segs[i].score, box=segs[i].box)
-    final = resolve_contested(rgb, [s.mask for s in segs])
+    final = resolve_contested(rgb, [s.mask for s in segs], [s.box for s in segs])
     for i, m in given.items():  # the user's masks win their pixels, whatever the colours say
         final = [f & ~m if j != i else m.copy() for j, f in enumerate(final)]
     return [Segmentation(mask=m, score=mask_score(rgb, m, _clip_box(s.box, w, h)), box=s.box)

@@ -92,7 +92,7 @@ class AnalyzeOptions:
     (None: estimated from objects of a standard size -- a mug, a bottle, a person -- else 1 m).
     Backends: ``depth_file`` or ``depth_model`` (not both), else the ground plane; SAM when both
     ``sam_encoder`` and ``sam_decoder`` are given, else GrabCut; ``inpaint_model`` (LaMa)
-    over ``inpaint`` (telea | ns | fsr). ``supports`` replaces the estimated supports.
+    over ``inpaint`` (patch | shiftmap | telea | ns | fsr). ``supports`` replaces the estimated supports.
     """
 
     objects: list[ObjectHint] = field(default_factory=list)
@@ -129,8 +129,8 @@ class AnalyzeOptions:
             raise UserError(f"camera height {self.camera_height_m!r} m: must be > 0")
         if self.view not in ("side", "top"):
             raise UserError(f"--view {self.view!r}: allowed side, top")
-        if self.inpaint not in ("patch", "telea", "ns", "fsr"):
-            raise UserError(f"--inpaint {self.inpaint!r}: allowed patch, telea, ns, fsr")
+        if self.inpaint not in ("patch", "shiftmap", "telea", "ns", "fsr"):
+            raise UserError(f"--inpaint {self.inpaint!r}: allowed patch, shiftmap, telea, ns, fsr")
         if self.max_pixels < 1:
             raise UserError(f"--max-pixels {self.max_pixels}: must be >= 1")
         if self.depth_file is not None and self.depth_model is not None:

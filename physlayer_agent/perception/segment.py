@@ -126,30 +126,72 @@ def gmm_loglik(model: np.ndarray, px: np.ndarray) -> np.ndarray:
 
 
 TIGHT_INSET = 0.08  # a user's box is drawn within this share of the object's size of its edges
+MIN_MISSED = 0.03  # share of the box's rows + columns the mask must miss before seeds are added
 
 
-def _tightness_seeds(small: np.ndarray, fg: np.ndarray, models: list, rect: tuple[int, int, int, int]) -> np.ndarray:
+def _missing_lines(fg: np.ndarray, rect: tuple[int, int, int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Rows and columns of the tight box (inset by TIGHT_INSET) that the mask does not cross."""
+    bx0, by0, bx1, by1 = rect
+    iy, ix = int(TIGHT_INSET * (by1 - by0)), int(TIGHT_INSET * (bx1 - bx0))
+    inner = fg[by0:by1, bx0:bx1]
+    row_hit = np.asarray(inner.any(axis=1), bool)
+    col_hit = np.asarray(inner.any(axis=0), bool)
+    rows = np.zeros(fg.shape[0], bool)
+    cols = np.zeros(fg.shape[1], bool)
+    rows[by0 + iy:by1 - iy] = ~row_hit[iy:by1 - by0 - iy]
+    cols[bx0 + ix:bx1 - ix] = ~col_hit[ix:bx1 - bx0 - ix]
+    return rows, cols
+
+
+def _region_seeds(small: np.ndarray, allowed: np.ndarray, rect: tuple[int, int, int, int],
+                  rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """Whole colour regions (graph segmentation) that lie inside the box and cross a missed
+    row or column: the cup's red body, one region apart from the red saucer round it
+    (the saucer's region runs out of the cup's box, so it is not taken)."""
+    import cv2
+
+    bx0, by0, bx1, by1 = rect
+    gs = cv2.ximgproc.segmentation.createGraphSegmentation(sigma=0.8, k=300, min_size=max(20, small.size // 3 // 500))
+    lab = gs.processImage(cv2.cvtColor(small, cv2.COLOR_RGB2BGR))
+    inbox = np.zeros(lab.shape, bool)
+    inbox[by0:by1, bx0:bx1] = True
+    crosses = rows[:, None] | cols[None, :]
+    n = int(lab.max()) + 1
+    total = np.bincount(lab.ravel(), minlength=n)
+    inside = np.bincount(lab[inbox & allowed], minlength=n)
+    hits = np.bincount(lab[crosses & inbox], minlength=n)
+    box_area = (by1 - by0) * (bx1 - bx0)
+    good = (inside >= 0.9 * total) & (hits > 0) & (total <= 0.5 * box_area)
+    return good[lab] & allowed
+
+
+def _tightness_seeds(small: np.ndarray, fg: np.ndarray, models: list, rect: tuple[int, int, int, int],
+                     allowed: np.ndarray | None = None) -> np.ndarray:
     """Certain-object seeds that make the mask touch every row and column of a tight box.
 
     A box drawn around an object touches it on all four sides, so each of its rows and
-    columns (but for a thin margin) crosses the object. Where the mask misses a row or
-    column, the pixel of that line the colour models find most object-like is seeded.
+    columns (but for a thin margin) crosses the object. Where the mask misses some, the
+    colour regions wholly inside the box that cross them are seeded, and in each line still
+    missed, the pixel the colour models find most object-like.
     """
     bx0, by0, bx1, by1 = rect
     seeds = np.zeros_like(fg)
     if len(models) != 2:
         return seeds
-    iy, ix = int(TIGHT_INSET * (by1 - by0)), int(TIGHT_INSET * (bx1 - bx0))
+    allowed = np.ones_like(fg) if allowed is None else allowed
+    rows, cols = _missing_lines(fg, rect)
+    if rows.sum() + cols.sum() < MIN_MISSED * ((by1 - by0) + (bx1 - bx0)):
+        return seeds  # a line or two: a gap in the outline (a roof's finial), not a lost part
+    seeds |= _region_seeds(small, allowed, rect, rows, cols)
+    rows, cols = _missing_lines(fg | seeds, rect)
     sub = small[by0:by1, bx0:bx1].reshape(-1, 3)
     score = (gmm_loglik(models[1], sub) - gmm_loglik(models[0], sub)).reshape(by1 - by0, bx1 - bx0)
-    inner = fg[by0:by1, bx0:bx1]
-    for r in range(iy, by1 - by0 - iy):
-        if not inner[r].any():
-            seeds[by0 + r, bx0 + int(np.argmax(score[r]))] = True
-    for c in range(ix, bx1 - bx0 - ix):
-        if not inner[:, c].any():
-            seeds[by0 + int(np.argmax(score[:, c])), bx0 + c] = True
-    return seeds
+    score[~allowed[by0:by1, bx0:bx1]] = -np.inf
+    for r in np.nonzero(rows)[0]:
+        seeds[r, bx0 + int(np.argmax(score[r - by0]))] = True
+    for c in np.nonzero(cols)[0]:
+        seeds[by0 + int(np.argmax(score[:, c - bx0])), c] = True
+    return seeds & allowed
 
 
 def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: int, iters: int,
@@ -216,10 +258,10 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
         if again.sum() > fg_small.sum():
             fg_small, gc, models = again, retry, again_models
     if tight and fg_small.any():
-        seeds = _tightness_seeds(small, fg_small, models, (bx0, by0, bx1, by1))
+        seeds = _tightness_seeds(small, fg_small, models, (bx0, by0, bx1, by1), gc != cv2.GC_BGD)
         if seeds.any():
             gc = gc.copy()
-            gc[seeds & (gc != cv2.GC_BGD)] = cv2.GC_FGD
+            gc[seeds] = cv2.GC_FGD
             fg_small = _run_grabcut(small, gc, max(1, iters - 1))
     if not fg_small.any():
         fg_small = np.zeros_like(fg_small)
