@@ -78,9 +78,12 @@ def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray], boxes: list | No
     if boxes is not None:
         for i in range(n):
             for j in range(n):
-                if i != j and _contains(boxes[j], boxes[i]):
-                    both = masks[i][y0:y1, x0:x1] & masks[j][y0:y1, x0:x1]
+                if i == j:
+                    continue
+                both = masks[i][y0:y1, x0:x1] & masks[j][y0:y1, x0:x1]
+                if _contains(boxes[j], boxes[i]):
                     score[j][both] = -np.inf
+
     winner = np.argmax(score, axis=0)
     sub = contested[y0:y1, x0:x1]
     out = [m.copy() for m in masks]
@@ -104,11 +107,12 @@ def _contains(outer, inner, slack: float = 0.05) -> bool:
 
 def _others_background(segs: list[Segmentation], settled: list[np.ndarray], i: int) -> np.ndarray:
     """Pixels object ``i`` cannot have: the other objects' settled pixels, but for an object
-    behind it (whose box holds its box: the saucer under the cup), which takes nothing."""
+    likely behind it (whose box holds most of its box: the saucer under the cup), which
+    takes nothing from it."""
     me = segs[i]
     fixed = np.zeros_like(me.mask)
     for j, o in enumerate(segs):
-        if j != i and not _contains(o.box, me.box):
+        if j != i and not _mostly_inside(o.box, me.box):
             fixed |= settled[j]
     return fixed
 
@@ -123,6 +127,14 @@ def _waves(segs: list[Segmentation], todo: list[int]) -> list[list[int]]:
         waves.append(wave)
         left = [i for i in left if i not in wave]
     return waves
+
+
+def _mostly_inside(outer, inner) -> bool:
+    """``inner`` is a clearly smaller box with most of it (60%) inside ``outer``'s: a cup
+    whose rim rises above its saucer's box."""
+    ix = max(0, min(outer[2], inner[2]) - max(outer[0], inner[0]))
+    iy = max(0, min(outer[3], inner[3]) - max(outer[1], inner[1]))
+    return _area(inner) < 0.7 * _area(outer) and ix * iy >= 0.6 * _area(inner)
 
 
 def _mask_box(mask: np.ndarray) -> tuple[int, int, int, int]:
