@@ -219,3 +219,60 @@ def test_mcp_analyze_takes_a_mask_file_and_refuses_bad_ones(tmp_path):
                             "one of")]:
         r = anyio.run(go, objects)
         assert r.is_error and words in r.content[0].text, r.content[0].text
+
+
+def _last_frame(video) -> np.ndarray:
+    import imageio_ffmpeg
+
+    gen = imageio_ffmpeg.read_frames(str(video))
+    meta = next(gen)
+    last = None
+    for buf in gen:
+        last = np.frombuffer(buf, np.uint8).reshape(meta["size"][1], meta["size"][0], 3)
+    assert last is not None
+    return last
+
+
+def test_real_photo_runs_leave_no_ghost_of_the_true_extent_and_no_smear(tmp_path):
+    """Given the coffee photo with the hand-drawn masks as the user's masks, when the spoon is
+    removed and, in another run, the cup is pushed, then the last frame keeps no more than
+    10% of the object's true extent unchanged where it left, and render.json's smear figure
+    is at least 0.30 (and its ghost figure agrees)."""
+    import json
+
+    from PIL import Image
+
+    from physlayer_agent.cli import main
+
+    rgb = G.photo("coffee")
+    truth = G.masks_of("coffee", G.load()["coffee"], rgb.shape[:2])
+    Image.fromarray(rgb).save(tmp_path / "coffee.png")
+    objects = []
+    for k, m in truth.items():
+        Image.fromarray(m.astype(np.uint8) * 255).save(tmp_path / f"{k}.png")
+        objects += ["--object", f"{k}={tmp_path / k}.png"]
+    for instruction, obj in [("remove the spoon", "spoon"), ("push the cup to the left", "cup")]:
+        out = tmp_path / obj
+        assert main(["animate", str(tmp_path / "coffee.png"), instruction, "-o", str(out), "--view", "top",
+                     "--size", "300", "--no-gif", "--quiet", *objects]) == 0
+        q = json.loads((out / "render.json").read_text())["quality"]
+        last = _last_frame(out / "video.mp4")
+        H, W = q_size = last.shape[:2]
+        photo = cv2.resize(rgb, (W, H), interpolation=cv2.INTER_AREA)
+        m = cv2.resize(truth[obj].astype(np.uint8), (W, H), interpolation=cv2.INTER_NEAREST).astype(bool)
+        tr = json.loads((out / "trajectory.json").read_text())
+        first = {o["id"]: o for o in tr["frames"][0]["objects"]}
+        end = {o["id"]: o for o in tr["frames"][-1]["objects"]}
+        final = np.zeros(q_size, bool)
+        if obj in end and end[obj].get("visible", True) and obj == "cup":
+            s = W / rgb.shape[1]
+            dx, dy = (end[obj]["x"] - first[obj]["x"]) * s, (end[obj]["y"] - first[obj]["y"]) * s
+            shift = np.float32([[1, 0, dx], [0, 1, dy]])
+            final = cv2.warpAffine(m.astype(np.uint8), shift, (W, H)).astype(bool)
+            assert (m & ~final).sum() > 0.15 * m.sum()  # it really moved away
+        ghost = ghost_fraction(photo, last, m, final)
+        print(f"\n{instruction}: ghost of the true extent {ghost:.3f}, render.json ghost {q['ghost_max']}, "
+              f"smear {q['smear_min']}")
+        assert ghost is not None and ghost <= 0.10
+        assert q["ghost_max"] is not None and q["ghost_max"] <= 0.10
+        assert q["smear_min"] is not None and q["smear_min"] >= 0.30

@@ -76,8 +76,25 @@ def _overlaps(a: tuple[int, int, int, int], rects: list[tuple[int, int, int, int
     return any(ax0 < bx1 and bx0 < ax1 and ay0 < by1 and by0 < ay1 for bx0, by0, bx1, by1 in rects)
 
 
+def _stack_levels(scene) -> dict[str, int]:
+    """How many objects each object rests on (a cup on a saucer: 1): at equal depth the one
+    on top is drawn later, so a pushed cup slides over its saucer, not under it."""
+    on = {o.id: o.rests_on for o in scene.objects}
+    levels: dict[str, int] = {}
+    for oid in on:
+        n, cur, seen = 0, on[oid], {oid}
+        while cur is not None and cur not in seen:
+            seen.add(cur)
+            n += 1
+            cur = on.get(cur)
+        levels[oid] = n
+    return levels
+
+
 def place(inputs, canvas: Canvas, layers: list[Layer], relight: bool = True, shadows: bool = True) -> Placement:
     scene, traj = inputs.scene, inputs.trajectory
+    level = _stack_levels(scene)
+    stack = [level.get(lay.id, 0) for lay in layers]
     light = scene.light
     l = light_vector(light)
     W, H = canvas.width, canvas.height
@@ -164,6 +181,6 @@ def place(inputs, canvas: Canvas, layers: list[Layer], relight: bool = True, sha
             for lay, z in unmoved:
                 if _overlaps(lay.rect, dirty):
                     ops.draws.append(Draw(lay.index, True, lay.rect, z))
-        ops.draws.sort(key=lambda d: (-d.z, d.layer))  # painter's order: far first
+        ops.draws.sort(key=lambda d: (-d.z, stack[d.layer], d.layer))  # painter's order: far first
         frames.append(ops)
     return Placement(frames, sorted(moving), l, light.intensity, light.ambient)
