@@ -50,7 +50,7 @@ def test_joint_masks_against_hand_drawn_truth(iou_table):
     # Measured 0.886 mean; the target (0.92, none below 0.80) is not reached yet:
     # this guards what works (see the report) and fails on any regression.
     assert ious.mean() >= 0.85
-    assert (ious >= boxes).sum() >= len(ious) - 3
+    assert (ious >= boxes).all()
     assert np.median(ious) >= 0.93
 
 
