@@ -73,7 +73,8 @@ def fill_table(sheet: str | None) -> None:
             if m != "shiftmap":
                 row.append(_tile(out, hole, cx, cy, label=f"{m} {res[m][-1][0]:.1f} dB"))
         tiles.append(np.hstack(row))
-    print("\n| method | PSNR all | PSNR edge holes | SSIM all | smear mean (min) | ms per hole |\n|---|---:|---:|---:|---:|---:|")
+    print("\n| method | PSNR all | PSNR edge holes | SSIM all | smear mean (min) | ms per hole |")
+    print("|---|---:|---:|---:|---:|---:|")
     for m in methods:
         r = np.array(res[m])
         print(f"| {m} | {r[:, 0].mean():.1f} | {r[edge, 0].mean():.1f} | {r[:, 1].mean():.3f} | "
@@ -85,7 +86,8 @@ def fill_table(sheet: str | None) -> None:
         _write_sheet(tiles, sheet)
 
 
-def _tile(img: np.ndarray, hole: np.ndarray, cx: float, cy: float, outline: bool = False, label: str = "") -> np.ndarray:
+def _tile(img: np.ndarray, hole: np.ndarray, cx: float, cy: float, outline: bool = False,
+          label: str = "") -> np.ndarray:
     import cv2
 
     r = 40
@@ -93,7 +95,8 @@ def _tile(img: np.ndarray, hole: np.ndarray, cx: float, cy: float, outline: bool
     x0, y0 = int(min(max(0, cx - r), w - 2 * r)), int(min(max(0, cy - r), h - 2 * r))
     c = img[y0:y0 + 2 * r, x0:x0 + 2 * r].copy()
     if outline:
-        cs, _ = cv2.findContours(hole[y0:y0 + 2 * r, x0:x0 + 2 * r].astype(np.uint8), cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE)
+        part = hole[y0:y0 + 2 * r, x0:x0 + 2 * r].astype(np.uint8)
+        cs, _ = cv2.findContours(part, cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE)
         cv2.drawContours(c, cs, -1, (0, 255, 0), 1)
     c = cv2.resize(c, (96, 96), interpolation=cv2.INTER_NEAREST)
     if label:
@@ -103,8 +106,6 @@ def _tile(img: np.ndarray, hole: np.ndarray, cx: float, cy: float, outline: bool
 
 def _write_sheet(tiles: list[np.ndarray], path: str) -> None:
     """Before (hole outlined) / default / Telea, for the first 12 holes, in two columns."""
-    import cv2
-
     half = tiles[:12]
     left, right = np.vstack(half[:6]), np.vstack(half[6:12])
     gap = np.zeros((left.shape[0], 6, 3), np.uint8)
