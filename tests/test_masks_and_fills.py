@@ -276,3 +276,46 @@ def test_real_photo_runs_leave_no_ghost_of_the_true_extent_and_no_smear(tmp_path
         assert ghost is not None and ghost <= 0.10
         assert q["ghost_max"] is not None and q["ghost_max"] <= 0.10
         assert q["smear_min"] is not None and q["smear_min"] >= 0.30
+
+
+def _glossy(bg_name: str, y0: int, x0: int):
+    """The flower (cut from its photo by its hand-drawn mask) standing on another photo's
+    surface, with its mirror image fading into that surface below it, as on a glossy top."""
+    fl = G.photo("flower")
+    fm = G.masks_of("flower", G.load()["flower"], fl.shape[:2])["flower"]
+    ys, xs = np.nonzero(fm)
+    crop = cv2.resize(fl[ys.min():ys.max() + 1, xs.min():xs.max() + 1], None, fx=0.5, fy=0.5)
+    cm = cv2.resize(fm[ys.min():ys.max() + 1, xs.min():xs.max() + 1].astype(np.uint8), crop.shape[1::-1],
+                    interpolation=cv2.INTER_NEAREST).astype(bool)
+    hh, ww = cm.shape
+    img = G.photo(bg_name).copy()
+    img[y0:y0 + hh, x0:x0 + ww][cm] = crop[cm]
+    plain = img.copy()
+    below = img[y0 + hh:y0 + hh + hh // 2, x0:x0 + ww].astype(np.float32)
+    sel = cm[::-1][:hh // 2]
+    fade = np.linspace(0.6, 0.1, hh // 2)[:, None, None]
+    below[sel] = (below * (1 - fade) + crop[::-1][:hh // 2] * fade)[sel]
+    img[y0 + hh:y0 + hh + hh // 2, x0:x0 + ww] = below.astype(np.uint8)
+    mask = np.zeros(img.shape[:2], bool)
+    mask[y0:y0 + hh, x0:x0 + ww] = cm
+    truth = np.zeros_like(mask)
+    truth[y0 + hh:y0 + hh + hh // 2, x0:x0 + ww] = sel
+    return img, plain, mask, truth
+
+
+def test_reflections_on_glossy_tops_join_the_fill_and_matte_surfaces_give_none():
+    from physlayer_agent.perception.inpaint import reflection
+
+    found = 0
+    for bg, y0, x0 in [("coffee", 60, 300), ("astronaut", 20, 150), ("china", 200, 400), ("chelsea", 20, 100)]:
+        img, plain, mask, truth = _glossy(bg, y0, x0)
+        r = reflection(img, mask)
+        found += (r & truth).sum() >= 0.9 * truth.sum() and (r & ~truth).sum() <= 0.1 * truth.sum()
+        assert not reflection(plain, mask).any(), bg
+    assert found >= 4
+    for name, objs in G.load().items():  # no real object here stands on a mirror
+        rgb = G.photo(name)
+        truth_masks = G.masks_of(name, objs, rgb.shape[:2])
+        union = np.any(list(truth_masks.values()), axis=0)
+        for k, m in truth_masks.items():
+            assert not reflection(rgb, m, union & ~m).any(), (name, k)

@@ -25,7 +25,8 @@ import numpy as np
 from ..errors import InputFileError, UserError
 from .onnx_models import load_session, static_hw
 
-__all__ = ["METHODS", "dilate_hole", "contact_shadow", "fill_region", "inpaint", "patch_fill", "LamaModel"]
+__all__ = ["METHODS", "dilate_hole", "contact_shadow", "reflection", "fill_region", "inpaint", "patch_fill",
+           "LamaModel"]
 
 METHODS = ("patch", "shiftmap", "telea", "ns", "fsr")
 PATCH_HOLE_PX = 2500  # larger hole parts are filled at a scale that brings them to this many pixels
@@ -79,8 +80,57 @@ def contact_shadow(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray | None 
     return out
 
 
+def _ncc(a: np.ndarray, b: np.ndarray) -> float:
+    a, b = a - a.mean(), b - b.mean()
+    return float((a * b).sum() / (np.sqrt((a * a).sum() * (b * b).sum()) + 1e-6))
+
+
+def reflection(rgb: np.ndarray, mask: np.ndarray, others: np.ndarray | None = None, min_ncc: float = 0.35,
+               depth: float = 0.5) -> np.ndarray:
+    """The object's mirror image on a glossy surface under it, if there is one.
+
+    The object mirrored about its lowest row is compared (normalised cross-correlation of
+    grey levels, per column band of the mask) with what lies under that row, down to
+    ``depth`` of the object's height; where it matches at least ``min_ncc`` the mirrored
+    mask is the reflection (it fades with distance, so the correlation is computed on
+    locally normalised values).
+    """
+    import cv2
+
+    h, w = mask.shape
+    ys, xs = np.nonzero(mask)
+    if len(xs) == 0:
+        return np.zeros_like(mask)
+    bottom = int(ys.max())
+    oh = bottom - int(ys.min()) + 1
+    d = min(int(depth * oh), h - 1 - bottom)
+    if d < 12:
+        return np.zeros_like(mask)
+    x0, x1 = int(xs.min()), int(xs.max()) + 1
+    obj = mask[bottom - d + 1:bottom + 1, x0:x1][::-1]
+    grey = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY).astype(np.float32)
+    above = grey[bottom - d + 1:bottom + 1, x0:x1][::-1]
+    below = grey[bottom + 1:bottom + 1 + d, x0:x1]
+    free = ~(others[bottom + 1:bottom + 1 + d, x0:x1] if others is not None else np.zeros_like(obj))
+    sel = obj & free
+    # The rows next to the contact are left out of the comparison: any edge whose profile is
+    # symmetric (a rim and its shadow) matches itself flipped there; a reflection goes on.
+    sel[:max(2, d // 5)] = False
+    if sel.sum() < 30:
+        return np.zeros_like(mask)
+    flipped = _ncc(above[sel], below[sel])
+    # Something that simply goes on below the mask (a rocket's base, a coat under the hands)
+    # matches the object unflipped as well: a mirror image must match better flipped.
+    straight = _ncc(above[::-1][sel[::-1]], below[sel[::-1]])
+    out = np.zeros_like(mask)
+    if flipped >= min_ncc and flipped >= straight + 0.1:
+        out[bottom + 1:bottom + 1 + d, x0:x1] = obj & free
+    return out
+
+
 def fill_region(rgb: np.ndarray, masks: list[np.ndarray]) -> np.ndarray:
-    """What inpainting must replace: the objects with their soft rims and contact shadows."""
+    """What inpainting must replace: the objects with their soft rims, contact shadows and
+    reflections on a glossy surface."""
     h, w = rgb.shape[:2]
     union = np.zeros((h, w), bool)
     for m in masks:
@@ -90,6 +140,7 @@ def fill_region(rgb: np.ndarray, masks: list[np.ndarray]) -> np.ndarray:
     region = dilate_hole(union)
     for m in masks:
         region |= dilate_hole(contact_shadow(rgb, m, union & ~m), 2)
+        region |= dilate_hole(reflection(rgb, m, union & ~m), 2)
     return region
 
 
