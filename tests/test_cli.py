@@ -25,7 +25,7 @@ def test_every_stage_has_a_subcommand():
     parser = build_parser()
     helptext = parser.format_help()
     names = ["analyze", "plan", "simulate", "render", "animate", "refine", "mcp", "demo", "schema", "validate",
-             "import-physgen", "batch"]
+             "import-physgen", "batch", "runs"]
     for name in names:
         assert name in helptext
     assert {n.replace("_", "-") for n in COMMANDS} >= set(names)

@@ -138,10 +138,10 @@ def test_user_masks_on_the_cli_are_used_as_given_and_checked(tmp_path, capsys):
     cup = np.asarray(Image.open(out / "masks/cup.png")) > 0
     assert not (cup & truth["spoon"]).any()  # the user's mask holds its pixels
     for bad, words in [("small.png", "12x10"), ("empty.png", "empty"), ("nope.png", "no such mask")]:
-        assert main(["analyze", str(img), "-o", str(tmp_path / bad), "--object", f"x={tmp_path / bad}"]) == 2
+        assert main(["analyze", str(img), "-o", str(tmp_path / f"run_{bad}"), "--object", f"x={tmp_path / bad}"]) == 2
         err = capsys.readouterr().err
         assert bad in err and words in err and "Traceback" not in err
-        assert not (tmp_path / bad).is_dir()
+        assert not (tmp_path / f"run_{bad}").exists()
 
 
 def _ball(body, disc=None, seed=0):
