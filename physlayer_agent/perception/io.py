@@ -157,23 +157,21 @@ def load_mask_file(path: str | Path, size: tuple[int, int], label: str) -> np.nd
     ``size`` is the photo's (height, width); the mask must match it exactly and mark at
     least one pixel.
     """
-    from PIL import Image, UnidentifiedImageError
+    from ..imageio import read_image
 
     p = Path(path)
     if not p.is_file():
         raise InputFileError(p, f"--object {label}: no such mask file")
-    try:
-        with Image.open(p) as im:
-            im.load()
-            a = np.asarray(im.getchannel("A") if im.mode in ("RGBA", "LA") else im.convert("L"))
-    except (UnidentifiedImageError, OSError) as e:
-        raise InputFileError(p, f"--object {label}: cannot read the mask as an image ({e})") from None
+    a = read_image(p, "unchanged", what=f"--object {label}: mask {p}")
+    if a.ndim == 3:
+        # RGBA with a real alpha channel: the alpha is the mask; else the brightest channel.
+        a = a[..., 3] if a.shape[2] == 4 and a[..., 3].min() < a[..., 3].max() else a[..., :3].max(axis=2)
     h, w = size
     if a.shape != (h, w):
         raise InputFileError(p, f"--object {label}: mask is {a.shape[1]}x{a.shape[0]} px; the photo is {w}x{h} "
                                 "(the mask must have the photo's size)")
-    m = a > 127
+    m = a > (127 if a.dtype == np.uint8 else 32767)
     if not m.any():
-        raise InputFileError(p, f"--object {label}: the mask is empty (no pixel above 127); "
+        raise InputFileError(p, f"--object {label}: the mask is empty (no pixel above half scale); "
                                 "mark the object with non-zero pixels")
     return m
