@@ -227,7 +227,7 @@ def test_two_identical_sampling_animate_calls_make_two_runs(tmp_path, photo):
     (tmp_path / "root" / "photo.png").write_bytes(photo.read_bytes())
     app = build_server(ServerConfig(roots=[tmp_path / "root"]))
     plan = {"instruction": "push the cup to the left", "task_type": "control", "targets": ["cup"],
-            "control": {"actions": [{"object_id": "cup", "kind": "impulse", "vector": {"x": -0.6, "y": 0, "z": 0}}]},
+            "control": {"actions": [{"object_id": "cup", "kind": "impulse", "vector": {"x": -0.3, "y": 0, "z": 0}}]},
             "simulation": {"steps": 30, "size": 128}}
 
     async def model(context, params):
