@@ -20,7 +20,7 @@ The conversion, exactly (PhysGen's semantics in :mod:`.semantics`):
 - **Masses.** circle ``mass`` g; polygon ``density`` x the hull's area g; g -> kg; one common
   factor brings them into 0.1-10 kg when needed (motion unchanged); clamped only when they
   span more than 100x, each with a note.
-- **Edges** -> ``Scene.supports`` (kind ``edge``, source ``imported``, radius 0), with
+- **Edges** -> ``Scene.surfaces`` (kind ``edge``, source ``imported``, radius 0), with
   ``ground_friction`` / ``ground_elasticity`` (PhysGen's defaults 1 and 0).
 - **Background.** ``inpaint.png`` with the segments PhysGen does not simulate pasted back
   from the photo, used as a *full* background (``SceneFiles.background_full``): every frame
@@ -359,18 +359,18 @@ def _physics(pg: PhysGenScene, id_map: dict[int, str], bodies: dict[str, StartBo
 
 def _supports(pg: PhysGenScene, notes: list[str]) -> list:
     from ..schema.common import Segment, Vec2
-    from ..schema.scene import Support, SupportKind
+    from ..schema.scene import SupportKind, Surface, SurfaceSource
 
     sf = _clamp_note(notes, "ground_friction", pg.sim.ground_friction, (0.0, 2.0))
     se = _clamp_note(notes, "ground_elasticity", pg.sim.ground_elasticity, (0.0, 1.0))
     return [
-        Support(
+        Surface(
             id=f"edge_{i}",
             kind=SupportKind.edge,
             segment=Segment(a=Vec2(x=a[0], y=a[1]), b=Vec2(x=b[0], y=b[1]), radius=0.0),
             friction=sf,
             elasticity=se,
-            source="imported",
+            source=SurfaceSource.imported,
         )
         for i, (a, b) in enumerate(pg.sim.edge_list)
     ]
@@ -488,7 +488,7 @@ def convert(
             depth_units="relative",
             depth_source="imported",
             objects=[SceneObject(**o) for o in objects],
-            supports=supports,
+            surfaces=supports,
             layers=layer_list,
             light=light,
             files=SceneFiles(

@@ -56,6 +56,8 @@ class BodySpec:
     velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)  # m/s
     omega: float = 0.0
     contact0: float = 0.0  # lowest row at t0 (horizon slide reference)
+    held: bool = False  # held still (the t=0 settle) until touched or what holds it changes
+    held_by: tuple[str, ...] = ()
 
 
 @dataclass
@@ -152,9 +154,38 @@ def _default_mass(mat, area_px: float, z: float, scene: Scene) -> float:
     return clamp_mass(mat.density * 0.5 * area_m2**1.5)
 
 
+def _cached_shape(cache: dict[str, Geometry] | None, oid: str, mask: np.ndarray) -> Geometry:
+    """The collision shape of a mask, made once per ``cache`` (None: no cache)."""
+    if cache is not None and oid in cache:
+        return cache[oid]
+    geo = shape_from_mask(mask, name=f"masks[{oid!r}]")
+    if cache is not None:
+        cache[oid] = geo
+    return geo
+
+
+def _acted_on(plan: AnimationPlan, targets: bool = True) -> set[str]:
+    """Objects the plan sets in motion (an action, or an initial velocity or spin), and the
+    targets of a control plan ("drop the ball": the instruction is about them)."""
+    out = {a.object_id for a in plan.control.actions} if plan.control else set()
+    if targets and plan.task_type == "control":
+        out.update(plan.targets)
+    for po in plan.objects:
+        v = po.initial_velocity
+        if v.x or v.y or v.z or po.angular_velocity:
+            out.add(po.object_id)
+    return out
+
+
 def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Mapping[str, np.ndarray],
-            sprites: Mapping[str, Any] | None = None, run_path: str | Path | None = None) -> Setup:
-    """Validate the inputs and derive every body, the units and the tasks' facts."""
+            sprites: Mapping[str, Any] | None = None, run_path: str | Path | None = None,
+            geometries: dict[str, Geometry] | None = None, release_targets: bool = True) -> Setup:
+    """Validate the inputs and derive every body, the units and the tasks' facts.
+
+    ``geometries``: collision shapes already made from these masks (by id), reused; shapes
+    made here are added to it (the t=0 settle simulates one scene several times).
+    ``release_targets``: a control plan's targets are let go when held (False: the settle,
+    whose plan has no instruction)."""
     from .tasks import insert_depth, insert_geometry
 
     plan = load_plan(plan, scene)
@@ -164,6 +195,7 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
     H, W = scene.image.height, scene.image.width
     removed = list(plan.remove.object_ids) if plan.remove else []
     full = {o.id: _mask(masks, o.id, (H, W)) for o in scene.objects}
+    acted = _acted_on(plan, release_targets)
     given = {g.object_id: g for g in plan.source_physics}
     bodies: list[BodySpec] = []
     for o in scene.objects:
@@ -173,7 +205,7 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
         if g is not None and g.primitive is not None:
             geo = primitive_geometry(full[o.id], g.primitive, name=f"masks[{o.id!r}]")
         else:
-            geo = shape_from_mask(full[o.id], name=f"masks[{o.id!r}]")
+            geo = _cached_shape(geometries, o.id, full[o.id])
         po = plan.physics_for(o.id)
         if po is not None:
             mass, fr, el = po.mass_kg, po.friction, po.elasticity
@@ -186,7 +218,10 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
         if g is not None:  # an imported scene's own values, beyond the planner's ranges
             fr, el, om = g.friction, g.elasticity, g.angular_velocity
             vel = (g.initial_velocity.x, g.initial_velocity.y, g.initial_velocity.z)
-        bodies.append(BodySpec(o.id, "scene", geo, o.depth, o.layer, mass, fr, el, static, vel, om, geo.bottom))
+        # A plan that acts on a held object, or removes what holds it, lets it go at once.
+        held = o.held_static and not static and o.id not in acted and not set(o.held_by) & set(removed)
+        bodies.append(BodySpec(o.id, "scene", geo, o.depth, o.layer, mass, fr, el, static, vel, om, geo.bottom,
+                               held=held, held_by=tuple(o.held_by)))
 
     setup_inserted = None
     under = sprite = origin = None

@@ -119,9 +119,14 @@ def _scene_notes(scene: Any) -> list[tuple[str, str]]:
     if cam.horizon_source == "default":
         notes.append(("notice", f"horizon guessed at row {cam.horizon_row:.0f} (no vanishing lines or ground fit); "
                                 "pass horizon_row if you know it"))
-    for s in scene.supports:
-        if s.source == "estimated" and s.kind != "frame":
-            notes.append(("notice", f"support {s.id} ({s.kind}) guessed from the photo"))
+    for s in scene.surfaces:
+        if s.source == "guessed":
+            notes.append(("notice", f"surface {s.id} ({s.kind}) guessed: nothing in the photo showed it"))
+    if scene.settle is not None:
+        for r in scene.settle.repairs:
+            level = "warning" if r.action == "hold_static" else "notice"
+            what = "made static at t=0" if r.action == "hold_static" else r.action.replace("_", " ")
+            notes.append((level, f"object {r.object_id} {what}: {r.detail}"))
     for o in scene.objects:
         if not o.movable:
             notes.append(("notice", f"object {o.id} is fixed in place (movable=false)"))

@@ -35,6 +35,7 @@ from .models import (
     SceneSummary,
     SchemaResult,
     SimulationSummary,
+    SurfaceHint,
     TrackSummary,
     ValidationResult,
 )
@@ -49,6 +50,9 @@ RunId = Annotated[str, Field(min_length=1, max_length=64, description="A run id 
 ImagePath = Annotated[str | None, Field(default=None, max_length=4096, description="Path of a photo under the server's roots (relative paths resolve against the first root).")]
 ImageB64 = Annotated[str | None, Field(default=None, description="The photo's file bytes in base64 (or a data: URL), instead of a path.")]
 Hints = Annotated[list[ObjectHint] | None, Field(default=None, max_length=64, description="Objects you can see: label plus a box, a point (image px, x right, y down) or a mask file of the photo's size.")]
+Surfaces = Annotated[list[SurfaceHint] | None, Field(
+    default=None, max_length=64,
+    description="Surfaces you can see (shelf, table, floor, wall) by box; they win over detected ones.")]
 Provider = Literal["canonical", "openai", "anthropic", "gemini", "json"]
 
 
@@ -185,7 +189,14 @@ def _scene_summary(run, scene, next_hint: str) -> SceneSummary:
     return SceneSummary(run_id=run.id, width=scene.image.width, height=scene.image.height, view=str(scene.view),
                         depth_source=scene.depth_source, depth_units=scene.depth_units, horizon_row=scene.camera.horizon_row,
                         focal_px=scene.camera.focal_px, objects=objs, layers=layers,
-                        supports=[f"{s.id} ({s.kind})" for s in scene.supports], resources=res, next=next_hint)
+                        supports=[f"{s.id} ({s.kind}, {s.source})" for s in scene.surfaces],
+                        settle=settle_line(scene), resources=res, next=next_hint)
+
+
+def settle_line(scene) -> str | None:
+    from ..perception.settle import settle_summary
+
+    return settle_summary(scene.settle)
 
 
 def _scene_text(s: SceneSummary) -> str:
@@ -284,7 +295,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
             return path, read_image_file(path, limits, "image")
         return None, decode_base64_image(image_base64, limits)
 
-    def analyze_options(hints, view=None, horizon_row=None, depth_file=None):
+    def analyze_options(hints, view=None, horizon_row=None, depth_file=None, surfaces=None):
         """The perception stage's options from the tool's inputs (checked against the limits)."""
         from ..perception import AnalyzeOptions
         from ..perception import ObjectHint as StageHint
@@ -306,6 +317,12 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
             kw["horizon_row"] = float(horizon_row)
         if depth_file is not None:
             kw["depth_file"] = str(depth_file)
+        if surfaces:
+            from ..perception.surfaces import SurfaceHint as StageSurface
+
+            limits.check_count("surfaces", len(surfaces), limits.max_objects)
+            kw["surfaces"] = [StageSurface(label=s.label, box=(s.box.x0, s.box.y0, s.box.x1, s.box.y1))
+                              for s in surfaces]
         return AnalyzeOptions(**kw)
 
     def apply_movable(run, scene, hints):
@@ -358,26 +375,28 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
 
     key_locks: dict[str, Any] = {}
 
-    async def do_analyze(ctx, image, image_base64, objects, view, span: Span, horizon_row=None, reuse_key=None):
+    async def do_analyze(ctx, image, image_base64, objects, view, span: Span, horizon_row=None, reuse_key=None,
+                         surfaces=None):
         """Analyze a photo into a new run. With ``reuse_key`` (animate: the whole request),
         a second round of the same request -- the sampling resolver runs again when the
         client retries -- reuses the run instead of analyzing twice. Two identical requests
         at once take turns here, so the second finds the first's run instead of racing it."""
         if reuse_key is None:
-            return await analyze_once(ctx, image, image_base64, objects, view, span, horizon_row, None)
+            return await analyze_once(ctx, image, image_base64, objects, view, span, horizon_row, None, surfaces)
         import anyio
 
         with analyze_lock:
             lock = key_locks.setdefault(reuse_key, anyio.Lock())
         try:
             async with lock:
-                return await analyze_once(ctx, image, image_base64, objects, view, span, horizon_row, reuse_key)
+                return await analyze_once(ctx, image, image_base64, objects, view, span, horizon_row, reuse_key,
+                                          surfaces)
         finally:
             with analyze_lock:
                 if not lock.locked() and lock.statistics().tasks_waiting == 0:
                     key_locks.pop(reuse_key, None)
 
-    async def analyze_once(ctx, image, image_base64, objects, view, span: Span, horizon_row, reuse_key):
+    async def analyze_once(ctx, image, image_base64, objects, view, span: Span, horizon_row, reuse_key, surfaces=None):
         if reuse_key is not None:
             with analyze_lock:
                 known = analyzed.get(reuse_key)
@@ -389,7 +408,7 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
                 except UserError:
                     pass
         path, img = image_input(image, image_base64)
-        options = analyze_options(objects, view, horizon_row)
+        options = analyze_options(objects, view, horizon_row, surfaces=surfaces)
         run = state.runs.new()
         try:
             src = path
@@ -436,9 +455,11 @@ def register_tools(app, state) -> None:  # noqa: C901 - one closure per tool rea
     async def analyze_scene(ctx: Context, image: ImagePath = None, image_base64: ImageB64 = None, objects: Hints = None,
                             view: Annotated[Literal["side", "top"] | None, Field(default=None, description="side (default): gravity down the image; top: looking down at a table.")] = None,
                             horizon_row: Annotated[float | None, Field(default=None, ge=-100000, le=100000, description="Known horizon row in image px; null = estimate.")] = None,
+                            surfaces: Surfaces = None,
                             ) -> Annotated[CallToolResult, SceneSummary]:
         await report(ctx, 0.0, "analyze: starting")
-        run, scene = await do_analyze(ctx, image, image_base64, objects, view, Span(0.0, 1.0), horizon_row)
+        run, scene = await do_analyze(ctx, image, image_base64, objects, view, Span(0.0, 1.0), horizon_row,
+                                      surfaces=surfaces)
         summary = _scene_summary(run, scene, "next: get_plan_schema, then validate_plan with a plan for this run")
         return _result(summary, [_text(_scene_text(summary)), *preview(run, scene)])
 
