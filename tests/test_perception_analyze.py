@@ -313,9 +313,10 @@ def test_layers_and_supports_are_sensible_on_real_photos(tmp_path, name, boxes):
     assert n == len(boxes)
     assert len(scene.layers) == min(len({o.depth for o in scene.objects}), max(1, min(8, -(-n // 2))))
     assert sorted(i for l in scene.layers for i in l.object_ids) == sorted(scene.object_ids)
-    # Ground-plane depth: a lower contact row is nearer (never farther).
-    objs = sorted(scene.objects, key=lambda o: -o.contact_row)
-    assert [o.depth for o in objs] == sorted(o.depth for o in objs)
+    # Ground-plane depth: on one support, a lower contact row is nearer (never farther).
+    for support in {o.rests_on for o in scene.objects}:
+        objs = sorted((o for o in scene.objects if o.rests_on == support), key=lambda o: -o.contact_row)
+        assert [o.depth for o in objs] == sorted(o.depth for o in objs), support
     # The horizon is estimated, not the image centre, and lies above every contact row.
     cam = scene.camera
     assert cam.horizon_source in {"vanishing_lines", "default"} and cam.horizon_row != rgb.shape[0] / 2
