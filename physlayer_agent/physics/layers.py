@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 from ..schema.scene import Layer
 
-__all__ = ["layer_of", "layer_filter", "support_filter", "ALL_LAYERS"]
+__all__ = ["stack_groups", "layer_of", "layer_filter", "support_filter", "ALL_LAYERS"]
 
 ALL_LAYERS = 0xFF  # eight layers at most
 
@@ -34,11 +34,38 @@ def _fallback_layer_of(depth: float, layers: Sequence[Layer]) -> int:
     return max(l.index for l in layers)
 
 
-def layer_filter(layer: int):
+def layer_filter(layer: int, group: int = 0):
+    """Collide with the layer's own bodies; bodies sharing a non-zero ``group`` never collide
+    with each other (a top view's stack: the cup lies above its saucer, not beside it)."""
     import pymunk
 
     bit = 1 << max(0, min(7, int(layer)))
-    return pymunk.ShapeFilter(categories=bit, mask=bit)
+    return pymunk.ShapeFilter(group=group, categories=bit, mask=bit)
+
+
+def stack_groups(scene) -> dict[str, int]:
+    """Top view: each stack (objects joined by ``held_by`` between objects) gets its own
+    collision group, since what rests on another lies above it, not in its way. A side view
+    has none: there a mug on a book must press on it."""
+    if str(scene.view) != "top":
+        return {}
+    ids = set(scene.object_ids)
+    root = {i: i for i in ids}
+
+    def find(i: str) -> str:
+        while root[i] != i:
+            root[i] = root[root[i]]
+            i = root[i]
+        return i
+
+    for o in scene.objects:
+        for h in o.held_by:
+            if h in ids:
+                root[find(o.id)] = find(h)
+    stacks: dict[str, list[str]] = {}
+    for i in sorted(ids):
+        stacks.setdefault(find(i), []).append(i)
+    return {m: n for n, members in enumerate((v for v in stacks.values() if len(v) > 1), start=1) for m in members}
 
 
 def support_filter(layers: Sequence[int]):

@@ -31,7 +31,7 @@ from typing import Any
 from ..schema.trajectory import CollisionEvent
 from .depth import DepthState
 from .inputs import BodySpec, Setup
-from .layers import layer_filter, layer_of, support_filter
+from .layers import layer_filter, layer_of, stack_groups, support_filter
 from .shapes import Geometry
 
 __all__ = ["SimBody", "World"]
@@ -93,6 +93,7 @@ class World:
         # PhysGen's semantics: its edges are added after its objects (the solver visits
         # contacts in insertion order, which a break of touching balls depends on).
         self.physgen = setup.plan.simulation.semantics == "physgen"
+        self.groups = stack_groups(setup.scene)
         if not self.physgen:
             self._add_supports()
         for spec in setup.bodies:
@@ -159,7 +160,7 @@ class World:
             if not sb.spec.static:
                 shp.mass = sb.spec.mass * a / total
             shp.friction, shp.elasticity = sb.spec.friction, sb.spec.elasticity
-            shp.filter = layer_filter(sb.layer)
+            shp.filter = layer_filter(sb.layer, self.groups.get(sb.spec.id, 0))
             self.owner[shp] = sb.spec.id
         return shapes
 
@@ -412,7 +413,7 @@ class World:
 
     def set_layer(self, sb: SimBody, layer: int) -> None:
         sb.layer = layer
-        f = layer_filter(layer)
+        f = layer_filter(layer, self.groups.get(sb.spec.id, 0))
         for shp in sb.shapes:
             shp.filter = f
 
