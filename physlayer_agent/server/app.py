@@ -58,19 +58,22 @@ class ServerState:
     heavy_loop: Any = None  # the event loop it belongs to (tests run many loops)
     client_log: Any = None  # logs.ClientLog: log thresholds per connection
     subscriptions: Any = None  # subscriptions.Subscriptions: who listens to which run
+    analyses: Any = None  # analysis.Analyses: one analysis per animate request, across its rounds
 
     @classmethod
     def from_config(cls, config: ServerConfig) -> ServerState:
         from mcp.server.subscriptions import InMemorySubscriptionBus
 
+        from .analysis import Analyses
         from .logs import ClientLog
         from .subscriptions import Subscriptions
 
         roots = Roots(list(config.roots))
+        roots.max_pixels = config.limits.max_image_pixels
         runs_dir = Path(config.runs_dir) if config.runs_dir else roots.folders[0] / "runs"
         runs = RunRegistry(runs_dir, config.retention, config.max_run_bytes)
         return cls(config=config, roots=roots, runs=runs, limits=config.limits, client_log=ClientLog(),
-                   subscriptions=Subscriptions(runs, InMemorySubscriptionBus()))
+                   subscriptions=Subscriptions(runs, InMemorySubscriptionBus()), analyses=Analyses())
 
     def limiter(self):
         import anyio
@@ -105,7 +108,7 @@ def build_server(config: ServerConfig | None = None) -> MCPServer:
                     log_level="WARNING", lifespan=lifespan, subscriptions=state.subscriptions.bus,
                     middleware=[state.subscriptions.watch])
     app.physlayer_state = state  # type: ignore[attr-defined]  # for tests and the CLI banner
-    register_tools(app, state)
+    register_tools(app)
     register_resources(app, state)
     register_prompts(app)
     register_completions(app, state)

@@ -1,0 +1,414 @@
+"""The whole loop in one call: the ``animate`` tool, its resolvers (questions, sampling) and planners."""
+
+from typing import Annotated, Any, Literal
+
+from mcp.server.mcpserver import ElicitationResult, Resolve, Sample
+from mcp_types import CallToolResult, CreateMessageResult, SamplingMessage, TextContent
+from pydantic import Field
+
+from ..errors import UserError
+from .analysis import analyze_photo, ensure_hint, request_key
+from .models import AnimateResult, ObjectHint
+from .resources import run_uri
+from .tools_common import (
+    WRITES,
+    Ctx,
+    Hints,
+    ImageB64,
+    ImagePath,
+    check_plan_limits,
+    guard,
+    in_tx,
+    load_scene,
+    stage_fn,
+    state_of,
+    text_part,
+    tool_result,
+)
+from .tools_render import do_render, render_content
+from .work import Span, report, run_stage
+
+__all__ = ["register", "client_samples", "sample_text"]
+
+Status = Literal["rendered", "planned", "checks_failed", "unsupported"]
+
+
+def client_samples(ctx: Any) -> bool:
+    caps = ctx.client_capabilities
+    return caps is not None and caps.sampling is not None
+
+
+def wants_sampling(ctx: Any, planner: str) -> bool:
+    if planner == "sampling":
+        return True
+    return planner == "auto" and state_of(ctx).config.provider == "offline" and client_samples(ctx)
+
+
+def offline_plans(ctx: Any, planner: str) -> bool:
+    auto_offline = planner == "auto" and state_of(ctx).config.provider == "offline" and not client_samples(ctx)
+    return planner == "offline" or auto_offline
+
+
+def first_messages(scene: Any, instruction: str) -> Any:
+    """What the planning loop sends on its first attempt (the wire schema travels in the prompt)."""
+    from ..planning.prompt import render_messages
+    from ..schema.wire import wire_schema
+
+    return render_messages(scene, instruction, wire_schema("plan", "json"))
+
+
+def to_sampling(messages: Any) -> tuple[str | None, list[SamplingMessage]]:
+    system = "\n\n".join(m.content for m in messages if m.role == "system") or None
+    turns = [
+        SamplingMessage(role=m.role, content=TextContent(type="text", text=m.content))
+        for m in messages
+        if m.role in ("user", "assistant")
+    ]
+    return system, turns
+
+
+def sample_text(result: Any) -> str:
+    content = result.content
+    items = content if isinstance(content, list) else [content]
+    return "\n".join(getattr(c, "text", "") for c in items if getattr(c, "type", "") == "text")
+
+
+async def request_run(
+    ctx: Any, instruction: str, image: str | None, image_base64: str | None, run_id: str | None, objects: Any, view: Any
+) -> tuple[Any, Any]:
+    """(run, scene) a resolver reasons about: the given run, or the photo analyzed once per
+    request -- keyed by the request as sent, so the questions, the sampling round, the
+    retried rounds of the 2026-07-28 protocol and the tool body share one analysis."""
+    if run_id:
+        run = state_of(ctx).runs.get(run_id)
+        return run, load_scene(run)
+    hints = [ObjectHint.model_validate(o) if isinstance(o, dict) else o for o in objects or []]
+    key = request_key(image, image_base64, hints, view, instruction)
+    return await analyze_photo(ctx, image, image_base64, hints, view, Span(0.0, 0.4), reuse_key=key)
+
+
+async def ask_user(
+    ctx: Ctx,
+    instruction: str,
+    image: str | None = None,
+    image_base64: str | None = None,
+    run_id: str | None = None,
+    objects: list | None = None,
+    view: str | None = None,
+    planner: str = "auto",
+) -> Any:
+    """Resolver: the question a person would ask before animating, when the client can answer."""
+    from .elicitation import can_elicit, question_for
+
+    if not can_elicit(ctx):
+        return None
+    try:
+        _, scene = await request_run(ctx, instruction, image, image_base64, run_id, objects, view)
+    except Exception:  # the tool body reports the same problem cleanly
+        return None
+    q = question_for(scene, instruction.strip(), task_questions=offline_plans(ctx, planner))
+    return q.elicit() if q is not None else None
+
+
+async def clarify(
+    ctx: Ctx,
+    answer: Annotated[ElicitationResult[Any], Resolve(ask_user)],
+    instruction: str,
+    image: str | None = None,
+    image_base64: str | None = None,
+    run_id: str | None = None,
+    objects: list | None = None,
+    view: str | None = None,
+    planner: str = "auto",
+) -> Any:
+    """Resolver: what the answer changes (a Clarification; nothing when nothing was asked)."""
+    from .elicitation import Clarification, answer_question, can_elicit, question_for
+
+    text = instruction.strip()
+    if not can_elicit(ctx) or getattr(answer, "data", "asked") is None:
+        return Clarification(text)
+    try:
+        _, scene = await request_run(ctx, instruction, image, image_base64, run_id, objects, view)
+    except Exception:
+        return Clarification(text)
+    q = question_for(scene, text, task_questions=offline_plans(ctx, planner))
+    return answer_question(q, answer, scene, text)
+
+
+async def sample_plan(
+    ctx: Ctx,
+    clarified: Annotated[Any, Resolve(clarify)],
+    instruction: str,
+    image: str | None = None,
+    image_base64: str | None = None,
+    run_id: str | None = None,
+    objects: list | None = None,
+    view: str | None = None,
+    planner: str = "auto",
+) -> Any:
+    """Resolver: ask the client's model for the first plan when that is the planner to use.
+
+    The scene must exist to write the prompt, so an image is analyzed here (with the object
+    the user pointed at, if asked); the body and later rounds reuse that run.
+    """
+    if not wants_sampling(ctx, planner) or not client_samples(ctx):
+        return None
+    try:
+        run, scene = await request_run(ctx, instruction, image, image_base64, run_id, objects, view)
+        scene = await ensure_hint(ctx, run, scene, clarified.hint)
+        system, turns = to_sampling(first_messages(scene, clarified.instruction))
+    except Exception:  # the tool body reports the same problem cleanly
+        return None
+    return Sample(
+        turns, system_prompt=system, max_tokens=4096, temperature=0.0, metadata={"purpose": "physlayer animation plan"}
+    )
+
+
+def sampling_provider(ctx: Any, sampled: Any) -> Any:
+    """A planning provider whose first reply is the resolver's sample. Later replies
+    (retries after a failed check) sample again mid-call where the protocol allows it
+    (<= 2025-11-25); on 2026-07-28 there is one sample per call, so it stops there."""
+    from mcp_types.version import is_version_at_least
+
+    from ..planning.providers.base import ProviderError
+    from ..planning.providers.callable import CallableProvider
+
+    first = [sample_text(sampled)]
+    legacy = not is_version_at_least(ctx.protocol_version or "2025-11-25", "2026-07-28")
+
+    def complete(messages: Any) -> str:
+        if first:
+            return first.pop()
+        if not legacy:
+            raise ProviderError("client sampling gives one reply per call on this protocol version")
+        import anyio.from_thread
+
+        from ..planning.prompt import Message
+
+        system, turns = to_sampling([Message(m["role"], m["content"]) for m in messages])
+
+        async def ask() -> Any:
+            import warnings
+
+            from mcp.shared.exceptions import MCPDeprecationWarning
+
+            with warnings.catch_warnings():  # deprecated in 2026-07-28, still the legacy way mid-call
+                warnings.simplefilter("ignore", MCPDeprecationWarning)
+                return await ctx.session.create_message(turns, max_tokens=4096, system_prompt=system, temperature=0.0)
+
+        return sample_text(anyio.from_thread.run(ask))
+
+    return CallableProvider(complete, name="sampling")
+
+
+@guard
+async def animate(
+    ctx: Ctx,
+    instruction: Annotated[
+        str, Field(min_length=1, max_length=2000, description="What should happen, e.g. 'push the cup off the table'.")
+    ],
+    sampled: Annotated[CreateMessageResult | None, Resolve(sample_plan)],
+    clarified: Annotated[Any, Resolve(clarify)],
+    image: ImagePath = None,
+    image_base64: ImageB64 = None,
+    run_id: Annotated[
+        str | None, Field(default=None, max_length=64, description="Reuse an analyzed run instead of an image.")
+    ] = None,
+    objects: Hints = None,
+    view: Annotated[Literal["side", "top"] | None, Field(default=None)] = None,
+    planner: Annotated[
+        Literal["auto", "provider", "sampling", "offline"],
+        Field(
+            default="auto",
+            description="auto: the server's provider if configured, else your model via sampling if you support it, "
+            "else offline.",
+        ),
+    ] = "auto",
+    max_attempts: Annotated[int, Field(default=3, ge=1, le=5)] = 3,
+    render_video: Annotated[bool, Field(default=True, description="Render the video when a plan exists.")] = True,
+    on_checks_failed: Annotated[
+        Literal["ask", "keep", "leave_frame", "slower"],
+        Field(
+            default="ask",
+            description="When the physics checks still fail after the retries: ask the "
+            "user (where the client and protocol allow; else the result lists the choices), keep the "
+            "best attempt, let objects leave the frame, or try slower.",
+        ),
+    ] = "ask",
+) -> Annotated[CallToolResult, AnimateResult]:
+    import time
+
+    limits = state_of(ctx).limits
+    limits.check_count("max_attempts", max_attempts, limits.max_attempts)
+    if not instruction.strip():
+        raise UserError("instruction is blank; say what should happen, e.g. 'push the cup to the left'")
+    if planner == "provider" and state_of(ctx).config.provider == "offline":
+        raise UserError("planner='provider' but this server has no provider configured (start it with --provider)")
+    if planner == "sampling" and not client_samples(ctx):
+        raise UserError("planner='sampling' but this client does not offer sampling; use planner='auto' or 'offline'")
+    t0 = time.perf_counter()
+    timings = {}
+    asked = clarified.events()
+    req_key = request_key(image, image_base64, list(objects or []), view, instruction)  # the request as sent
+    instruction = clarified.instruction or instruction
+    if run_id:
+        if image is not None or image_base64 is not None:
+            raise UserError("give run_id or an image, not both")
+        run = state_of(ctx).runs.get(run_id)
+        scene = load_scene(run)
+    else:
+        run, scene = await analyze_photo(ctx, image, image_base64, objects, view, Span(0.0, 0.4), reuse_key=req_key)
+        state_of(ctx).analyses.forget(req_key)  # this request has its run; a new request analyzes afresh
+    scene = await ensure_hint(ctx, run, scene, clarified.hint)  # the object the user pointed at
+    timings["analyze"] = round(1000 * (time.perf_counter() - t0), 1)
+    await report(ctx, 0.4, "plan: starting")
+
+    t1 = time.perf_counter()
+    used, res, note = await plan_with(ctx, run, instruction.strip(), planner, sampled, max_attempts)
+    after = await settle_failure(ctx, run, res, on_checks_failed)
+    timings["plan_and_simulate"] = round(1000 * (time.perf_counter() - t1), 1)
+    from .elicitation import record_dialogue
+
+    record_dialogue(run, asked, after.events)
+    rep = res.report
+    plan = res.plan
+    statuses: dict[str, Status] = {"ok": "rendered", "unsupported": "unsupported"}
+    status: Status = statuses.get(res.status, "checks_failed")
+    result = AnimateResult(
+        run_id=run.id,
+        instruction=instruction,
+        planner=used,
+        provider=res.provider,
+        model=res.model,
+        status=status,
+        attempts=res.attempts,
+        unsupported=res.unsupported or (res.reason if status == "unsupported" else None),
+        note=note,
+        task_type=str(plan.task_type) if plan else None,
+        targets=list(plan.targets) if plan else [],
+        rationale=plan.rationale if plan else None,
+        checks_passed=rep.passed if rep is not None else None,
+        violations=list(rep.violations) if rep is not None else [],
+        resources={"scene": run_uri(run.id, "scene.json")},
+        questions=[q for q in (clarified.summary(), after.summary) if q],
+        choices=after.choices,
+        choice=after.choice,
+    )
+    content = []
+    if status != "unsupported" and render_video and run.exists("trajectory.json"):
+        t2 = time.perf_counter()
+        rs = await do_render(ctx, run, None, True, False, Span(0.7, 1.0))
+        timings["render"] = round(1000 * (time.perf_counter() - t2), 1)
+        result.video_uri = rs.video_uri
+        result.resources.update(rs.resources)
+        content = render_content(run, rs)
+    elif status == "rendered":
+        result.status = "planned"
+    for key, rel in (("plan", "plan.json"), ("trajectory", "trajectory.json"), ("checks", "checks.json")):
+        if run.exists(rel):
+            result.resources[key] = run_uri(run.id, rel)
+    result.timings_ms = timings
+    await report(ctx, 1.0, "animate: done")
+    head = {
+        "rendered": f"animated run {run.id} ({result.task_type} {', '.join(result.targets)}): {result.video_uri}",
+        "planned": f"run {run.id}: planned and simulated (render_video=false)",
+        "checks_failed": f"run {run.id}: physics checks still fail after {res.attempts} attempt(s); "
+        + (
+            "choose one of choices and call animate again with run_id and on_checks_failed"
+            if after.choices
+            else "see violations (each hint names the plan field to change)"
+        ),
+        "unsupported": f"run {run.id}: cannot animate this: {result.unsupported}",
+    }[result.status]
+    return tool_result(result, [text_part(head), *content])
+
+
+async def settle_failure(ctx, run, res, on_checks_failed):
+    """Physics still failing after the retries: ask (mid-call, where the protocol allows),
+    apply the chosen remedy, or list the choices in the result."""
+    from .elicitation import Settled, apply_failure_choice, can_elicit, mid_call_allowed, physics_question
+
+    if res.status != "failed" or res.plan is None or res.report is None:
+        return Settled()
+    q = physics_question(res.attempts, list(res.report.violations))
+    settled = Settled(question=q, choice=None if on_checks_failed == "ask" else on_checks_failed)
+    if settled.choice is None:
+        if not (can_elicit(ctx) and mid_call_allowed(ctx)):
+            return settled.offer()
+        try:
+            outcome = await ctx.elicit(q.message, q.schema)
+        except ValueError as e:  # an answer outside the form: nothing is simulated from it
+            raise UserError(
+                f"the answer to {q.message!r} does not fit its form ({e}); choices: {', '.join(q.options)}"
+            ) from None
+        settled.answered(outcome)
+        if settled.choice is None:
+            return settled
+    plan = apply_failure_choice(res.plan, settled.choice)
+    check_plan_limits(state_of(ctx).limits, plan)
+    run.write_json("plan.json", plan, stage="plan")
+    simulate_run = stage_fn("physics", "simulate_run")
+    _traj, rep = await run_stage(ctx, state_of(ctx).limiter(), simulate_run, run, plan, span=Span(0.6, 0.7))
+    res.plan, res.report, res.status = plan, rep, ("ok" if rep.passed else "failed")
+    return settled
+
+
+async def plan_with(ctx, run, instruction, planner, sampled, max_attempts):
+    """The planning loop with the chosen planner -> (planner used, PlanResult, note)."""
+    plan_run = stage_fn("planning", "plan_run")
+    configured = state_of(ctx).config.provider
+    note = None
+    if sampled is not None:
+        try:
+            res = await run_stage(
+                ctx,
+                state_of(ctx).limiter(),
+                in_tx(run, "plan", plan_run),
+                run,
+                instruction,
+                span=Span(0.4, 0.7),
+                provider=sampling_provider(ctx, sampled),
+                max_attempts=max_attempts,
+            )
+            if res.status in ("ok", "unsupported"):
+                return "sampling", res, None
+            note = (
+                f"the client's plans did not pass ({res.status}: {res.reason or 'checks failed'}); the offline "
+                "planner took over (transcript_sampling.jsonl has the client's attempts)"
+            )
+        except UserError as e:  # ProviderError: no more samples on this protocol
+            note = f"client sampling stopped ({e}); the offline planner took over"
+        # Keep the client's attempts beside the offline ones (a refused turn's transcript is
+        # in the run's history; a failed one is the run's transcript).
+        kept = (run.history() or [{}])[-1].get("transcript") if note.startswith("client sampling stopped") else None
+        source = run.path / kept if kept else run.file("transcript.jsonl")
+        if source.is_file():
+            with run.transaction("plan", wait=0, command="mcp animate"):
+                run.write_bytes("transcript_sampling.jsonl", source.read_bytes(), stage="sampling")
+    use_provider = planner in ("auto", "provider") and configured != "offline" and sampled is None
+    provider = configured if use_provider else "offline"
+    res = await run_stage(
+        ctx,
+        state_of(ctx).limiter(),
+        in_tx(run, "plan", plan_run),
+        run,
+        instruction,
+        span=Span(0.4, 0.7),
+        provider=provider,
+        model=state_of(ctx).config.model if use_provider else None,
+        max_attempts=max_attempts,
+    )
+    return ("provider" if use_provider else "offline"), res, note
+
+
+def register(app: Any) -> None:
+    app.tool(
+        annotations=WRITES,
+        description=(
+            "The whole loop in one call: photo (path or base64, or an existing run_id) + one sentence -> analysis, a "
+            "plan "
+            "(from the server's provider, your model through sampling, or the offline planner), physics with checks "
+            "and "
+            "retries, and the rendered video (a resource link) with a keyframe picture."
+        ),
+    )(animate)
