@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +38,10 @@ class AnimateSummary(Model):
     outputs: dict[str, str] = Field(default_factory=dict)
     quality: dict[str, Any] = Field(default_factory=dict)
     grounded: list[str] = Field(default_factory=list, description="Objects a vision planner named (no --object given).")
+    status: str | None = Field(default=None, description="The planning loop's end: ok, failed, unsupported, budget.")
+    provider: str | None = None
+    model: str | None = None
+    reason: str | None = Field(default=None, description="Why no plan came out, when none did.")
 
 
 def _stage(progress: Progress | None, name: str) -> Progress | None:
@@ -51,56 +56,92 @@ def animate(
     out: RunDir | str | Path,
     *,
     analyze_options: Any = None,
-    provider: str = "offline",
+    provider: Any = "offline",
     model: str | None = None,
     max_attempts: int = 3,
     render_options: Any = None,
     progress: Progress | None = None,
     planner_kwargs: dict[str, Any] | None = None,
     wait: float | None = 0,
+    make_video: bool = True,
+    settle: Callable[[Any], Any] | None = None,
 ) -> AnimateSummary:
     """Run every stage into ``out``. Raises UserError for bad input or an unsupported
     instruction, PhysicsCheckFailed (with the summary) when the checks still fail after the
     retries -- the best attempt is rendered and every report is written in that case too.
 
     The run is one transaction on ``out`` (its lock, ``wait`` seconds for a busy folder):
-    a refused run leaves the folder's results as they were."""
+    a refused run leaves the folder's results as they were.
+
+    Hooks for shells that do more around the loop (the MCP server): ``image=None`` plans on
+    the scene already in ``out`` (analyzed before, to ask the user about it); ``provider``
+    may be a provider object (the client's model through sampling); ``progress`` raising
+    stops the run at its next step (cancellation); ``settle(plan_result)`` sees the planning
+    result before anything is rendered and returns it, possibly revised (a remedy the user
+    chose for failing checks); ``make_video=False`` stops after the physics."""
     if not instruction or not instruction.strip():
         raise UserError("instruction: empty; say what should happen, e.g. 'push the cup to the left'")
     run = out if isinstance(out, RunDir) else RunDir(out)
+    steps = _Steps(image, analyze_options, progress, make_video, settle,
+                   {"provider": provider, "model": model, "max_attempts": max_attempts, **(planner_kwargs or {})})
     with run.transaction("animate", wait=wait, command="animate"):
-        summary, failure = _animate_in(run, image, instruction, analyze_options, provider, model, max_attempts,
-                                       render_options, progress, planner_kwargs)
+        summary, failure = _animate_in(run, instruction, steps, render_options)
     if failure is not None:  # exit 3: the best attempt is committed, then reported
         raise failure
     return summary
 
 
-def _animate_in(run: RunDir, image: Any, instruction: str, analyze_options: Any, provider: str, model: str | None,
-                max_attempts: int, render_options: Any, progress: Progress | None,
-                planner_kwargs: dict[str, Any] | None) -> tuple[AnimateSummary, PhysicsCheckFailed | None]:
+@dataclass
+class _Steps:
+    """How one animate call runs its stages (see animate's hooks)."""
+
+    image: Any
+    analyze_options: Any
+    progress: Progress | None
+    make_video: bool
+    settle: Callable[[Any], Any] | None
+    plan_kw: dict[str, Any]
+
+    def analyze(self, run: RunDir, options: Any) -> None:
+        from . import perception
+
+        image = self.image
+        if image is None:  # planned on the run's own photo (already analyzed)
+            from .schema.scene import Scene
+
+            image = str(run.file(run.read_model("scene.json", Scene).image.path))
+        perception.analyze(image, run, options, progress=_stage(self.progress, "analyze"))
+
+    def plan(self, run: RunDir, instruction: str, summary: AnimateSummary) -> Any:
+        from . import planning
+
+        result = planning.plan_run(run, instruction, progress=_stage(self.progress, "plan"), **self.plan_kw)
+        if result.status == "grounded" and result.grounding is not None:
+            # The vision model named the objects (the user gave none): segment them like user
+            # boxes and plan again on that scene; the grounding turn's transcript is kept.
+            summary.grounded = [o.label for o in result.grounding.objects]
+            run.write_text("transcript-grounding.jsonl", run.file("transcript.jsonl").read_text(), stage="plan")
+            self.analyze(run, grounded_options(self.analyze_options, result.grounding))
+            result = planning.plan_run(run, instruction, progress=_stage(self.progress, "plan"), **self.plan_kw)
+        return self.settle(result) if self.settle is not None else result
+
+
+def _animate_in(run: RunDir, instruction: str, steps: _Steps,
+                render_options: Any) -> tuple[AnimateSummary, PhysicsCheckFailed | None]:
     """The stages inside the run's transaction. A UserError leaves the results untouched."""
-    from . import perception, planning, render
+    from . import render
 
     summary = AnimateSummary(run_dir=str(run.path), instruction=instruction)
     t = time.perf_counter()
-    perception.analyze(image, run, analyze_options, progress=_stage(progress, "analyze"))
-    summary.timings_s["analyze"] = round(time.perf_counter() - t, 3)
+    if steps.image is not None:
+        steps.analyze(run, steps.analyze_options)
+        summary.timings_s["analyze"] = round(time.perf_counter() - t, 3)
 
     t = time.perf_counter()
-    result = planning.plan_run(run, instruction, provider=provider, model=model, max_attempts=max_attempts,
-                               progress=_stage(progress, "plan"), **(planner_kwargs or {}))
-    if result.status == "grounded" and result.grounding is not None:
-        # The vision model named the objects (the user gave none): segment them like user
-        # boxes and plan again on that scene; the grounding turn's transcript is kept.
-        summary.grounded = [o.label for o in result.grounding.objects]
-        run.write_text("transcript-grounding.jsonl", run.file("transcript.jsonl").read_text(), stage="plan")
-        perception.analyze(image, run, grounded_options(analyze_options, result.grounding),
-                           progress=_stage(progress, "analyze"))
-        result = planning.plan_run(run, instruction, provider=provider, model=model, max_attempts=max_attempts,
-                                   progress=_stage(progress, "plan"), **(planner_kwargs or {}))
+    result = steps.plan(run, instruction, summary)
     summary.timings_s["plan+simulate"] = round(time.perf_counter() - t, 3)
     summary.attempts = result.attempts
+    summary.provider, summary.model, summary.status = result.provider, result.model, result.status
     if result.status == "grounded":  # grounded twice: the model keeps naming instead of planning
         run.write_json("summary.json", summary, stage="animate")
         return summary, PhysicsCheckFailed("the planner named objects twice without planning; see "
@@ -109,6 +150,7 @@ def _animate_in(run: RunDir, image: Any, instruction: str, analyze_options: Any,
         raise UserError(f"instruction {instruction!r} is not supported: {result.unsupported}")
     if result.plan is None:  # no attempt produced a valid plan (an LLM kept breaking the schema)
         summary.violations = list(result.problems)
+        summary.reason = result.reason
         run.write_json("summary.json", summary, stage="animate")
         return summary, PhysicsCheckFailed(f"no valid plan after {result.attempts} attempt(s): {result.reason}; "
                                            f"see {run.path / 'transcript.jsonl'}", report=summary)
@@ -119,12 +161,13 @@ def _animate_in(run: RunDir, image: Any, instruction: str, analyze_options: Any,
     if report is not None:
         summary.violations = [v.feedback() for v in report.violations]
 
-    t = time.perf_counter()
-    rendered = render.render_run(run, render_options, progress=_stage(progress, "render"))
-    summary.timings_s["render"] = round(time.perf_counter() - t, 3)
+    if steps.make_video:
+        t = time.perf_counter()
+        rendered = render.render_run(run, render_options, progress=_stage(steps.progress, "render"))
+        summary.timings_s["render"] = round(time.perf_counter() - t, 3)
+        summary.outputs = {k: str(run.path / v) for k, v in _outputs(rendered).items()}
+        summary.quality = _quality(rendered)
     summary.timings_s["total"] = round(sum(summary.timings_s.values()), 3)
-    summary.outputs = {k: str(run.path / v) for k, v in _outputs(rendered).items()}
-    summary.quality = _quality(rendered)
     run.write_json("summary.json", summary, stage="animate")
     if not summary.checks_passed:
         return summary, PhysicsCheckFailed(

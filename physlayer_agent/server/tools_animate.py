@@ -1,5 +1,6 @@
 """The whole loop in one call: the ``animate`` tool, its resolvers (questions, sampling) and planners."""
 
+from dataclasses import dataclass
 from typing import Annotated, Any, Literal
 
 from mcp.server.mcpserver import ElicitationResult, Resolve, Sample
@@ -18,19 +19,19 @@ from .tools_common import (
     ImagePath,
     check_plan_limits,
     guard,
-    in_tx,
     load_scene,
     stage_fn,
     state_of,
     text_part,
     tool_result,
 )
-from .tools_render import do_render, render_content
-from .work import Span, report, run_stage
+from .tools_render import render_content, render_summary
+from .work import Span, log_notes, report, run_stage
 
 __all__ = ["register", "client_samples", "sample_text"]
 
 Status = Literal["rendered", "planned", "checks_failed", "unsupported"]
+Planner = Literal["provider", "sampling", "offline"]
 
 
 def client_samples(ctx: Any) -> bool:
@@ -201,214 +202,278 @@ def sampling_provider(ctx: Any, sampled: Any) -> Any:
     return CallableProvider(complete, name="sampling")
 
 
-@guard
-async def animate(
-    ctx: Ctx,
-    instruction: Annotated[
-        str, Field(min_length=1, max_length=2000, description="What should happen, e.g. 'push the cup off the table'.")
-    ],
-    sampled: Annotated[CreateMessageResult | None, Resolve(sample_plan)],
-    clarified: Annotated[Any, Resolve(clarify)],
-    image: ImagePath = None,
-    image_base64: ImageB64 = None,
-    run_id: Annotated[
-        str | None, Field(default=None, max_length=64, description="Reuse an analyzed run instead of an image.")
-    ] = None,
-    objects: Hints = None,
-    view: Annotated[Literal["side", "top"] | None, Field(default=None)] = None,
-    planner: Annotated[
-        Literal["auto", "provider", "sampling", "offline"],
-        Field(
-            default="auto",
-            description="auto: the server's provider if configured, else your model via sampling if you support it, "
-            "else offline.",
-        ),
-    ] = "auto",
-    max_attempts: Annotated[int, Field(default=3, ge=1, le=5)] = 3,
-    render_video: Annotated[bool, Field(default=True, description="Render the video when a plan exists.")] = True,
-    on_checks_failed: Annotated[
-        Literal["ask", "keep", "leave_frame", "slower"],
-        Field(
-            default="ask",
-            description="When the physics checks still fail after the retries: ask the "
-            "user (where the client and protocol allow; else the result lists the choices), keep the "
-            "best attempt, let objects leave the frame, or try slower.",
-        ),
-    ] = "ask",
-) -> Annotated[CallToolResult, AnimateResult]:
-    import time
+@dataclass
+class Request:
+    """What one animate call asked for, past its checks."""
 
-    limits = state_of(ctx).limits
-    limits.check_count("max_attempts", max_attempts, limits.max_attempts)
+    instruction: str
+    planner: str
+    max_attempts: int
+    render_video: bool
+    on_checks_failed: str
+    options: Any = None  # perception options for re-segmenting grounded objects
+
+
+@dataclass
+class Loop:
+    """What the pipeline's loop gave: the planner used, its last PlanResult and summary."""
+
+    used: Planner
+    result: Any = None
+    summary: Any = None
+    settled: Any = None
+    note: str | None = None
+
+
+class SampledPlansFellShort(UserError):
+    """The client's plans did not pass: the offline planner takes over (a UserError, so the
+    run folder keeps the client's transcript in its history)."""
+
+
+PLAN_SPAN, RENDER_SPAN = Span(0.4, 0.7), Span(0.7, 1.0)
+
+
+async def decide(ctx: Any, res: Any, on_checks_failed: str) -> Any:
+    """Physics still failing after the retries: the remedy given, the user's answer (asked
+    mid-call, where the protocol allows), or the choices listed in the result."""
+    from .elicitation import Settled, can_elicit, mid_call_allowed, physics_question
+
+    q = physics_question(res.attempts, list(res.report.violations))
+    settled = Settled(question=q, choice=None if on_checks_failed == "ask" else on_checks_failed)
+    if settled.choice is not None:
+        return settled
+    if not (can_elicit(ctx) and mid_call_allowed(ctx)):
+        return settled.offer()
+    try:
+        outcome = await ctx.elicit(q.message, q.schema)
+    except ValueError as e:  # an answer outside the form: nothing is simulated from it
+        raise UserError(f"the answer to {q.message!r} does not fit its form ({e}); "
+                        f"choices: {', '.join(q.options)}") from None
+    settled.answered(outcome)
+    return settled
+
+
+def settle_hook(ctx: Any, run: Any, req: Request, loop: Loop, fallback: bool, progress: Any) -> Any:
+    """pipeline.animate's ``settle``: runs in the stage's worker thread, between the physics
+    and the render. Keeps the result; stops a sampling pass that fell short (the offline
+    planner goes next); applies the remedy for failing checks and simulates it again."""
+    import anyio.from_thread
+
+    from .elicitation import Settled, apply_failure_choice
+
+    def settle(res: Any) -> Any:
+        loop.result, loop.settled = res, Settled()
+        if fallback and res.status not in ("ok", "unsupported"):
+            raise SampledPlansFellShort(f"the client's plans did not pass ({res.status}: "
+                                        f"{res.reason or 'checks failed'})")
+        if res.status != "failed" or res.plan is None or res.report is None:
+            return res
+        loop.settled = anyio.from_thread.run(decide, ctx, res, req.on_checks_failed)
+        if loop.settled.choice is None:
+            return res
+        plan = apply_failure_choice(res.plan, loop.settled.choice)
+        check_plan_limits(state_of(ctx).limits, plan)
+        run.write_json("plan.json", plan, stage="plan")
+        _traj, rep = stage_fn("physics", "simulate_run")(run, plan, progress=progress)
+        res.plan, res.report, res.status = plan, rep, ("ok" if rep.passed else "failed")
+        return res
+
+    return settle
+
+
+async def animate_once(ctx: Any, run: Any, req: Request, provider: Any, model: str | None, used: Planner,
+                       fallback: bool = False) -> Loop:
+    """One pass of :func:`physlayer_agent.pipeline.animate` on the analyzed run, in a worker
+    thread (progress, cancellation), with this request's planner and remedies."""
+    from ..errors import PhysicsCheckFailed
+    from ..pipeline import animate as animate_loop
+
+    loop = Loop(used)
+    render_options = stage_fn("render", "RenderOptions")(size=None, gif=True, frames_png=False)
+
+    def body(progress: Any) -> Any:
+        def staged(stage: str, fraction: float, message: str = "") -> None:
+            progress(stage, (RENDER_SPAN if stage == "render" else PLAN_SPAN).at(fraction), message)
+
+        return animate_loop(None, req.instruction, run, analyze_options=req.options, provider=provider, model=model,
+                            max_attempts=req.max_attempts, render_options=render_options, progress=staged,
+                            make_video=req.render_video, settle=settle_hook(ctx, run, req, loop, fallback, staged))
+
+    try:
+        loop.summary = await run_stage(ctx, state_of(ctx).limiter(), body)
+    except PhysicsCheckFailed as e:
+        loop.summary = e.report
+    except SampledPlansFellShort:
+        raise
+    except UserError:
+        if loop.result is None or loop.result.status != "unsupported":
+            raise
+    await log_notes(ctx, loop.result)
+    return loop
+
+
+def keep_sampling_transcript(run: Any) -> None:
+    """The client's attempts beside the offline ones (a refused pass keeps its transcript in
+    the run's history)."""
+    kept = (run.history() or [{}])[-1].get("transcript")
+    source = run.path / kept if kept else None
+    if source is not None and source.is_file():
+        with run.transaction("plan", wait=0, command="mcp animate"):
+            run.write_bytes("transcript_sampling.jsonl", source.read_bytes(), stage="sampling")
+
+
+async def plan_with(ctx: Any, run: Any, req: Request, sampled: Any) -> Loop:
+    """The pipeline's loop with the chosen planner: the client's model (its sampled first
+    reply) and the offline planner after it when its plans fall short, or the server's."""
+    config = state_of(ctx).config
+    note = None
+    if sampled is not None:
+        try:
+            return await animate_once(ctx, run, req, sampling_provider(ctx, sampled), None, "sampling", fallback=True)
+        except SampledPlansFellShort as e:
+            note = f"{e}; the offline planner took over (transcript_sampling.jsonl has the client's attempts)"
+        except UserError as e:  # ProviderError: no more samples on this protocol
+            note = f"client sampling stopped ({e}); the offline planner took over"
+        keep_sampling_transcript(run)
+    use_provider = req.planner in ("auto", "provider") and config.provider != "offline" and sampled is None
+    if use_provider:
+        loop = await animate_once(ctx, run, req, config.provider, config.model, "provider")
+    else:
+        loop = await animate_once(ctx, run, req, "offline", None, "offline")
+    loop.note = note
+    return loop
+
+
+def check_request(ctx: Any, instruction: str, planner: str, max_attempts: int) -> None:
+    state = state_of(ctx)
+    state.limits.check_count("max_attempts", max_attempts, state.limits.max_attempts)
     if not instruction.strip():
         raise UserError("instruction is blank; say what should happen, e.g. 'push the cup to the left'")
-    if planner == "provider" and state_of(ctx).config.provider == "offline":
+    if planner == "provider" and state.config.provider == "offline":
         raise UserError("planner='provider' but this server has no provider configured (start it with --provider)")
     if planner == "sampling" and not client_samples(ctx):
         raise UserError("planner='sampling' but this client does not offer sampling; use planner='auto' or 'offline'")
-    t0 = time.perf_counter()
-    timings = {}
-    asked = clarified.events()
-    req_key = request_key(image, image_base64, list(objects or []), view, instruction)  # the request as sent
-    instruction = clarified.instruction or instruction
+
+
+async def request_scene(ctx: Any, clarified: Any, instruction: str, image: str | None, image_base64: str | None,
+                        run_id: str | None, objects: Any, view: Any) -> tuple[Any, Any]:
+    """The run this call animates: the given one, or the photo analyzed (once per request)."""
     if run_id:
         if image is not None or image_base64 is not None:
             raise UserError("give run_id or an image, not both")
         run = state_of(ctx).runs.get(run_id)
         scene = load_scene(run)
     else:
-        run, scene = await analyze_photo(ctx, image, image_base64, objects, view, Span(0.0, 0.4), reuse_key=req_key)
-        state_of(ctx).analyses.forget(req_key)  # this request has its run; a new request analyzes afresh
-    scene = await ensure_hint(ctx, run, scene, clarified.hint)  # the object the user pointed at
-    timings["analyze"] = round(1000 * (time.perf_counter() - t0), 1)
-    await report(ctx, 0.4, "plan: starting")
+        key = request_key(image, image_base64, list(objects or []), view, instruction)  # the request as sent
+        run, scene = await analyze_photo(ctx, image, image_base64, objects, view, Span(0.0, 0.4), reuse_key=key)
+        state_of(ctx).analyses.forget(key)  # this request has its run; a new request analyzes afresh
+    return run, await ensure_hint(ctx, run, scene, clarified.hint)  # the object the user pointed at
 
-    t1 = time.perf_counter()
-    used, res, note = await plan_with(ctx, run, instruction.strip(), planner, sampled, max_attempts)
-    after = await settle_failure(ctx, run, res, on_checks_failed)
-    timings["plan_and_simulate"] = round(1000 * (time.perf_counter() - t1), 1)
-    from .elicitation import record_dialogue
 
-    record_dialogue(run, asked, after.events)
-    rep = res.report
-    plan = res.plan
-    statuses: dict[str, Status] = {"ok": "rendered", "unsupported": "unsupported"}
-    status: Status = statuses.get(res.status, "checks_failed")
+def loop_status(loop: Loop, render_video: bool) -> Status:
+    res = loop.result
+    if res is not None and res.status == "unsupported":
+        return "unsupported"
+    if res is None or res.status != "ok":
+        return "checks_failed"
+    return "rendered" if render_video else "planned"
+
+
+def animate_result(run: Any, instruction: str, loop: Loop, clarified: Any, render_video: bool) -> AnimateResult:
+    res, settled = loop.result, loop.settled
+    status = loop_status(loop, render_video)
+    plan = res.plan if res is not None else None
+    rep = res.report if res is not None else None
+    unsupported = (res.unsupported or res.reason) if res is not None and status == "unsupported" else None
     result = AnimateResult(
-        run_id=run.id,
-        instruction=instruction,
-        planner=used,
-        provider=res.provider,
-        model=res.model,
-        status=status,
-        attempts=res.attempts,
-        unsupported=res.unsupported or (res.reason if status == "unsupported" else None),
-        note=note,
-        task_type=str(plan.task_type) if plan else None,
-        targets=list(plan.targets) if plan else [],
-        rationale=plan.rationale if plan else None,
-        checks_passed=rep.passed if rep is not None else None,
-        violations=list(rep.violations) if rep is not None else [],
+        run_id=run.id, instruction=instruction, planner=loop.used, provider=res.provider if res else loop.used,
+        model=res.model if res else None, status=status, attempts=res.attempts if res else 0,
+        unsupported=unsupported, note=loop.note, task_type=str(plan.task_type) if plan else None,
+        targets=list(plan.targets) if plan else [], rationale=plan.rationale if plan else None,
+        checks_passed=rep.passed if rep is not None else None, violations=list(rep.violations) if rep else [],
         resources={"scene": run_uri(run.id, "scene.json")},
-        questions=[q for q in (clarified.summary(), after.summary) if q],
-        choices=after.choices,
-        choice=after.choice,
-    )
-    content = []
-    if status != "unsupported" and render_video and run.exists("trajectory.json"):
-        t2 = time.perf_counter()
-        rs = await do_render(ctx, run, None, True, False, Span(0.7, 1.0))
-        timings["render"] = round(1000 * (time.perf_counter() - t2), 1)
-        result.video_uri = rs.video_uri
-        result.resources.update(rs.resources)
-        content = render_content(run, rs)
-    elif status == "rendered":
-        result.status = "planned"
+        questions=[q for q in (clarified.summary(), settled.summary if settled else None) if q],
+        choices=settled.choices if settled else [], choice=settled.choice if settled else None)
     for key, rel in (("plan", "plan.json"), ("trajectory", "trajectory.json"), ("checks", "checks.json")):
         if run.exists(rel):
             result.resources[key] = run_uri(run.id, rel)
+    return result
+
+
+def result_head(run: Any, result: AnimateResult) -> str:
+    if result.status == "rendered":
+        return f"animated run {run.id} ({result.task_type} {', '.join(result.targets)}): {result.video_uri}"
+    if result.status == "planned":
+        return f"run {run.id}: planned and simulated (render_video=false)"
+    if result.status == "unsupported":
+        return f"run {run.id}: cannot animate this: {result.unsupported}"
+    then = ("choose one of choices and call animate again with run_id and on_checks_failed" if result.choices
+            else "see violations (each hint names the plan field to change)")
+    return f"run {run.id}: physics checks still fail after {result.attempts} attempt(s); {then}"
+
+
+def video_parts(run: Any, result: AnimateResult) -> list:
+    """The video's link, parts and keyframe picture, when this call rendered one."""
+    if result.status == "unsupported" or not run.exists("video.mp4") or not run.exists("render.json"):
+        return []
+    rs = render_summary(run, run.read_json("render.json"))
+    result.video_uri = rs.video_uri
+    result.resources.update(rs.resources)
+    return render_content(run, rs)
+
+
+@guard
+async def animate(
+    ctx: Ctx,
+    instruction: Annotated[str, Field(min_length=1, max_length=2000, description=(
+        "What should happen, e.g. 'push the cup off the table'."))],
+    sampled: Annotated[CreateMessageResult | None, Resolve(sample_plan)],
+    clarified: Annotated[Any, Resolve(clarify)],
+    image: ImagePath = None,
+    image_base64: ImageB64 = None,
+    run_id: Annotated[str | None, Field(default=None, max_length=64, description=(
+        "Reuse an analyzed run instead of an image."))] = None,
+    objects: Hints = None,
+    view: Annotated[Literal["side", "top"] | None, Field(default=None)] = None,
+    planner: Annotated[Literal["auto", "provider", "sampling", "offline"], Field(default="auto", description=(
+        "auto: the server's provider if configured, else your model via sampling if you support it, "
+        "else offline."))] = "auto",
+    max_attempts: Annotated[int, Field(default=3, ge=1, le=5)] = 3,
+    render_video: Annotated[bool, Field(default=True, description="Render the video when a plan exists.")] = True,
+    on_checks_failed: Annotated[Literal["ask", "keep", "leave_frame", "slower"], Field(default="ask", description=(
+        "When the physics checks still fail after the retries: ask the user (where the client and protocol allow; "
+        "else the result lists the choices), keep the best attempt, let objects leave the frame, or try slower."
+    ))] = "ask",
+) -> Annotated[CallToolResult, AnimateResult]:
+    import time
+
+    from .analysis import analyze_options
+    from .elicitation import record_dialogue
+
+    check_request(ctx, instruction, planner, max_attempts)
+    t0 = time.perf_counter()
+    asked = clarified.events()
+    run, scene = await request_scene(ctx, clarified, instruction, image, image_base64, run_id, objects, view)
+    text = (clarified.instruction or instruction).strip()
+    timings = {"analyze": round(1000 * (time.perf_counter() - t0), 1)}
+    await report(ctx, 0.4, "plan: starting")
+    req = Request(text, planner, max_attempts, render_video, on_checks_failed,
+                  analyze_options(state_of(ctx).limits, [], str(scene.view)))
+    loop = await plan_with(ctx, run, req, sampled)
+    steps = loop.summary.timings_s if loop.summary is not None else {}
+    timings["plan_and_simulate"] = round(1000 * steps.get("plan+simulate", 0.0), 1)
+    if "render" in steps:
+        timings["render"] = round(1000 * steps["render"], 1)
+    record_dialogue(run, asked, loop.settled.events if loop.settled else [])
+    result = animate_result(run, clarified.instruction or instruction, loop, clarified, render_video)
+    content = video_parts(run, result) if render_video else []
     result.timings_ms = timings
     await report(ctx, 1.0, "animate: done")
-    head = {
-        "rendered": f"animated run {run.id} ({result.task_type} {', '.join(result.targets)}): {result.video_uri}",
-        "planned": f"run {run.id}: planned and simulated (render_video=false)",
-        "checks_failed": f"run {run.id}: physics checks still fail after {res.attempts} attempt(s); "
-        + (
-            "choose one of choices and call animate again with run_id and on_checks_failed"
-            if after.choices
-            else "see violations (each hint names the plan field to change)"
-        ),
-        "unsupported": f"run {run.id}: cannot animate this: {result.unsupported}",
-    }[result.status]
-    return tool_result(result, [text_part(head), *content])
-
-
-async def settle_failure(ctx, run, res, on_checks_failed):
-    """Physics still failing after the retries: ask (mid-call, where the protocol allows),
-    apply the chosen remedy, or list the choices in the result."""
-    from .elicitation import Settled, apply_failure_choice, can_elicit, mid_call_allowed, physics_question
-
-    if res.status != "failed" or res.plan is None or res.report is None:
-        return Settled()
-    q = physics_question(res.attempts, list(res.report.violations))
-    settled = Settled(question=q, choice=None if on_checks_failed == "ask" else on_checks_failed)
-    if settled.choice is None:
-        if not (can_elicit(ctx) and mid_call_allowed(ctx)):
-            return settled.offer()
-        try:
-            outcome = await ctx.elicit(q.message, q.schema)
-        except ValueError as e:  # an answer outside the form: nothing is simulated from it
-            raise UserError(
-                f"the answer to {q.message!r} does not fit its form ({e}); choices: {', '.join(q.options)}"
-            ) from None
-        settled.answered(outcome)
-        if settled.choice is None:
-            return settled
-    plan = apply_failure_choice(res.plan, settled.choice)
-    check_plan_limits(state_of(ctx).limits, plan)
-    run.write_json("plan.json", plan, stage="plan")
-    simulate_run = stage_fn("physics", "simulate_run")
-    _traj, rep = await run_stage(ctx, state_of(ctx).limiter(), simulate_run, run, plan, span=Span(0.6, 0.7))
-    res.plan, res.report, res.status = plan, rep, ("ok" if rep.passed else "failed")
-    return settled
-
-
-async def plan_with(ctx, run, instruction, planner, sampled, max_attempts):
-    """The planning loop with the chosen planner -> (planner used, PlanResult, note)."""
-    plan_run = stage_fn("planning", "plan_run")
-    configured = state_of(ctx).config.provider
-    note = None
-    if sampled is not None:
-        try:
-            res = await run_stage(
-                ctx,
-                state_of(ctx).limiter(),
-                in_tx(run, "plan", plan_run),
-                run,
-                instruction,
-                span=Span(0.4, 0.7),
-                provider=sampling_provider(ctx, sampled),
-                max_attempts=max_attempts,
-            )
-            if res.status in ("ok", "unsupported"):
-                return "sampling", res, None
-            note = (
-                f"the client's plans did not pass ({res.status}: {res.reason or 'checks failed'}); the offline "
-                "planner took over (transcript_sampling.jsonl has the client's attempts)"
-            )
-        except UserError as e:  # ProviderError: no more samples on this protocol
-            note = f"client sampling stopped ({e}); the offline planner took over"
-        # Keep the client's attempts beside the offline ones (a refused turn's transcript is
-        # in the run's history; a failed one is the run's transcript).
-        kept = (run.history() or [{}])[-1].get("transcript") if note.startswith("client sampling stopped") else None
-        source = run.path / kept if kept else run.file("transcript.jsonl")
-        if source.is_file():
-            with run.transaction("plan", wait=0, command="mcp animate"):
-                run.write_bytes("transcript_sampling.jsonl", source.read_bytes(), stage="sampling")
-    use_provider = planner in ("auto", "provider") and configured != "offline" and sampled is None
-    provider = configured if use_provider else "offline"
-    res = await run_stage(
-        ctx,
-        state_of(ctx).limiter(),
-        in_tx(run, "plan", plan_run),
-        run,
-        instruction,
-        span=Span(0.4, 0.7),
-        provider=provider,
-        model=state_of(ctx).config.model if use_provider else None,
-        max_attempts=max_attempts,
-    )
-    return ("provider" if use_provider else "offline"), res, note
+    return tool_result(result, [text_part(result_head(run, result)), *content])
 
 
 def register(app: Any) -> None:
-    app.tool(
-        annotations=WRITES,
-        description=(
-            "The whole loop in one call: photo (path or base64, or an existing run_id) + one sentence -> analysis, a "
-            "plan "
-            "(from the server's provider, your model through sampling, or the offline planner), physics with checks "
-            "and "
-            "retries, and the rendered video (a resource link) with a keyframe picture."
-        ),
-    )(animate)
+    app.tool(annotations=WRITES, description=(
+        "The whole loop in one call: photo (path or base64, or an existing run_id) + one sentence -> analysis, a plan "
+        "(from the server's provider, your model through sampling, or the offline planner), physics with checks and "
+        "retries, and the rendered video (a resource link) with a keyframe picture."))(animate)

@@ -31,7 +31,7 @@ def render_summary(run: Any, rep: Any) -> RenderSummary:
     for key, rel in (("video", "video.mp4"), ("gif", "preview.gif"), ("sheet", "sheet.png"), ("report", "render.json")):
         if run.exists(rel):
             res[key] = run_uri(run.id, rel)
-    report_dict = rep.model_dump(mode="json") if hasattr(rep, "model_dump") else {}
+    report_dict = rep.model_dump(mode="json") if hasattr(rep, "model_dump") else dict(rep or {})
     return RenderSummary(run_id=run.id, video_uri=run_uri(run.id, "video.mp4"), resources=res, report=report_dict)
 
 
