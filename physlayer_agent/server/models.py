@@ -28,6 +28,7 @@ __all__ = [
     "SimulationSummary",
     "RenderSummary",
     "AnimateResult",
+    "RefineResult",
 ]
 
 
@@ -95,6 +96,8 @@ class SceneSummary(_Out):
     supports: list[str] = Field(description="Support ids and kinds, e.g. 'ground (ground)'.")
     resources: dict[str, str] = Field(description="Artifact name -> physlayer:// URI to read.")
     next: str = Field(description="What to call next.")
+    grounded: list[str] = Field(default_factory=list, description=(
+        "Objects your model named in the photo (sampling; no objects given), segmented from its boxes."))
 
 
 class DepthSummary(_Out):
@@ -199,3 +202,15 @@ class AnimateResult(_Out):
         "When checks still fail and the user could not be asked: the values for on_checks_failed."))
     choice: str | None = Field(default=None,
                                description="The remedy applied after failed checks (keep | leave_frame | slower).")
+    grounded: list[str] = Field(default_factory=list, description=(
+        "Objects your model named in the photo (sampling; no objects given), segmented before planning."))
+
+
+class RefineResult(AnimateResult):
+    """A follow-up turn on a run: the same result as animate, plus the turn it made."""
+
+    turn: int = Field(ge=1, description="This turn's number (the run's first video is turn 1).")
+    read_as: str = Field(description="How the follow-up was understood, e.g. 'slower: speed x0.6'.")
+    turn_folder: str = Field(description="The run folder holding this turn's plan, video and reports (turns/<n>).")
+    turns: list[dict[str, Any]] = Field(default_factory=list, description=(
+        "Every turn so far: number, instruction, how it was read, status."))
