@@ -18,6 +18,7 @@ from .tools_common import (
     ImageB64,
     ImagePath,
     check_plan_limits,
+    client_samples,
     guard,
     load_scene,
     stage_fn,
@@ -34,11 +35,6 @@ Status = Literal["rendered", "planned", "checks_failed", "unsupported"]
 Planner = Literal["provider", "sampling", "offline"]
 
 
-def client_samples(ctx: Any) -> bool:
-    caps = ctx.client_capabilities
-    return caps is not None and caps.sampling is not None
-
-
 def wants_sampling(ctx: Any, planner: str) -> bool:
     if planner == "sampling":
         return True
@@ -50,22 +46,35 @@ def offline_plans(ctx: Any, planner: str) -> bool:
     return planner == "offline" or auto_offline
 
 
-def first_messages(scene: Any, instruction: str) -> Any:
-    """What the planning loop sends on its first attempt (the wire schema travels in the prompt)."""
+def first_messages(run: Any, scene: Any, instruction: str) -> Any:
+    """What the planning loop sends on its first attempt (the wire schema travels in the prompt).
+    With no objects named, the photo goes along and the reply may ground them."""
+    from ..planning.loop import needs_grounding
     from ..planning.prompt import render_messages
     from ..schema.wire import wire_schema
 
-    return render_messages(scene, instruction, wire_schema("plan", "json"))
+    ground = needs_grounding(scene) and run.exists(scene.image.path)
+    if not ground:
+        return render_messages(scene, instruction, wire_schema("plan", "json"))
+    from .grounding import photo_part
+
+    image = photo_part(run.file(scene.image.path))
+    return render_messages(scene, instruction, wire_schema("grounded_plan", "json"), image=image, ground=True)
 
 
 def to_sampling(messages: Any) -> tuple[str | None, list[SamplingMessage]]:
     system = "\n\n".join(m.content for m in messages if m.role == "system") or None
-    turns = [
-        SamplingMessage(role=m.role, content=TextContent(type="text", text=m.content))
-        for m in messages
-        if m.role in ("user", "assistant")
-    ]
+    turns = [SamplingMessage(role=m.role, content=_content(m)) for m in messages if m.role in ("user", "assistant")]
     return system, turns
+
+
+def _content(message: Any) -> Any:
+    """A prompt message as sampling content: its images (ImageContent), then its text."""
+    from .grounding import image_content
+
+    text = TextContent(type="text", text=message.content)
+    images = list(getattr(message, "images", ()) or ())
+    return [*(image_content(i) for i in images), text] if images else text
 
 
 def sample_text(result: Any) -> str:
@@ -157,7 +166,7 @@ async def sample_plan(
     try:
         run, scene = await request_run(ctx, instruction, image, image_base64, run_id, objects, view)
         scene = await ensure_hint(ctx, run, scene, clarified.hint)
-        system, turns = to_sampling(first_messages(scene, clarified.instruction))
+        system, turns = to_sampling(first_messages(run, scene, clarified.instruction))
     except Exception:  # the tool body reports the same problem cleanly
         return None
     return Sample(
@@ -174,7 +183,7 @@ def sampling_provider(ctx: Any, sampled: Any) -> Any:
     from ..planning.providers.base import ProviderError
     from ..planning.providers.callable import CallableProvider
 
-    first = [sample_text(sampled)]
+    first = [sample_text(sampled)] if sampled is not None else []
     legacy = not is_version_at_least(ctx.protocol_version or "2025-11-25", "2026-07-28")
 
     def complete(messages: Any) -> str:
@@ -322,12 +331,12 @@ def keep_sampling_transcript(run: Any) -> None:
             run.write_bytes("transcript_sampling.jsonl", source.read_bytes(), stage="sampling")
 
 
-async def plan_with(ctx: Any, run: Any, req: Request, sampled: Any) -> Loop:
+async def plan_with(ctx: Any, run: Any, req: Request, sampled: Any, sampling: bool) -> Loop:
     """The pipeline's loop with the chosen planner: the client's model (its sampled first
-    reply) and the offline planner after it when its plans fall short, or the server's."""
+    reply, if any) and the offline planner after it when its plans fall short, or the server's."""
     config = state_of(ctx).config
     note = None
-    if sampled is not None:
+    if sampling:
         try:
             return await animate_once(ctx, run, req, sampling_provider(ctx, sampled), None, "sampling", fallback=True)
         except SampledPlansFellShort as e:
@@ -335,7 +344,7 @@ async def plan_with(ctx: Any, run: Any, req: Request, sampled: Any) -> Loop:
         except UserError as e:  # ProviderError: no more samples on this protocol
             note = f"client sampling stopped ({e}); the offline planner took over"
         keep_sampling_transcript(run)
-    use_provider = req.planner in ("auto", "provider") and config.provider != "offline" and sampled is None
+    use_provider = req.planner in ("auto", "provider") and config.provider != "offline" and not sampling
     if use_provider:
         loop = await animate_once(ctx, run, req, config.provider, config.model, "provider")
     else:
@@ -422,6 +431,25 @@ def video_parts(run: Any, result: AnimateResult) -> list:
     return render_content(run, rs)
 
 
+async def apply_grounding(ctx: Any, run: Any, scene: Any, sampled: Any) -> tuple[Any, Any, Any, list[str]]:
+    """The client's first reply named the objects (no objects were given): segment its boxes
+    like user boxes; the plan is then asked for again on that scene. -> (run, scene, the
+    sampled reply still to use as a plan or None, the grounded labels)."""
+    from ..planning.loop import needs_grounding
+    from .analysis import reanalyze
+    from .grounding import grounded_hints, parse_grounding
+
+    if sampled is None or not needs_grounding(scene):
+        return run, scene, sampled, []
+    grounding = parse_grounding(sample_text(sampled))
+    hints = grounded_hints(grounding, scene.image.width, scene.image.height) if grounding is not None else []
+    if not hints:
+        return run, scene, sampled, []
+    await report(ctx, 0.3, f"analyze: segmenting what your model named ({', '.join(h.label for h in hints)})")
+    scene = await reanalyze(ctx, run, scene, hints, span=Span(0.3, 0.4))
+    return run, scene, None, [h.label for h in hints]
+
+
 @guard
 async def animate(
     ctx: Ctx,
@@ -459,7 +487,9 @@ async def animate(
     await report(ctx, 0.4, "plan: starting")
     req = Request(text, planner, max_attempts, render_video, on_checks_failed,
                   analyze_options(state_of(ctx).limits, [], str(scene.view)))
-    loop = await plan_with(ctx, run, req, sampled)
+    sampling = sampled is not None
+    run, scene, sampled, grounded = await apply_grounding(ctx, run, scene, sampled)
+    loop = await plan_with(ctx, run, req, sampled, sampling)
     steps = loop.summary.timings_s if loop.summary is not None else {}
     timings["plan_and_simulate"] = round(1000 * steps.get("plan+simulate", 0.0), 1)
     if "render" in steps:
@@ -468,6 +498,7 @@ async def animate(
     result = animate_result(run, clarified.instruction or instruction, loop, clarified, render_video)
     content = video_parts(run, result) if render_video else []
     result.timings_ms = timings
+    result.grounded = grounded
     await report(ctx, 1.0, "animate: done")
     return tool_result(result, [text_part(result_head(run, result)), *content])
 

@@ -59,6 +59,12 @@ READONLY = ToolAnnotations(read_only_hint=True, destructive_hint=False, idempote
 WRITES = ToolAnnotations(read_only_hint=False, destructive_hint=False, idempotent_hint=False, open_world_hint=False)
 
 
+def client_samples(ctx: Any) -> bool:
+    """The client offers sampling (its model answers the server's requests)."""
+    caps = ctx.client_capabilities
+    return caps is not None and caps.sampling is not None
+
+
 def state_of(ctx: Any) -> ServerState:
     """The server's state, from the SDK's lifespan context of this request."""
     state = ctx.request_context.lifespan_context

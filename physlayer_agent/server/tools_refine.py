@@ -13,6 +13,7 @@ from pydantic import Field
 from ..errors import UserError
 from .models import RefineResult
 from .resources import run_uri
+from .tools_animate import Status
 from .tools_common import WRITES, Ctx, RunId, guard, load_scene, stage_fn, state_of, text_part, tool_result
 from .tools_render import render_content, render_summary
 from .work import run_stage
@@ -50,7 +51,7 @@ def _result(run: Any, summary: Any, failed: bool, planner: Any, provider: str, m
     if turn is None:  # refine always records its turn; a run without one is broken
         raise UserError(f"run {run.id!r}: the follow-up left no turn in conversation.json")
     rep = run.read_model("checks.json", CheckReport) if run.exists("checks.json") else None
-    status = "checks_failed" if failed else ("rendered" if render_video or turn.status == "undo" else "planned")
+    status: Status = "checks_failed" if failed else ("rendered" if render_video or turn.status == "undo" else "planned")
     result = RefineResult(
         run_id=run.id, instruction=turn.instruction, planner=planner, provider=provider, model=model, status=status,
         attempts=summary.attempts, task_type=summary.task_type, targets=list(summary.targets),

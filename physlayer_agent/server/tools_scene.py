@@ -2,7 +2,8 @@
 
 from typing import Annotated, Any, Literal
 
-from mcp_types import CallToolResult
+from mcp.server.mcpserver import Resolve
+from mcp_types import CallToolResult, CreateMessageResult
 from pydantic import Field
 
 from ..errors import UserError
@@ -18,6 +19,7 @@ from .tools_common import (
     ImageB64,
     ImagePath,
     RunId,
+    client_samples,
     guard,
     hints_from,
     image_part,
@@ -50,18 +52,57 @@ def preview(run: Any, scene: Any) -> list:
     return []
 
 
+async def ground_objects(ctx: Ctx, image: str | None = None, image_base64: str | None = None,
+                         objects: list | None = None, ground: str = "auto") -> Any:
+    """Resolver: with no objects given, ask the client's model (sampling, the photo attached)
+    to name the objects in the photo; nothing when objects are given or sampling is off."""
+    from mcp.server.mcpserver import Sample
+
+    from ..imageio import decode_image
+    from .analysis import image_input
+    from .grounding import grounding_request
+
+    if objects or ground == "off" or not client_samples(ctx):
+        return None
+    state = state_of(ctx)
+    try:
+        _, img = image_input(state, image, image_base64)
+        system, messages = grounding_request(decode_image(img.data, "rgb", max_pixels=state.limits.max_image_pixels))
+    except Exception:  # the tool body reports the same problem cleanly
+        return None
+    return Sample(messages, system_prompt=system, max_tokens=2048, temperature=0.0,
+                  metadata={"purpose": "physlayer grounding"})
+
+
+def grounded_objects(ctx: Any, reply: Any, image: str | None, image_base64: str | None) -> list[ObjectHint]:
+    """The objects the client's model named, as hints (none when its reply holds no grounding)."""
+    from .analysis import image_input
+    from .grounding import grounded_hints, parse_grounding
+    from .tools_animate import sample_text
+
+    grounding = parse_grounding(sample_text(reply)) if reply is not None else None
+    if grounding is None:
+        return []
+    _, img = image_input(state_of(ctx), image, image_base64)
+    return grounded_hints(grounding, img.width, img.height)
+
+
 @guard
 async def analyze_scene(
     ctx: Ctx,
-    image: ImagePath = None,
-    image_base64: ImageB64 = None,
-    objects: Hints = None,
-    view: View = None,
-    horizon_row: HorizonRow = None,
+    grounded: Annotated[CreateMessageResult | None, Resolve(ground_objects)],
+    image: ImagePath = None, image_base64: ImageB64 = None, objects: Hints = None,
+    view: View = None, horizon_row: HorizonRow = None,
+    ground: Annotated[Literal["auto", "off"], Field(default="auto", description=(
+        "auto: with no objects given, ask your model (sampling, the photo attached) to name the objects; "
+        "off: automatic proposals only."))] = "auto",
 ) -> Annotated[CallToolResult, SceneSummary]:
     await report(ctx, 0.0, "analyze: starting")
-    run, scene = await analyze_photo(ctx, image, image_base64, objects, view, Span(0.0, 1.0), horizon_row)
+    hints = list(objects or []) or grounded_objects(ctx, grounded, image, image_base64)
+    run, scene = await analyze_photo(ctx, image, image_base64, hints, view, Span(0.0, 1.0), horizon_row)
     summary = scene_summary(run, scene, "next: get_plan_schema, then validate_plan with a plan for this run")
+    if not objects:
+        summary.grounded = [h.label for h in hints]
     return tool_result(summary, [text_part(scene_text(summary)), *preview(run, scene)])
 
 
