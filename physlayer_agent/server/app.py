@@ -104,10 +104,13 @@ def build_server(config: ServerConfig | None = None) -> MCPServer:
     async def lifespan(_app):  # handlers reach the state as ctx.request_context.lifespan_context
         yield state
 
-    app = MCPServer("physlayer", title="PhysLayer", version=__version__, instructions=INSTRUCTIONS,
-                    log_level="WARNING", lifespan=lifespan, subscriptions=state.subscriptions.bus,
-                    middleware=[state.subscriptions.watch])
-    app.physlayer_state = state  # type: ignore[attr-defined]  # for tests and the CLI banner
+    class PhysLayerServer(MCPServer):
+        physlayer_state: ServerState  # the lifespan's state, for tests and the CLI banner
+
+    app = PhysLayerServer("physlayer", title="PhysLayer", version=__version__, instructions=INSTRUCTIONS,
+                          log_level="WARNING", lifespan=lifespan, subscriptions=state.subscriptions.bus,
+                          middleware=[state.subscriptions.watch])
+    app.physlayer_state = state
     register_tools(app)
     register_resources(app, state)
     register_prompts(app)
