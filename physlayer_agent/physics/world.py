@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..schema.trajectory import CollisionEvent
 from .depth import DepthState
@@ -36,6 +37,8 @@ from .shapes import Geometry
 __all__ = ["SimBody", "World"]
 
 GHOST_MIN_PX = 0.5  # touching (or a sliver of overlap) is a contact, not an occlusion
+FLOOR_HALF_THICKNESS_PX = 8.0
+HELD_WAKE_PX_S = 20.0  # a held body is let go when something faster than this touches it
 
 
 def settle_limit(geo: Geometry) -> float:
@@ -46,7 +49,7 @@ def settle_limit(geo: Geometry) -> float:
 @dataclass
 class SimBody:
     spec: BodySpec
-    body: object  # pymunk.Body
+    body: Any  # pymunk.Body
     shapes: list
     geometry: Geometry  # at scale 1, image coordinates of t0
     depth: DepthState
@@ -79,6 +82,8 @@ class World:
         self.space.gravity = (0.0, setup.gravity_px_s2)
         self.owner: dict = {}  # shape -> id (object or support)
         self.static_ids: set[str] = set()
+        self.held: set[str] = set()  # held still by the t=0 settle, not yet let go
+        self.woken: set[str] = set()  # held bodies a moving body hit during this step
         self.bodies: dict[str, SimBody] = {}
         self.ghost: set = set()  # frozenset({shape, shape}) ignored until they separate
         self.offset: dict[str, float] = {}  # id -> px a body was lifted at t0 (added back on output)
@@ -102,14 +107,20 @@ class World:
 
         sb = self.space.static_body
         bounds = self.setup.plan.simulation.bounds
-        for s in self.setup.scene.supports:
+        for s in self.setup.scene.surfaces:
             if s.kind == "frame":
                 # The picture's border closes the world only when the plan asks for it
                 # (simulation.bounds), and then as the thick walls below, which nothing tunnels.
                 continue
             # Half a pixel of thickness at least, against tunnelling; PhysGen's edges have none.
-            radius = s.segment.radius if self.physgen else max(s.segment.radius, 0.5)
-            seg = pymunk.Segment(sb, (s.segment.a.x, s.segment.a.y), (s.segment.b.x, s.segment.b.y), radius)
+            r = s.segment.radius if self.physgen else max(s.segment.radius, 0.5)
+            # A floor's segment is its top face: the floor is solid below it (thick, so a fast
+            # thin thing does not tunnel through), and what stands on the row above it does
+            # not start inside it.
+            if s.kind == "floor" and not self.physgen:
+                r = max(r, FLOOR_HALF_THICKNESS_PX)
+            dy = r if s.kind == "floor" and not self.physgen else 0.0
+            seg = pymunk.Segment(sb, (s.segment.a.x, s.segment.a.y + dy), (s.segment.b.x, s.segment.b.y + dy), r)
             seg.friction, seg.elasticity = s.friction, s.elasticity
             seg.filter = support_filter(s.layers)
             self.owner[seg] = s.id
@@ -163,6 +174,11 @@ class World:
         sb = SimBody(spec, body, [], spec.geometry, DepthState(spec.z0, 0.0, self.setup.units_per_m), spec.layer, (0.0, 0.0))
         sb.shapes = self._make_shapes(sb, spec.geometry)
         self.space.add(body, *sb.shapes)
+        if spec.held:
+            # Kinematic with zero velocity: it holds still and others collide with it; the
+            # loop makes it dynamic (mass from its pieces) once it is touched or let go.
+            body.body_type = pymunk.Body.KINEMATIC
+            self.held.add(spec.id)
         if spec.static:
             xs = spec.geometry.centroid
             sb.origin = (float(xs[0]), float(xs[1]))
@@ -182,7 +198,7 @@ class World:
         g = self.setup.gravity_px_s2
         half = 0.0 if self.physgen else self.h / 2
         for sb in self.bodies.values():
-            if sb.spec.static:
+            if sb.spec.static or sb.spec.id in self.held:
                 continue
             vx, vy, vz = sb.spec.velocity
             fx, fy, fz = schedule.force_at_start(sb.spec.id)
@@ -206,21 +222,41 @@ class World:
             return
         movable = [sb for sb in self.bodies.values() if sb.spec.source == "scene" and not sb.spec.static]
         for sb in sorted(movable, key=lambda b: -b.geometry.bottom):
-            pen, _ = self.penetration(sb, ignore_ghosts=False)
+            # Only what is below counts: a block on two blocks is lifted off them, then the
+            # block on top of it is lifted off it in turn (lowest first).
+            above = {o.spec.id for o in movable if o.geometry.bottom < sb.geometry.bottom - 1.0}
+            pen, _ = self.penetration(sb, ignore_ghosts=False, skip=above)
             limit = settle_limit(sb.geometry)
             if pen <= 0 or pen > limit:
                 continue
-            dy, step = 0.0, 0.25
-            while dy < limit + 1.0:
-                dy += step
-                sb.body.position = (0.0, -dy)
-                self.space.reindex_shapes_for_body(sb.body)
-                if self.penetration(sb, ignore_ghosts=False)[0] <= 0.0:
-                    self.offset[sb.spec.id] = dy
-                    break
-            else:
+            k = self._lowest_clear_lift(sb, math.ceil((limit + 1.0) / 0.25), above)
+            if k is None:
                 sb.body.position = (0.0, 0.0)
                 self.space.reindex_shapes_for_body(sb.body)
+            else:
+                sb.body.position = (0.0, -0.25 * k)
+                self.space.reindex_shapes_for_body(sb.body)
+                self.offset[sb.spec.id] = 0.25 * k
+
+    def _lowest_clear_lift(self, sb: SimBody, top: int, skip: set[str]) -> int | None:
+        """Smallest k in 1..top such that lifting by k/4 px clears what is below (bisection:
+        the overlap with what is below only shrinks as the body rises)."""
+
+        def clear(k: int) -> bool:
+            sb.body.position = (0.0, -0.25 * k)
+            self.space.reindex_shapes_for_body(sb.body)
+            return self.penetration(sb, ignore_ghosts=False, skip=skip)[0] <= 0.0
+
+        if not clear(top):
+            return None
+        lo, hi = 0, top  # clear(hi) holds; clear(lo) does not (the body overlaps at rest)
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if clear(mid):
+                hi = mid
+            else:
+                lo = mid
+        return hi
 
     def ghost_initial_overlaps(self) -> None:
         """Ghost every pair of scene bodies' pieces that (still) overlap at t0."""
@@ -237,13 +273,15 @@ class World:
                         self.ghost.add(frozenset((shp, info.shape)))
 
     # -- queries -----------------------------------------------------------------------
-    def penetration(self, sb: SimBody, ignore_ghosts: bool = True) -> tuple[float, str | None]:
-        """Deepest overlap (px) of a body's pieces with anything it can collide with now."""
+    def penetration(self, sb: SimBody, ignore_ghosts: bool = True,
+                    skip: set[str] | None = None) -> tuple[float, str | None]:
+        """Deepest overlap (px) of a body's pieces with anything it can collide with now
+        (``skip``: ids not to count)."""
         deepest, with_id = 0.0, None
         for shp in sb.shapes:
             for info in self.space.shape_query(shp):
                 other = self.owner.get(info.shape)
-                if other is None or other == sb.spec.id:
+                if other is None or other == sb.spec.id or (skip and other in skip):
                     continue
                 if ignore_ghosts and frozenset((shp, info.shape)) in self.ghost:
                     continue
@@ -288,6 +326,44 @@ class World:
 
         sb.body.each_arbiter(visit)
         return out[0]
+
+    def release_held(self, start: dict[str, tuple[float, float]], speed_px_s: float = HELD_WAKE_PX_S) -> list[str]:
+        """Let go of held bodies that a moving body touches or whose support moved or went.
+
+        ``start``: t0 centre of each body, to tell that a support has moved (over 2 px: less is
+        the settling of a resting stack, not a change)."""
+        out = []
+        for oid in list(self.held):
+            sb = self.bodies[oid]
+            hit = [False]
+
+            def visit(arb, me=sb.body, flag=hit) -> None:
+                other = arb.shapes[1].body if arb.shapes[0].body is me else arb.shapes[0].body
+                if other.body_type == other.DYNAMIC and other.velocity.length > speed_px_s:
+                    flag[0] = True
+
+            sb.body.each_arbiter(visit)
+            gone = any(h in self.bodies and (not self.bodies[h].alive or _moved(self.com(self.bodies[h]), start.get(h)))
+                       for h in sb.spec.held_by)
+            removed = any(h not in self.bodies and h in self.setup.removed for h in sb.spec.held_by)
+            if hit[0] or gone or removed or oid in self.woken:
+                self.release(sb)
+                out.append(oid)
+        self.woken.clear()
+        return out
+
+    def _note_held_touch(self, a: str, ba, b: str, bb) -> None:
+        """A held body hit by a moving one is let go after this step."""
+        for held, other in ((a, bb), (b, ba)):
+            if held in self.held and other.body_type == other.DYNAMIC and other.velocity.length > HELD_WAKE_PX_S:
+                self.woken.add(held)
+
+    def release(self, sb: SimBody) -> None:
+        import pymunk
+
+        self.held.discard(sb.spec.id)
+        sb.body.body_type = pymunk.Body.DYNAMIC
+        sb.moment0 = float(sb.body.moment)
 
     # -- changes -----------------------------------------------------------------------
     def translate(self, sb: SimBody, dx: float, dy: float) -> None:
@@ -362,6 +438,8 @@ class World:
         a, b = self.owner.get(sa), self.owner.get(sb_)
         if a is None or b is None or a == b:
             return
+        if self.held and (a in self.held or b in self.held):
+            self._note_held_touch(a, sa.body, b, sb_.body)
         key = frozenset((a, b))
         self.contacts.touched.add(key)
         if (key, self.step_index) in self._event_pairs_this_step:
@@ -392,6 +470,10 @@ class World:
     def new_step(self, index: int) -> None:
         self.step_index = index
         self._event_pairs_this_step.clear()
+
+
+def _moved(now: tuple[float, float], then: tuple[float, float] | None, px: float = 2.0) -> bool:
+    return then is not None and math.hypot(now[0] - then[0], now[1] - then[1]) > px
 
 
 def _vec2(p):

@@ -63,7 +63,8 @@ def image_input(state: Any, image: str | None, image_base64: str | None) -> tupl
     return None, decode_base64_image(str(image_base64), state.limits)
 
 
-def analyze_options(limits: Any, hints: Any, view: Any = None, horizon_row: Any = None, depth_file: Any = None) -> Any:
+def analyze_options(limits: Any, hints: Any, view: Any = None, horizon_row: Any = None, depth_file: Any = None,
+                    surfaces: Any = None) -> Any:
     """The perception stage's options from the tool's inputs (checked against the limits)."""
     from ..perception import AnalyzeOptions
     from ..perception import ObjectHint as StageHint
@@ -83,7 +84,18 @@ def analyze_options(limits: Any, hints: Any, view: Any = None, horizon_row: Any 
         kw["horizon_row"] = float(horizon_row)
     if depth_file is not None:
         kw["depth_file"] = str(depth_file)
+    if surfaces:
+        kw["surfaces"] = stage_surfaces(limits, surfaces)
     return AnalyzeOptions(**kw)
+
+
+def stage_surfaces(limits: Any, surfaces: list) -> list:
+    """The tool's surface hints (or grounded ones, already the stage's) as perception's."""
+    from ..perception.surfaces import SurfaceHint as StageSurface
+
+    limits.check_count("surfaces", len(surfaces), limits.max_objects)
+    return [s if isinstance(s, StageSurface) else
+            StageSurface(label=s.label, box=(s.box.x0, s.box.y0, s.box.x1, s.box.y1)) for s in surfaces]
 
 
 def apply_movable(run: Any, scene: Any, hints: Any) -> Any:
@@ -145,13 +157,14 @@ async def analyze_photo(
     span: Span,
     horizon_row: Any = None,
     reuse_key: str | None = None,
+    surfaces: Any = None,
 ) -> tuple[Any, Any]:
     """Analyze a photo into a new run. With ``reuse_key`` (animate: the whole request),
     a second round of the same request -- the sampling resolver runs again when the
     client retries -- reuses the run instead of analyzing twice. Two identical requests
     at once take turns here, so the second finds the first's run instead of racing it."""
     if reuse_key is None:
-        return await _analyze_once(ctx, image, image_base64, objects, view, span, horizon_row, None)
+        return await _analyze_once(ctx, image, image_base64, objects, view, span, horizon_row, None, surfaces)
     import anyio
 
     analyses = state_of(ctx).analyses
@@ -159,7 +172,8 @@ async def analyze_photo(
         lock = analyses.key_locks.setdefault(reuse_key, anyio.Lock())
     try:
         async with lock:
-            return await _analyze_once(ctx, image, image_base64, objects, view, span, horizon_row, reuse_key)
+            return await _analyze_once(ctx, image, image_base64, objects, view, span, horizon_row, reuse_key,
+                                       surfaces)
     finally:
         with analyses.lock:
             if not lock.locked() and lock.statistics().tasks_waiting == 0:
@@ -188,13 +202,14 @@ async def _analyze_once(
     span: Span,
     horizon_row: Any,
     reuse_key: str | None,
+    surfaces: Any = None,
 ) -> tuple[Any, Any]:
     state = state_of(ctx)
     known = _known_run(state, reuse_key)
     if known is not None:
         return known
     path, img = image_input(state, image, image_base64)
-    options = analyze_options(state.limits, objects, view, horizon_row)
+    options = analyze_options(state.limits, objects, view, horizon_row, surfaces=surfaces)
     run = state.runs.new()
     try:
         src = path

@@ -16,7 +16,8 @@ from typing import Any
 from ..planning.vision import ImageLimits, ImagePart, encode_image
 from .models import ObjectHint
 
-__all__ = ["SAMPLING_IMAGE", "image_content", "grounding_request", "parse_grounding", "grounded_hints"]
+__all__ = ["SAMPLING_IMAGE", "image_content", "grounding_request", "parse_grounding", "grounded_hints",
+           "grounded_surfaces"]
 
 # No MCP limit on images exists; 1568 px is what Claude models take without rescaling, and a
 # few MB keeps one message under the transports' caps once base64 adds a third.
@@ -109,3 +110,18 @@ def grounded_hints(grounding: Any, width: int, height: int) -> list[ObjectHint]:
             continue
         seen.add(o.label)
     return hints
+
+
+def grounded_surfaces(grounding: Any, width: int, height: int) -> list:
+    """The grounded surfaces as perception's ``planner`` surfaces, boxes clipped to the photo."""
+    from ..perception.surfaces import SurfaceHint as StageSurface
+
+    out = []
+    for s in grounding.surfaces:
+        b = s.box
+        x0, x1 = min(max(b.x0, 0.0), float(width)), min(max(b.x1, 0.0), float(width))
+        y0, y1 = min(max(b.y0, 0.0), float(height)), min(max(b.y1, 0.0), float(height))
+        if x1 - x0 >= 2 and y1 - y0 >= 2:
+            label = s.label if str(s.kind) in s.label.lower() else f"{s.kind} ({s.label})"
+            out.append(StageSurface(label=label, box=(x0, y0, x1, y1), source="planner"))
+    return out

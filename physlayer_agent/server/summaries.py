@@ -53,10 +53,17 @@ def scene_summary(run: Any, scene: Any, next_hint: str) -> SceneSummary:
         focal_px=scene.camera.focal_px,
         objects=objs,
         layers=layers,
-        supports=[f"{s.id} ({s.kind})" for s in scene.supports],
+        supports=[f"{s.id} ({s.kind}, {s.source})" for s in scene.surfaces],
+        settle=settle_line(scene),
         resources=res,
         next=next_hint,
     )
+
+
+def settle_line(scene: Any) -> str | None:
+    from ..perception.settle import settle_summary
+
+    return settle_summary(scene.settle)
 
 
 def scene_text(s: SceneSummary) -> str:

@@ -24,7 +24,7 @@ from pydantic import Field, ValidationError
 
 from ..errors import InvalidPlan, PhysLayerError, UserError
 from .app import ServerState
-from .models import ObjectHint
+from .models import ObjectHint, SurfaceHint
 from .work import Cancelled
 
 log = logging.getLogger("physlayer.server")
@@ -53,6 +53,8 @@ Hints = Annotated[
         description=("Objects you can see: label plus a box or a point, image px (x right, y down)."),
     ),
 ]
+Surfaces = Annotated[list[SurfaceHint] | None, Field(default=None, max_length=64, description=(
+    "Surfaces you can see (shelf, table, floor, wall) by box; they win over detected ones."))]
 Provider = Literal["canonical", "openai", "anthropic", "gemini", "json"]
 
 READONLY = ToolAnnotations(read_only_hint=True, destructive_hint=False, idempotent_hint=True, open_world_hint=False)

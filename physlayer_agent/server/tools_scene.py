@@ -19,6 +19,7 @@ from .tools_common import (
     ImageB64,
     ImagePath,
     RunId,
+    Surfaces,
     client_samples,
     guard,
     hints_from,
@@ -74,17 +75,18 @@ async def ground_objects(ctx: Ctx, image: str | None = None, image_base64: str |
                   metadata={"purpose": "physlayer grounding"})
 
 
-def grounded_objects(ctx: Any, reply: Any, image: str | None, image_base64: str | None) -> list[ObjectHint]:
-    """The objects the client's model named, as hints (none when its reply holds no grounding)."""
+def grounded_objects(ctx: Any, reply: Any, image: str | None, image_base64: str | None) -> tuple[list, list]:
+    """The objects and surfaces the client's model named, as hints (none when its reply holds
+    no grounding); its surfaces are ``planner`` surfaces, below any the user gave."""
     from .analysis import image_input
-    from .grounding import grounded_hints, parse_grounding
+    from .grounding import grounded_hints, grounded_surfaces, parse_grounding
     from .tools_animate import sample_text
 
     grounding = parse_grounding(sample_text(reply)) if reply is not None else None
     if grounding is None:
-        return []
+        return [], []
     _, img = image_input(state_of(ctx), image, image_base64)
-    return grounded_hints(grounding, img.width, img.height)
+    return grounded_hints(grounding, img.width, img.height), grounded_surfaces(grounding, img.width, img.height)
 
 
 @guard
@@ -92,14 +94,15 @@ async def analyze_scene(
     ctx: Ctx,
     grounded: Annotated[CreateMessageResult | None, Resolve(ground_objects)],
     image: ImagePath = None, image_base64: ImageB64 = None, objects: Hints = None,
-    view: View = None, horizon_row: HorizonRow = None,
+    view: View = None, horizon_row: HorizonRow = None, surfaces: Surfaces = None,
     ground: Annotated[Literal["auto", "off"], Field(default="auto", description=(
         "auto: with no objects given, ask your model (sampling, the photo attached) to name the objects; "
         "off: automatic proposals only."))] = "auto",
 ) -> Annotated[CallToolResult, SceneSummary]:
     await report(ctx, 0.0, "analyze: starting")
-    hints = list(objects or []) or grounded_objects(ctx, grounded, image, image_base64)
-    run, scene = await analyze_photo(ctx, image, image_base64, hints, view, Span(0.0, 1.0), horizon_row)
+    hints, named = (list(objects), []) if objects else grounded_objects(ctx, grounded, image, image_base64)
+    run, scene = await analyze_photo(ctx, image, image_base64, hints, view, Span(0.0, 1.0), horizon_row,
+                                     surfaces=list(surfaces or []) or named)
     summary = scene_summary(run, scene, "next: get_plan_schema, then validate_plan with a plan for this run")
     if not objects:
         summary.grounded = [h.label for h in hints]
