@@ -91,6 +91,9 @@ def test_analyze_scene_grounds_the_objects_with_the_clients_model(app, root, mod
     ys, xs = np.nonzero(mask)
     assert xs.min() >= CUP_BOX["x0"] - 2 and xs.max() <= CUP_BOX["x1"] + 2 and ys.max() <= CUP_BOX["y1"] + 2
     assert mask.sum() > 0.3 * (CUP_BOX["x1"] - CUP_BOX["x0"]) * (CUP_BOX["y1"] - CUP_BOX["y0"])
+    surfaces = json.loads((root / "runs" / sc["run_id"] / "scene.json").read_text())["surfaces"]
+    named = [s for s in surfaces if s["source"] == "planner"]  # the model's table top, a planner surface
+    assert len(named) == 1 and "table" in named[0]["label"], surfaces
 
 
 def test_no_grounding_without_sampling_or_when_off(app):
