@@ -84,13 +84,125 @@ def mask_score(rgb: np.ndarray, mask: np.ndarray, box) -> float:
     return float(np.clip(1.0 - np.minimum(hf, hb).sum(), 0.0, 1.0))
 
 
+def _run_grabcut(small: np.ndarray, gc: np.ndarray, iters: int, models: list | None = None) -> np.ndarray:
+    """GrabCut from an initial label mask (not modified); the object pixels. ``models``, if
+    given, receives GrabCut's (background, object) colour GMMs."""
+    import cv2
+
+    gc = gc.copy()
+    bgd = np.zeros((1, 65), np.float64)
+    fgd = np.zeros((1, 65), np.float64)
+    try:
+        # GrabCut seeds its colour models' k-means from OpenCV's per-thread RNG: reseed it so
+        # the same photo and box give the same mask whatever ran before on this thread.
+        cv2.setRNGSeed(0x5EED)
+        cv2.grabCut(small, gc, None, bgd, fgd, iters, cv2.GC_INIT_WITH_MASK)
+        if models is not None:
+            models[:] = [bgd, fgd]
+        return (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
+    except cv2.error:
+        # Degenerate colour statistics (a flat box): fall back to the box itself.
+        return gc != cv2.GC_BGD
+
+
+def gmm_loglik(model: np.ndarray, px: np.ndarray) -> np.ndarray:
+    """Log-likelihood of pixels (N x 3) under one of GrabCut's 5-component GMMs (1 x 65:
+    weights, means, covariances)."""
+    m = model.ravel()
+    k = 5
+    w, mu, cov = m[:k], m[k:4 * k].reshape(k, 3), m[4 * k:].reshape(k, 3, 3)
+    x = px.astype(np.float64)
+    out = np.full(len(x), -np.inf)
+    for i in range(k):
+        if w[i] <= 0:
+            continue
+        c = cov[i] + np.eye(3) * 1e-3
+        d = x - mu[i]
+        inv = np.linalg.inv(c)
+        q = np.einsum("ni,ij,nj->n", d, inv, d)
+        ll = np.log(w[i]) - 0.5 * (q + np.log(np.linalg.det(c)) + 3 * np.log(2 * np.pi))
+        out = np.logaddexp(out, ll)
+    return out
+
+
+TIGHT_INSET = 0.08  # a user's box is drawn within this share of the object's size of its edges
+MIN_MISSED = 0.03  # share of the box's rows + columns the mask must miss before seeds are added
+
+
+def _missing_lines(fg: np.ndarray, rect: tuple[int, int, int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Rows and columns of the tight box (inset by TIGHT_INSET) that the mask does not cross."""
+    bx0, by0, bx1, by1 = rect
+    iy, ix = int(TIGHT_INSET * (by1 - by0)), int(TIGHT_INSET * (bx1 - bx0))
+    inner = fg[by0:by1, bx0:bx1]
+    row_hit = np.asarray(inner.any(axis=1), bool)
+    col_hit = np.asarray(inner.any(axis=0), bool)
+    rows = np.zeros(fg.shape[0], bool)
+    cols = np.zeros(fg.shape[1], bool)
+    rows[by0 + iy:by1 - iy] = ~row_hit[iy:by1 - by0 - iy]
+    cols[bx0 + ix:bx1 - ix] = ~col_hit[ix:bx1 - bx0 - ix]
+    return rows, cols
+
+
+def _region_seeds(small: np.ndarray, allowed: np.ndarray, rect: tuple[int, int, int, int],
+                  rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """Whole colour regions (graph segmentation) that lie inside the box and cross a missed
+    row or column: the cup's red body, one region apart from the red saucer round it
+    (the saucer's region runs out of the cup's box, so it is not taken)."""
+    import cv2
+
+    bx0, by0, bx1, by1 = rect
+    gs = cv2.ximgproc.segmentation.createGraphSegmentation(sigma=0.8, k=300, min_size=max(20, small.size // 3 // 500))
+    lab = gs.processImage(cv2.cvtColor(small, cv2.COLOR_RGB2BGR))
+    inbox = np.zeros(lab.shape, bool)
+    inbox[by0:by1, bx0:bx1] = True
+    crosses = rows[:, None] | cols[None, :]
+    n = int(lab.max()) + 1
+    total = np.bincount(lab.ravel(), minlength=n)
+    inside = np.bincount(lab[inbox & allowed], minlength=n)
+    hits = np.bincount(lab[crosses & inbox], minlength=n)
+    box_area = (by1 - by0) * (bx1 - bx0)
+    good = (inside >= 0.9 * total) & (hits > 0) & (total <= 0.5 * box_area)
+    return good[lab] & allowed
+
+
+def _tightness_seeds(small: np.ndarray, fg: np.ndarray, models: list, rect: tuple[int, int, int, int],
+                     allowed: np.ndarray | None = None) -> np.ndarray:
+    """Certain-object seeds that make the mask touch every row and column of a tight box.
+
+    A box drawn around an object touches it on all four sides, so each of its rows and
+    columns (but for a thin margin) crosses the object. Where the mask misses some, the
+    colour regions wholly inside the box that cross them are seeded, and in each line still
+    missed, the pixel the colour models find most object-like.
+    """
+    bx0, by0, bx1, by1 = rect
+    seeds = np.zeros_like(fg)
+    if len(models) != 2:
+        return seeds
+    allowed = np.ones_like(fg) if allowed is None else allowed
+    rows, cols = _missing_lines(fg, rect)
+    if rows.sum() + cols.sum() < MIN_MISSED * ((by1 - by0) + (bx1 - bx0)):
+        return seeds  # a line or two: a gap in the outline (a roof's finial), not a lost part
+    seeds |= _region_seeds(small, allowed, rect, rows, cols)
+    rows, cols = _missing_lines(fg | seeds, rect)
+    sub = small[by0:by1, bx0:bx1].reshape(-1, 3)
+    score = (gmm_loglik(models[1], sub) - gmm_loglik(models[0], sub)).reshape(by1 - by0, bx1 - bx0)
+    score[~allowed[by0:by1, bx0:bx1]] = -np.inf
+    for r in np.nonzero(rows)[0]:
+        seeds[r, bx0 + int(np.argmax(score[r - by0]))] = True
+    for c in np.nonzero(cols)[0]:
+        seeds[by0 + int(np.argmax(score[:, c - bx0])), c] = True
+    return seeds & allowed
+
+
 def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: int, iters: int,
-                    seed_fg: np.ndarray | None = None) -> np.ndarray:
+                    seed_fg: np.ndarray | None = None, fixed_bg: np.ndarray | None = None,
+                    tight: bool = False) -> np.ndarray:
     """GrabCut inside ``box`` (+ margin) at ``work_side`` px, watershed back at full size.
 
     ``init`` (crop-sized bool, optional) marks probable object pixels inside the box
-    (a point's region); ``seed_fg`` marks certain object pixels (a clicked point).
-    Returns a full-size bool mask.
+    (a point's region); ``seed_fg`` marks certain object pixels (a clicked point);
+    ``fixed_bg`` (full-size bool) marks pixels that belong to other objects; ``tight``: the box
+    was drawn around the object (it touches all four sides). Returns a full-size bool mask.
     """
     import cv2
 
@@ -104,6 +216,10 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
     s = min(1.0, work_side / max(ch, cw))
     sw, sh = max(2, round(cw * s)), max(2, round(ch * s))
     small = cv2.resize(crop, (sw, sh), interpolation=cv2.INTER_AREA) if s < 1 else crop.copy()
+    # Flat or grey regions give GrabCut's colour GMMs singular covariances (it then fails or
+    # keeps the box): a fixed +-1 dither keeps them invertible without changing the picture.
+    dither = np.random.default_rng(7).integers(-1, 2, small.shape, dtype=np.int16)
+    small = np.clip(small.astype(np.int16) + dither, 0, 255).astype(np.uint8)
     sx, sy = sw / cw, sh / ch
     gc = np.full((sh, sw), cv2.GC_BGD, np.uint8)
     bx0, by0 = int(np.floor((x0 - X0) * sx)), int(np.floor((y0 - Y0) * sy))
@@ -116,22 +232,37 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
     if seed_fg is not None:
         small_seed = cv2.resize(seed_fg.astype(np.uint8), (sw, sh), interpolation=cv2.INTER_NEAREST).astype(bool)
         gc[small_seed] = cv2.GC_FGD
+    other = None
+    if fixed_bg is not None:
+        other = fixed_bg[Y0:Y1, X0:X1]
+        small_other = cv2.resize(other.astype(np.uint8), (sw, sh), interpolation=cv2.INTER_NEAREST).astype(bool)
+        gc[small_other & (gc != cv2.GC_FGD)] = cv2.GC_BGD
     if not (gc == cv2.GC_BGD).any():
         # The box is the whole picture: let its outermost ring be probable background so the
         # background model has samples.
         gc[0, :] = gc[-1, :] = cv2.GC_PR_BGD
         gc[:, 0] = gc[:, -1] = cv2.GC_PR_BGD
-    bgd = np.zeros((1, 65), np.float64)
-    fgd = np.zeros((1, 65), np.float64)
-    try:
-        # GrabCut seeds its colour models' k-means from OpenCV's per-thread RNG: reseed it so
-        # the same photo and box give the same mask whatever ran before on this thread.
-        cv2.setRNGSeed(0x5EED)
-        cv2.grabCut(small, gc, None, bgd, fgd, iters, cv2.GC_INIT_WITH_MASK)
-        fg_small = (gc == cv2.GC_FGD) | (gc == cv2.GC_PR_FGD)
-    except cv2.error:
-        # Degenerate colour statistics (a flat box): fall back to the box itself.
-        fg_small = gc != cv2.GC_BGD
+    models: list = []
+    fg_small = _run_grabcut(small, gc, iters, models)
+    box_area = (by1 - by0) * (bx1 - bx0)
+    if fg_small.sum() < 0.08 * box_area:
+        # GrabCut collapsed to "all background" (an object that resembles its surroundings,
+        # or a box that is mostly background): a user's box is drawn around the object, so
+        # its centre is the object -- retry with that as certain object.
+        retry = gc.copy()
+        cy, cx = (by0 + by1) // 2, (bx0 + bx1) // 2
+        ry, rx = max(1, (by1 - by0) // 10), max(1, (bx1 - bx0) // 10)
+        retry[cy - ry:cy + ry + 1, cx - rx:cx + rx + 1] = cv2.GC_FGD
+        again_models: list = []
+        again = _run_grabcut(small, retry, iters, again_models)
+        if again.sum() > fg_small.sum():
+            fg_small, gc, models = again, retry, again_models
+    if tight and fg_small.any():
+        seeds = _tightness_seeds(small, fg_small, models, (bx0, by0, bx1, by1), gc != cv2.GC_BGD)
+        if seeds.any():
+            gc = gc.copy()
+            gc[seeds] = cv2.GC_FGD
+            fg_small = _run_grabcut(small, gc, max(1, iters - 1))
     if not fg_small.any():
         fg_small = np.zeros_like(fg_small)
         fg_small[by0:by1, bx0:bx1] = True
@@ -145,6 +276,8 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
         box_crop = np.zeros((ch, cw), bool)
         box_crop[y0 - Y0:y1 - Y0, x0 - X0:x1 - X0] = True
         sure_bg |= ~box_crop
+        if other is not None:
+            sure_bg |= other
         if seed_fg is not None:
             sure_fg |= seed_fg
         markers = np.zeros((ch, cw), np.int32)
@@ -158,17 +291,20 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
         fg &= box_crop
     else:
         fg = fg_small
+    if other is not None:
+        fg &= ~other
     fg = _fill_small_holes(_largest_parts(fg))
     out = np.zeros((h, w), bool)
     out[Y0:Y1, X0:X1] = fg
     return out
 
 
-def segment_box(rgb: np.ndarray, box, work_side: int = 192, iters: int = 3) -> Segmentation:
-    """Segment the object inside ``box`` = (x0, y0, x1, y1) in image pixels."""
+def segment_box(rgb: np.ndarray, box, work_side: int = 192, iters: int = 3, tight: bool = True) -> Segmentation:
+    """Segment the object inside ``box`` = (x0, y0, x1, y1) in image pixels; ``tight``: the
+    box was drawn around the object (not a padded guess)."""
     h, w = rgb.shape[:2]
     b = _clip_box(box, w, h)
-    mask = _grabcut_refine(rgb, b, None, work_side, iters)
+    mask = _grabcut_refine(rgb, b, None, work_side, iters, tight=tight)
     if not mask.any():
         mask[b[1]:b[3], b[0]:b[2]] = True
     return Segmentation(mask=mask, score=mask_score(rgb, mask, b), box=b)
@@ -279,7 +415,7 @@ def propose_objects(rgb: np.ndarray, max_objects: int = 3, work_side: int = 192)
         if len(out) >= max_objects:
             break
         pw, ph = 0.12 * (x1 - x0) + 4, 0.12 * (y1 - y0) + 4
-        seg = segment_box(rgb, (x0 - pw, y0 - ph, x1 + pw, y1 + ph), work_side=work_side, iters=3)
+        seg = segment_box(rgb, (x0 - pw, y0 - ph, x1 + pw, y1 + ph), work_side=work_side, iters=3, tight=False)
         area = seg.mask.sum()
         if area < 0.002 * h * w or area > 0.4 * h * w:
             continue

@@ -64,7 +64,7 @@ def image_input(state: Any, image: str | None, image_base64: str | None) -> tupl
 
 
 def analyze_options(limits: Any, hints: Any, view: Any = None, horizon_row: Any = None, depth_file: Any = None,
-                    surfaces: Any = None) -> Any:
+                    surfaces: Any = None, roots: Any = None) -> Any:
     """The perception stage's options from the tool's inputs (checked against the limits)."""
     from ..perception import AnalyzeOptions
     from ..perception import ObjectHint as StageHint
@@ -73,7 +73,9 @@ def analyze_options(limits: Any, hints: Any, view: Any = None, horizon_row: Any 
     limits.check_count("objects", len(hints), limits.max_objects)
     objs = []
     for h in hints:
-        if h.box is not None:
+        if h.mask is not None:
+            objs.append(StageHint(label=h.label, mask=str(_roots(roots).resolve(h.mask, f"mask of {h.label!r}"))))
+        elif h.box is not None:
             objs.append(StageHint(label=h.label, box=(h.box.x0, h.box.y0, h.box.x1, h.box.y1)))
         else:
             objs.append(StageHint(label=h.label, point=(h.point.x, h.point.y)))
@@ -87,6 +89,12 @@ def analyze_options(limits: Any, hints: Any, view: Any = None, horizon_row: Any 
     if surfaces:
         kw["surfaces"] = stage_surfaces(limits, surfaces)
     return AnalyzeOptions(**kw)
+
+
+def _roots(roots: Any) -> Any:
+    from ..roots import current_roots
+
+    return roots if roots is not None else current_roots()
 
 
 def stage_surfaces(limits: Any, surfaces: list) -> list:
@@ -128,7 +136,7 @@ async def reanalyze(
         horizon_row = scene.camera.horizon_row
     if depth_file is None and scene.depth_source == "file":
         depth_file = run.file(scene.files.depth)
-    options = analyze_options(state.limits, hints, str(scene.view), horizon_row, depth_file)
+    options = analyze_options(state.limits, hints, str(scene.view), horizon_row, depth_file, roots=state.roots)
     analyze = stage_fn("perception", "analyze")
 
     def redo(*args: Any, progress: Any = None) -> Any:
@@ -209,7 +217,7 @@ async def _analyze_once(
     if known is not None:
         return known
     path, img = image_input(state, image, image_base64)
-    options = analyze_options(state.limits, objects, view, horizon_row, surfaces=surfaces)
+    options = analyze_options(state.limits, objects, view, horizon_row, surfaces=surfaces, roots=state.roots)
     run = state.runs.new()
     try:
         src = path

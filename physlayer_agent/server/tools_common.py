@@ -50,7 +50,8 @@ Hints = Annotated[
     Field(
         default=None,
         max_length=64,
-        description=("Objects you can see: label plus a box or a point, image px (x right, y down)."),
+        description=("Objects you can see: label plus a box, a point (image px, x right, y down) or a mask file "
+                     "of the photo's size."),
     ),
 ]
 Surfaces = Annotated[list[SurfaceHint] | None, Field(default=None, max_length=64, description=(

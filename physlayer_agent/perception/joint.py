@@ -1,0 +1,192 @@
+"""Joint segmentation of all given objects: contested pixels go to the object that explains them.
+
+Each object is first cut out on its own (box- or point-seeded GrabCut, segment.py). Boxes of
+objects that touch, nest (a cup in its saucer) or stack overlap, so two masks claim the same
+pixels. Then, per object, GrabCut runs again with the other objects' uncontested pixels as
+fixed background: the saucer becomes a ring round the cup instead of a disc under it, a
+book loses the piggy bank standing on it. Pixels still claimed twice go to the object whose
+colour model (a Lab histogram of its own uncontested pixels) gives them the higher
+likelihood -- not to the smaller box -- smoothed so the split follows regions, not noise.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from .segment import Segmentation, _clip_box, _grabcut_refine, mask_score, segment_box, segment_point
+
+__all__ = ["segment_objects", "resolve_contested"]
+
+BINS = 12  # Lab histogram bins per channel: coarse enough to generalise from a few thousand pixels
+
+
+def _boxes_overlap(a, b) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def _lab_bins(rgb: np.ndarray) -> np.ndarray:
+    import cv2
+
+    lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(np.int32)
+    q = np.minimum(lab * BINS // 256, BINS - 1)
+    return (q[..., 0] * BINS + q[..., 1]) * BINS + q[..., 2]
+
+
+def _colour_model(bins: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """Smoothed log-likelihood of each Lab bin under the masked pixels."""
+    import cv2
+
+    counts = np.bincount(bins[mask], minlength=BINS**3).astype(np.float32).reshape(BINS, BINS * BINS)
+    smooth = cv2.GaussianBlur(counts, (3, 3), 0).ravel() + 1.0
+    return np.log(smooth / smooth.sum())
+
+
+def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray], boxes: list | None = None) -> list[np.ndarray]:
+    """Masks with each pixel claimed by several given to the best colour model among them.
+
+    With ``boxes``, an object whose box holds another claimant's box is behind it (the
+    saucer under the cup) and gives way before any vote."""
+    import cv2
+
+    n = len(masks)
+    if n < 2:
+        return [m.copy() for m in masks]
+    count = np.sum([m.astype(np.uint8) for m in masks], axis=0)
+    contested = count > 1
+    if not contested.any():
+        return [m.copy() for m in masks]
+    ys, xs = np.nonzero(contested)
+    y0, y1, x0, x1 = ys.min(), ys.max() + 1, xs.min(), xs.max() + 1
+    bins = _lab_bins(np.ascontiguousarray(rgb[y0:y1, x0:x1]))
+    full_bins = _lab_bins(rgb)
+    score = np.full((n, y1 - y0, x1 - x0), -np.inf, np.float32)
+    areas = [max(1, int(m.sum())) for m in masks]
+    for i, m in enumerate(masks):
+        own = m & ~contested
+        if own.sum() < 50:  # hardly any pixels of its own: judge it by all of them
+            own = m
+        model = _colour_model(full_bins, own)
+        claim = m[y0:y1, x0:x1]
+        # Likelihoods are noisy per pixel: average them over a small window before voting.
+        s = cv2.blur(model[bins].astype(np.float32), (7, 7))
+        # The smaller object is more often the one in front (a cup on its saucer): a prior of
+        # half a nat per e-fold of area, which a clear colour difference overrides.
+        score[i][claim] = s[claim] + 0.5 * np.log(max(areas) / areas[i])
+    if boxes is not None:
+        for i in range(n):
+            for j in range(n):
+                if i == j:
+                    continue
+                both = masks[i][y0:y1, x0:x1] & masks[j][y0:y1, x0:x1]
+                if _contains(boxes[j], boxes[i]):
+                    score[j][both] = -np.inf
+
+    winner = np.argmax(score, axis=0)
+    sub = contested[y0:y1, x0:x1]
+    out = [m.copy() for m in masks]
+    for i in range(n):
+        region = out[i][y0:y1, x0:x1]
+        region[sub & (winner != i)] = False
+    return out
+
+
+def _area(box) -> int:
+    return max(1, (box[2] - box[0]) * (box[3] - box[1]))
+
+
+def _contains(outer, inner, slack: float = 0.05) -> bool:
+    """``inner`` box lies within ``outer`` (give or take ``slack`` of outer's size): the
+    nested object (a cup in its saucer's box) is the one in front."""
+    sx, sy = slack * (outer[2] - outer[0]), slack * (outer[3] - outer[1])
+    return (inner[0] >= outer[0] - sx and inner[1] >= outer[1] - sy and inner[2] <= outer[2] + sx
+            and inner[3] <= outer[3] + sy and _area(inner) < _area(outer))
+
+
+def _others_background(segs: list[Segmentation], settled: list[np.ndarray], i: int) -> np.ndarray:
+    """Pixels object ``i`` cannot have: the other objects' settled pixels, but for an object
+    likely behind it (whose box holds most of its box: the saucer under the cup), which
+    takes nothing from it."""
+    me = segs[i]
+    fixed = np.zeros_like(me.mask)
+    for j, o in enumerate(segs):
+        if j != i and not _mostly_inside(o.box, me.box):
+            fixed |= settled[j]
+    return fixed
+
+
+def _waves(segs: list[Segmentation], todo: list[int]) -> list[list[int]]:
+    """``todo`` in waves: an object comes after every object whose box lies inside its box."""
+    left = sorted(todo, key=lambda i: _area(segs[i].box))
+    waves: list[list[int]] = []
+    while left:
+        wave = [i for i in left if not any(j != i and _contains(segs[i].box, segs[j].box) for j in left)]
+        wave = wave or left[:1]
+        waves.append(wave)
+        left = [i for i in left if i not in wave]
+    return waves
+
+
+def _mostly_inside(outer, inner) -> bool:
+    """``inner`` is a clearly smaller box with most of it (60%) inside ``outer``'s: a cup
+    whose rim rises above its saucer's box."""
+    ix = max(0, min(outer[2], inner[2]) - max(outer[0], inner[0]))
+    iy = max(0, min(outer[3], inner[3]) - max(outer[1], inner[1]))
+    return _area(inner) < 0.7 * _area(outer) and ix * iy >= 0.6 * _area(inner)
+
+
+def _mask_box(mask: np.ndarray) -> tuple[int, int, int, int]:
+    ys, xs = np.nonzero(mask)
+    return int(xs.min()), int(ys.min()), int(xs.max()) + 1, int(ys.max()) + 1
+
+
+def _first_pass(rgb: np.ndarray, hint, work_side: int, iters: int) -> Segmentation:
+    if hint.box is not None:
+        return segment_box(rgb, hint.box, work_side, iters)
+    return segment_point(rgb, hint.point, work_side, iters)
+
+
+def segment_objects(rgb: np.ndarray, hints: list, work_side: int = 192, iters: int = 3,
+                    rounds: int = 1, given: dict[int, np.ndarray] | None = None) -> list[Segmentation]:
+    """Segment all ``hints`` (objects with a box or a point) together; one mask per hint.
+
+    ``given`` maps hint indices to the user's own masks: those are kept exactly, and their
+    pixels are fixed background for every other object.
+    """
+    h, w = rgb.shape[:2]
+    given = given or {}
+    workers = max(1, min(len(hints), os.cpu_count() or 1, 8))
+
+    def first(i: int) -> Segmentation:
+        if i in given:
+            return Segmentation(mask=given[i].copy(), score=1.0, box=_mask_box(given[i]))
+        return _first_pass(rgb, hints[i], work_side, iters)
+
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        segs = list(pool.map(first, range(len(hints))))
+        for _ in range(rounds):
+            todo = [i for i, s in enumerate(segs) if i not in given and any(
+                j != i and _boxes_overlap(s.box, t.box) and (s.mask & t.mask).any() for j, t in enumerate(segs))]
+            # Objects in front first (a box inside another's: the cup in its saucer's box), so
+            # the object behind is cut with their final masks as background; objects of one
+            # wave do not hold one another and are cut in parallel.
+            # Contested pixels are settled first, and each object is cut against the others'
+            # settled masks: the spoon's bowl is the spoon's, so the cup must find the rows of
+            # its box elsewhere (its own lower body).
+            settled = resolve_contested(rgb, [s.mask for s in segs])
+            for wave in _waves(segs, todo):
+                def again(i: int, settled: list[np.ndarray] = settled) -> np.ndarray:
+                    return _grabcut_refine(rgb, segs[i].box, None, work_side, iters,
+                                           fixed_bg=_others_background(segs, settled, i),
+                                           tight=hints[i].box is not None)
+
+                for i, m in zip(wave, pool.map(again, wave), strict=True):
+                    if m.sum() >= 0.3 * segs[i].mask.sum():
+                        segs[i] = Segmentation(mask=m, score=segs[i].score, box=segs[i].box)
+    final = resolve_contested(rgb, [s.mask for s in segs], [s.box for s in segs])
+    for i, m in given.items():  # the user's masks win their pixels, whatever the colours say
+        final = [f & ~m if j != i else m.copy() for j, f in enumerate(final)]
+    return [Segmentation(mask=m, score=mask_score(rgb, m, _clip_box(s.box, w, h)), box=s.box)
+            for m, s in zip(final, segs, strict=True)]
