@@ -90,10 +90,11 @@ def _displacement(run: Path, oid: str) -> tuple[float, float] | None:
     return path[-1].x - path[0].x, path[-1].y - path[0].y
 
 
-def _peak_speed(run: Path, oid: str) -> float | None:
-    """Fastest the object moved, px/s: what 'harder' and 'slower' change even when it hits
-    something and comes back (its net displacement need not grow)."""
-    speeds = [math.hypot(s.vx, s.vy) for s in _path(run, oid)]
+def _peak_speed(run: Path, oid: str, side: bool) -> float | None:
+    """Fastest the object was pushed, px/s: what 'harder' and 'slower' change even when it
+    hits something and comes back (its net displacement need not grow). In a side view only
+    the horizontal speed counts: falling off a shelf's end is gravity's speed, not the push's."""
+    speeds = [abs(s.vx) if side else math.hypot(s.vx, s.vy) for s in _path(run, oid)]
     return max(speeds) if speeds else None
 
 
@@ -180,7 +181,8 @@ def run_case(case: dict[str, Any], scenes: dict[str, Any], work: Path) -> list[T
         target = _target(expect, plan)
         before = _displacement(run / "turns" / f"{n - 1:03d}", target or "")
         after = _displacement(run, target or "")
-        speeds = (_peak_speed(run / "turns" / f"{n - 1:03d}", target or ""), _peak_speed(run, target or ""))
+        side = scene["view"] == "side"
+        speeds = (_peak_speed(run / "turns" / f"{n - 1:03d}", target or "", side), _peak_speed(run, target or "", side))
         why = score_turn(expect, plan, before, after, size, run / "turns", run, speeds)
         conv = json.loads((run / "conversation.json").read_text())
         scores.append(TurnScore(case["id"], n, turn["text"], not why, why, conv["turns"][-1]["read_as"], passed))

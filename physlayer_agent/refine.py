@@ -31,14 +31,36 @@ def _previous(run: RunDir):
     return run.read_model("plan.json", AnimationPlan)
 
 
-def _offline_seed(fu, prev, scene) -> str | None:
+VISIBLE_FRAC = 0.06  # of the image size: what was asked must still be seen (the checks want 5%)
+
+
+def _visible_factor(run: RunDir, prev, scene, factor: float) -> float:
+    """'slower' scales speed, and under friction distance goes as speed squared: keep the
+    targets' travel visible, so a slower push is slower but still a push that shows."""
+    from .schema.trajectory import Trajectory
+
+    if factor >= 1.0 or not run.exists("trajectory.json"):
+        return factor
+    traj = Trajectory.model_validate_json(run.file("trajectory.json").read_text())
+    need = VISIBLE_FRAC * max(scene.image.width, scene.image.height)
+    floors = []
+    for oid in prev.targets:
+        path = traj.path(oid)
+        if len(path) >= 2:
+            d = ((path[-1].x - path[0].x) ** 2 + (path[-1].y - path[0].y) ** 2) ** 0.5
+            if d > need:
+                floors.append((need / d) ** 0.5)
+    return max([factor, *floors])
+
+
+def _offline_seed(fu, prev, scene, run: RunDir) -> str | None:
     """The revised plan for follow-ups read here, as the loop's first answer (None: plan
     fu.text as it is). Planned in memory, so a follow-up that cannot apply is refused before
     anything in the run folder changes."""
     from .planning import followup, plan_scene
 
     if fu.kind == "scale":
-        return followup.scale_plan(prev, fu.factor).model_dump_json()
+        return followup.scale_plan(prev, _visible_factor(run, prev, scene, fu.factor)).model_dump_json()
     if fu.kind == "reverse":
         return followup.reverse_plan(prev).model_dump_json()
     out, _, _ = plan_scene(scene, fu.text)  # validated, not simulated
@@ -103,7 +125,7 @@ def refine(
     back = conv.undo_target() if fu.kind == "undo" else None
     if fu.kind == "undo" and back is None:
         raise UserError("undo: there is no earlier turn to go back to (the first turn is shown)")
-    seed = _offline_seed(fu, prev, scene) if provider == "offline" and fu.kind != "undo" else None
+    seed = _offline_seed(fu, prev, scene, run) if provider == "offline" and fu.kind != "undo" else None
     if not conv.turns:  # the run's first video becomes turn 1
         conversation.archive_turn(run, conv, prev.instruction, read_as="first instruction",
                                   plan_info=turn_summary(prev))

@@ -34,7 +34,8 @@ from ..errors import UserError
 from ..schema.plan import AnimationPlan, TaskType
 from ..schema.scene import Scene
 
-__all__ = ["FollowUp", "read_followup", "scale_plan", "reverse_plan", "merge_plans", "retarget_plan", "mirror_words"]
+__all__ = ["FollowUp", "read_followup", "scale_plan", "reverse_plan", "merge_plans", "retarget_plan", "mirror_words",
+           "restrength_words"]
 
 SLOWER, FASTER = 0.6, 1.6  # speed factors of one "slower" / "harder"
 FURTHER, SHORTER = 2.0, 0.5  # distance factors of one "further" / "not so far"
@@ -255,7 +256,32 @@ def scale_plan(plan: AnimationPlan, factor: float) -> AnimationPlan:
         if e["kind"] == "moves":
             e["min_distance_px"] = round(e["min_distance_px"] * min(1.0, factor * factor), 2)
     d["rationale"] = (d.get("rationale", "") + f" [follow-up: speed x{factor:g}]")[:4000]
+    d["instruction"] = restrength_words(d.get("instruction", ""), factor)
     return AnimationPlan.model_validate(d)
+
+
+_STRONG = r"hard|harder|strongly|forcefully|fast|quickly|firmly"
+_SOFT = r"gently|softly|slowly|slightly|lightly|carefully"
+
+
+def restrength_words(instruction: str, factor: float) -> str:
+    """The instruction's adverbs made to fit the scaled motion ("push it hard" then "slower"
+    is no longer a hard push), so what it says -- and what the outcome checks read from it
+    -- matches what the plan now does."""
+    def drop(pattern: str, text: str) -> str:
+        return " ".join(re.sub(rf"\b(?:{pattern})\b", " ", text, flags=re.I).split())
+
+    if factor < 1.0:
+        text = drop(_STRONG, instruction)
+        if factor <= 0.75 and not re.search(rf"\b(?:{_SOFT})\b", text, re.I):
+            text = f"gently {text}"
+        return text
+    if factor > 1.0:
+        text = drop(_SOFT, instruction)
+        if factor >= 1.3 and not re.search(rf"\b(?:{_STRONG})\b", text, re.I):
+            text = f"{text} hard"
+        return text
+    return instruction
 
 
 def reverse_plan(plan: AnimationPlan) -> AnimationPlan:
