@@ -177,3 +177,15 @@ def test_a_slide_travels_visibly_and_stops_in_the_frame(scene, text, oid, sign):
     # and it has stopped: the last second moves less than 2 px
     later = next(o for o in traj.frames[-31].objects if o.id == oid)
     assert abs(last.x - later.x) < 2.0
+
+
+def test_an_insert_on_something_the_scene_lacks_asks_for_it_instead_of_inventing_a_spot():
+    """Offline, without vision: 'on the astronaut' with no astronaut found is a refusal that
+    says so and asks for a box (or a vision provider), never a ball dropped anywhere."""
+    from physlayer_agent.planning.offline import plan_instruction
+
+    res = plan_instruction(SCENES["tabletop"], "drop a ball on the elephant")
+    assert res.plan is None and res.refusal.kind == "missing" and res.refusal.subject == "elephant"
+    assert "give its box or a point" in res.unsupported and "vision provider" in res.unsupported
+    for text in ("drop a ball on the table", "drop a ball", "drop a ball on the blue book"):
+        assert plan_instruction(SCENES["tabletop"], text).plan is not None, text

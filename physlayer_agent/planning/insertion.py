@@ -25,7 +25,7 @@ from ..schema.plan import (
     TaskType,
 )
 from . import lexicon as L
-from .resolver import Obj
+from .resolver import Obj, names
 from .sentence import NP, Unsupported
 
 if TYPE_CHECKING:
@@ -162,10 +162,27 @@ class Insertion:
         elif anchor is not None:
             (x, y), depth, how = self._beside(anchor)
         else:
+            self._refuse_unknown_place()
             how = self._free(x, y)
         if anchor is not None:
             targets.append(anchor.id)
         return OfflineResult(plan=self._assemble(x, y, depth, targets, how), notes=self.pl.notes)
+
+    def _refuse_unknown_place(self) -> None:
+        """'drop a ball on the astronaut' where no astronaut was found: say so and ask for it,
+        rather than drop the ball at an invented spot."""
+        places = set(L.SUPPORT_WORDS) | set(L.FRAME_WORDS) | set(L.CAMERA_WORDS) | set(L.SKY_WORDS)
+        unknown = [w for w in self.pl.p.unknown_words()
+                   if w != self.np.noun and w not in self.np.mods and w not in places]
+        if unknown:
+            what = " ".join(unknown)
+            raise Unsupported(
+                f"unsupported: there is no {what!r} among the objects found ({names(self.sv.objects)}); "
+                f"give its box or a point (LABEL=x0,y0,x1,y1 or LABEL@x,y in image pixels), or use a vision "
+                "provider that names the objects it sees (openai, anthropic or gemini)",
+                "missing",
+                what,
+            )
 
     def _thrown_at(self, anchor: Obj) -> tuple[tuple[float, float], str]:
         sv, size = self.sv, self.size
