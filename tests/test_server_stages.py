@@ -268,9 +268,22 @@ def test_cancelling_a_long_call_stops_it_and_the_server_keeps_serving(app, root,
             s = await c.call_tool("simulate", {"run_id": rid})
             assert not s.is_error, s.content[0].text
             (run / "video.mp4").unlink(missing_ok=True)
+            started = anyio.Event()
+
+            async def on_progress(progress, total, message):
+                if progress and progress > 0:
+                    started.set()  # the server is rendering: now cancel (not while the request is in transit)
+
             t0 = anyio.current_time()
-            with anyio.move_on_after(0.5):
-                await c.call_tool("render", {"run_id": rid, "gif": False})
+            with anyio.move_on_after(20.0) as scope:
+                async with anyio.create_task_group() as tg:
+                    async def call():
+                        await c.call_tool("render", {"run_id": rid, "gif": False}, progress_callback=on_progress)
+
+                    tg.start_soon(call)
+                    await started.wait()
+                    t0 = anyio.current_time()
+                    scope.cancel()
             waited = anyio.current_time() - t0
             await anyio.sleep(4.0)  # an uncancelled render of these 591 frames takes ~4 s here
             after = await c.call_tool("get_plan_schema", {})
