@@ -10,7 +10,6 @@ its model sees it is up to the client -- see docs/mcp.md).
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 from ..planning.vision import ImageLimits, ImagePart, encode_image
@@ -56,15 +55,13 @@ def grounding_request(rgb: Any) -> tuple[str, list[Any]]:
 
 
 def _json(text: str) -> Any:
-    text = text.strip()
-    if text.startswith("```"):  # a fenced reply
-        text = text.split("\n", 1)[-1].rsplit("```", 1)[0]
-    start, end = text.find("{"), text.rfind("}")
-    if start < 0 or end < start:
-        return None
+    """The JSON object in a reply, read as the agent loop reads one (bare, fenced, or the
+    outermost braces); None when there is none."""
+    from ..planning.loop import parse_reply
+
     try:
-        return json.loads(text[start:end + 1])
-    except ValueError:
+        return parse_reply(text)
+    except ValueError:  # json.JSONDecodeError is a ValueError
         return None
 
 
