@@ -35,6 +35,7 @@ from ..errors import InvalidPlan, Problem, UserError
 from ..materials import clamp_mass, guess_material, material
 from ..schema.plan import AnimationPlan
 from ..schema.scene import Scene
+from .contacts import collision_masks
 from .shapes import Geometry, primitive_geometry, shape_from_mask
 
 __all__ = ["BodySpec", "Setup", "prepare", "load_plan", "MAX_SUBSTEPS_TOTAL"]
@@ -195,6 +196,8 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
     H, W = scene.image.height, scene.image.width
     removed = list(plan.remove.object_ids) if plan.remove else []
     full = {o.id: _mask(masks, o.id, (H, W)) for o in scene.objects}
+    # Side-by-side contacts: shapes from masks split at their shared boundary (never overlapping).
+    coll = collision_masks(scene.touching, full) if scene.touching else full
     acted = _acted_on(plan, release_targets)
     given = {g.object_id: g for g in plan.source_physics}
     bodies: list[BodySpec] = []
@@ -205,7 +208,7 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
         if g is not None and g.primitive is not None:
             geo = primitive_geometry(full[o.id], g.primitive, name=f"masks[{o.id!r}]")
         else:
-            geo = _cached_shape(geometries, o.id, full[o.id])
+            geo = _cached_shape(geometries, o.id, coll[o.id])
         po = plan.physics_for(o.id)
         if po is not None:
             mass, fr, el = po.mass_kg, po.friction, po.elasticity

@@ -37,6 +37,7 @@ from .shapes import Geometry
 __all__ = ["SimBody", "World"]
 
 GHOST_MIN_PX = 0.5  # touching (or a sliver of overlap) is a contact, not an occlusion
+CLEAR_PX = 0.1  # pymunk's collision slop: pieces that meet this close are touching, not overlapping
 FLOOR_HALF_THICKNESS_PX = 8.0
 HELD_WAKE_PX_S = 20.0  # a held body is let go when something faster than this touches it
 
@@ -228,7 +229,7 @@ class World:
             above = {o.spec.id for o in movable if o.geometry.bottom < sb.geometry.bottom - 1.0}
             pen, _ = self.penetration(sb, ignore_ghosts=False, skip=above)
             limit = settle_limit(sb.geometry)
-            if pen <= 0 or pen > limit:
+            if pen <= CLEAR_PX or pen > limit:
                 continue
             k = self._lowest_clear_lift(sb, math.ceil((limit + 1.0) / 0.25), above)
             if k is None:
@@ -246,7 +247,7 @@ class World:
         def clear(k: int) -> bool:
             sb.body.position = (0.0, -0.25 * k)
             self.space.reindex_shapes_for_body(sb.body)
-            return self.penetration(sb, ignore_ghosts=False, skip=skip)[0] <= 0.0
+            return self.penetration(sb, ignore_ghosts=False, skip=skip)[0] <= CLEAR_PX
 
         if not clear(top):
             return None
