@@ -8,7 +8,6 @@ each settle repair does what it says.
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from _physics_scenes import SceneBuilder, control_plan, phys
 
 from physlayer_agent.physics import simulate
@@ -67,7 +66,7 @@ def test_a_pushed_block_pushes_its_neighbour_instead_of_sliding_into_it():
     pa, pb = traj.path("a"), traj.path("b")
     assert pb[-1].x - pb[0].x > 5  # the neighbour was pushed
     gap0 = pb[0].x - pa[0].x
-    assert min(q.x - p.x for p, q in zip(pa, pb)) > gap0 - 4  # a never slid into b
+    assert min(q.x - p.x for p, q in zip(pa, pb, strict=True)) > gap0 - 4  # a never slid into b
     # without the contact known (an occlusion), the two overlap at t=0 and pass through
     s.touching = []
     traj, _ = simulate(s, plan, b.masks)
