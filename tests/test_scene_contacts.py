@@ -8,6 +8,7 @@ each settle repair does what it says.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from _physics_scenes import SceneBuilder, control_plan, phys
 
 from physlayer_agent.physics import simulate
@@ -80,3 +81,48 @@ def test_the_row_is_at_rest_without_any_repair():
     b, s = _row()
     rep = settle_scene(s, {k: v > 0 for k, v in b.masks.items()})
     assert rep.passed and rep.repairs == [], rep.moved_px
+
+
+# -- a launch is a burn, not a kick --------------------------------------------------------------
+def _pad():
+    b = SceneBuilder(320, 480, focal=500.0, horizon=-20.0).box("rocket", 150, 200, 170, 400, label="rocket")
+    b.ground("floor", y=400.5, kind="floor")
+    b.objects[0]["held_by"] = ["floor"]
+    return b
+
+
+def test_a_launch_burns_along_the_body_axis_for_the_whole_video_and_leaves_the_top():
+    from physlayer_agent.physics.outcome import intent_for, outcome_checks
+    from physlayer_agent.planning.offline import plan_instruction
+    from physlayer_agent.planning.solver import animation_s
+
+    b = _pad()
+    s = b.scene()
+    p = plan_instruction(s, "launch the rocket").plan
+    (burn,) = [a for a in p.control.actions if a.kind == "force"]
+    assert burn.duration_s == pytest.approx(animation_s(p.simulation), abs=0.05) and burn.vector.x == 0
+    traj, _ = simulate(s, p, b.masks)
+    ys = [q.y for q in traj.path("rocket")]
+    assert all(y1 <= y0 + 0.5 for y0, y1 in zip(ys, ys[1:], strict=False))  # it never sinks back
+    assert ys[-1] < 0  # its centre is above the top of the picture
+    assert not [v for v in outcome_checks(s, intent_for(s, "launch the rocket", p), traj) if v.check == "asked_motion"]
+
+
+def test_a_launch_that_coasts_up_and_falls_back_is_caught():
+    from physlayer_agent.physics.outcome import intent_for, outcome_checks
+
+    b = _pad()
+    s = b.scene()
+    kick = control_plan(["rocket"], [phys("rocket", mass=2.0, elasticity=0.1)],
+                        [{"object_id": "rocket", "kind": "force", "vector": {"x": 0, "y": -30.0, "z": 0},
+                          "duration_s": 1.0}], steps=120)
+    kick.instruction = "launch the rocket"
+    traj, _ = simulate(s, kick, b.masks)
+    ys = [q.y for q in traj.path("rocket")]
+    assert min(ys) < ys[0] - 50 and ys[-1] > min(ys) + 50  # up, then back down
+    bad = [v for v in outcome_checks(s, intent_for(s, "launch the rocket", kick), traj)
+           if v.check == "asked_motion" and "whole animation" in v.hint]
+    assert bad and bad[0].observed > 50 and bad[0].limit == pytest.approx(0.01 * 480)
+    # a plain lift may come back down: "lift the rocket" is no launch
+    assert not [v for v in outcome_checks(s, intent_for(s, "lift the rocket", kick), traj)
+                if v.check == "asked_motion" and "falls back" in v.hint]

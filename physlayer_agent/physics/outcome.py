@@ -415,6 +415,8 @@ def _control(c: _Ctx) -> None:
             continue
         elif verb in MOVE_VERBS:
             _moved(c, oid, path)
+            if verb == "lift" and _launched(c.intent.instruction) and c.traj.gravity_px_s2 > 0:
+                _kept_rising(c, oid, path)
             if c.intent.off_support and c.scene.view == "side" and c.traj.gravity_px_s2 > 0:
                 _fell(c, oid, path, MOTION_FRAC * c.S)  # "off the shelf": it leaves its support
         _visible(c, oid, path)
@@ -440,6 +442,34 @@ def _moved(c: _Ctx, oid: str, path: Path) -> None:
               f">= {need:.3g} px (5% of the image) along ({u[0]:.2f}, {u[1]:.2f}, {u[2]:.2f}), ending on that side",
               f"{oid!r} did not move the asked way far enough: push it along the needed direction, harder or longer",
               need, "px", Vec3(x=u[0], y=u[1], z=u[2]))
+
+
+def _launched(instruction: str) -> bool:
+    """A launch (launch, fly, blast off): a lift that is meant to go on out of the picture."""
+    from ..planning import lexicon as L
+
+    for w in _WORD.findall(instruction.lower()):
+        stem = _stem(w, L.VERBS)
+        if stem:
+            return L.VERBS[stem].mode == "lift" and L.VERBS[stem].leaves_frame
+    return False
+
+
+def _kept_rising(c: _Ctx, oid: str, path: Path) -> None:
+    """A launched object rises and keeps rising: it never sinks back more than 1 % of the
+    image below its highest point (one that leaves through the top and falls back in is
+    caught as it comes back), so it ends out of the top or at its highest."""
+    top, sank, at = path[0][2].y, 0.0, None
+    for i, t, s in path:
+        top = min(top, s.y)
+        if s.y - top > sank:
+            sank, at = s.y - top, (i, t)
+    allowed = 2 * BYSTANDER_FRAC * c.S
+    if sank > allowed:
+        c.add(CheckName.asked_motion, oid, at, round(sank, 2), f"a launch keeps rising: it sinks <= {allowed:.3g} px "
+              "(1% of the image) below its highest point", f"{oid!r} falls back after its launch: keep the thrust on "
+              "along its axis for the whole animation (a control force with duration_s = steps * dt)", allowed, "px",
+              Vec3(x=0.0, y=-1.0, z=0.0))
 
 
 def _spun(c: _Ctx, oid: str, path: Path) -> None:

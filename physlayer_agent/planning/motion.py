@@ -34,7 +34,7 @@ if TYPE_CHECKING:
 __all__ = ["build_control"]
 
 THROW_S = 0.2  # a throw is a push held for a fifth of a second
-LAUNCH_S = 2.0  # a launch burns for two seconds
+LAUNCH_OUT = 0.6  # a launched object clears the top of the picture after this share of the video
 HOLD_S = 1.0  # a steady push when something is in the way
 Vec3 = tuple[float, float, float]
 _LEAVE_WORDS = (
@@ -313,23 +313,29 @@ class Motion:
             self._rest_at(HOLD_S)
         return 0.0, 0.0
 
+    def _launch(self, k: float, m: float, g: float) -> Vec3:
+        """A launch is a rocket's burn: thrust along the body's axis (a force in body
+        coordinates, which turn with it) for the whole video, strong enough that its base
+        clears the top of the picture after LAUNCH_OUT of the time -- it rises and keeps
+        rising, it does not coast up on one kick and fall back."""
+        o = self.o
+        burn = S.animation_s()
+        out_m = (o.box[3] + 0.1 * o.h) / self.ppm  # from the ground row to beyond the top edge
+        a = 2 * out_m / (LAUNCH_OUT * burn) ** 2 * k
+        fy = -m * (a + g)
+        self.actions.append(
+            Action(object_id=o.id, kind=ActionKind.force, vector=V3(x=0.0, y=round(max(-1e4, fy), 4), z=0.0),
+                   duration_s=round(burn, 4))
+        )
+        self.leaves = True
+        return (0.0, -a * LAUNCH_OUT * burn, 0.0)
+
     def _thrust(self, ux: float, uy: float, d_m: float, aim: Obj | None) -> Vec3:
         """A throw or a launch: a force held over time (not one kick)."""
         o, k, m = self.o, self.pl.strength, self.p.mass_kg
         g = S.G if self.side else 0.0
-        if self.mode == "lift":  # launch: rise d_m in LAUNCH_S under a steady thrust
-            a = 2 * d_m / LAUNCH_S**2 * k
-            fy = -m * (a + g)
-            self.actions.append(
-                Action(
-                    object_id=o.id,
-                    kind=ActionKind.force,
-                    vector=V3(x=0.0, y=round(max(-1e4, fy), 4), z=0.0),
-                    duration_s=LAUNCH_S,
-                )
-            )
-            self.leaves = True
-            return (0.0, -a * LAUNCH_S, 0.0)
+        if self.mode == "lift":
+            return self._launch(k, m, g)
         if self.side:  # a 45-degree lob lands d_m away: v = sqrt(g d)
             reach = abs(aim.cx - o.cx) / self.ppm if aim is not None else d_m
             v = math.sqrt(S.G * max(reach, 0.05)) * k
