@@ -126,3 +126,56 @@ def test_a_launch_that_coasts_up_and_falls_back_is_caught():
     # a plain lift may come back down: "lift the rocket" is no launch
     assert not [v for v in outcome_checks(s, intent_for(s, "lift the rocket", kick), traj)
                 if v.check == "asked_motion" and "falls back" in v.hint]
+
+
+# -- floors per layer ---------------------------------------------------------------------------
+def _box_mask(x0, y0, x1, y1, H=300, W=400):
+    m = np.zeros((H, W), bool)
+    m[y0:y1, x0:x1] = True
+    return m
+
+
+def _floors(objs, on_floor, layer, used=(), held=None):
+    """finish_surfaces on boxes: ``objs`` id -> (x0, y0, x1, y1) or a mask."""
+    from physlayer_agent.perception.supports import finish_surfaces
+
+    masks = {k: (_box_mask(*v) if isinstance(v, tuple) else v) for k, v in objs.items()}
+    boxes = {}
+    for k, m in masks.items():
+        ys, xs = np.nonzero(m)
+        boxes[k] = objs[k] if isinstance(objs[k], tuple) else (int(xs.min()), int(ys.min()), int(xs.max()) + 1,
+                                                              int(ys.max()) + 1)
+    bottoms = {k: float(np.nonzero(m)[0].max()) for k, m in masks.items()}
+    held_by = held or {k: [] for k in masks}
+    out = finish_surfaces(list(used), held_by, on_floor, bottoms, boxes, layer, {k: 2.0 for k in masks}, masks,
+                          (300, 400), "side", [])
+    return {s.id: s for s in out}, held_by
+
+
+def test_a_back_layer_falls_to_a_floor_behind_the_front_one_not_to_the_image_bottom():
+    shelf = Scene.model_validate({"image": {"path": "i", "width": 1, "height": 1}, "camera": {"focal_px": 1,
+                                  "horizon_row": 0}, "surfaces": [_line("shelf", 150, 390, 80)]}).surfaces[0]
+    surf, held = _floors({"bike": (20, 100, 300, 250), "bottle": (200, 50, 215, 80)}, {"bike": "guessed"},
+                         {"bike": 0, "bottle": 1}, used=[shelf], held={"bike": [], "bottle": ["shelf"]})
+    assert held["bike"] == ["floor_L0"] and surf["floor_L0"].segment.a.y == 250
+    back = surf["floor_L1"]
+    assert back.layers == [1] and back.source == "guessed" and back.segment.a.y == 250  # behind the bike, not y=300
+    assert surf["floor"].segment.a.y == 300 and surf["floor"].source == "guessed"  # the last resort stays
+
+
+def test_no_full_width_floor_in_mid_air_at_a_base():
+    # a post standing on the floor and, in its layer, a box floating higher up: the box gets a
+    # short guessed line under its own base, never one across the picture
+    surf, held = _floors({"post": (20, 150, 60, 260), "box": (250, 40, 290, 80)}, {"post": "guessed", "box": "guessed"},
+                         {"post": 0, "box": 0})
+    assert held["post"] == ["floor_L0"] and surf["floor_L0"].segment.a.y == 260
+    (local,) = [s for sid, s in surf.items() if sid.startswith("floor_L0_")]
+    assert held["box"] == [local.id] and local.segment.a.y == 80
+    assert local.segment.a.x >= 250 - 30 and local.segment.b.x <= 290 + 30  # its base and a margin only
+    # a failed, sparse mask in a big box says nothing about where the floor is: airborne
+    sparse = np.zeros((300, 400), bool)
+    sparse[60:80:4, 250:290:4] = True
+    surf, held = _floors({"post": (20, 150, 60, 260), "blob": sparse}, {"post": "guessed", "blob": "guessed"},
+                         {"post": 0, "blob": 0})
+    held_blob = held["blob"]
+    assert held_blob == [] and not [s for s in surf if s.startswith("floor_L0_")]

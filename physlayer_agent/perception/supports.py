@@ -4,8 +4,9 @@
 first (user, planner, detected edges); :mod:`.support_graph` decides which really hold
 which object. :func:`finish_surfaces` then gives each used surface the layers of the objects
 it holds (and only those: a shelf line must not catch a ball dropped in front of the shelf),
-adds the floor under objects that stand on the floor plane (at their base row, in their
-layer), the guessed floor at the image bottom, walls at depth jumps and the frame.
+adds one floor per layer where that layer's depth meets the ground (a back shelf's things
+fall to a floor behind what stands in front, not to the image bottom), the guessed floor at
+the image bottom, walls at depth jumps and the frame.
 
 No line is ever invented at an object's base when nothing is there: an object with nothing
 under it is airborne.
@@ -78,39 +79,70 @@ def _clear_span(y: float, start: int, blockers: list[np.ndarray], w: int) -> tup
     return float(lo + gap if lo > 0 else lo), float(hi - gap if hi < w else hi)
 
 
+TRUSTED_FILL = 0.25  # a mask filling less of its box than this is a failed segmentation: its base says nothing
+
+
+def _trusted(mask: np.ndarray, box: tuple) -> bool:
+    x0, y0, x1, y1 = box
+    return float(mask.sum()) >= TRUSTED_FILL * max(1.0, float((x1 - x0) * (y1 - y0)))
+
+
+def _local_floor(oid: str, sid: str, bottoms: dict[str, float], boxes: dict[str, tuple], members: list[str],
+                 masks: dict[str, np.ndarray], w: int, lay: int) -> Surface | None:
+    """A guessed floor under one object's base only: its base's width plus a margin either
+    side, cut short of any other object of its layer at that row."""
+    y = bottoms[oid] + 1.0
+    b = int(bottoms[oid])
+    base = np.flatnonzero(masks[oid][max(0, b - 5):b + 1].any(axis=0))  # the foot, not its last row
+    x0, x1 = (float(base.min()), float(base.max() + 1)) if base.size else (float(boxes[oid][0]), float(boxes[oid][2]))
+    span = _clear_span(y, int((x0 + x1) / 2), [masks[m] for m in members if m != oid], w)
+    if span is None:
+        return None
+    margin = max(0.5 * (x1 - x0), 0.06 * w)
+    lo, hi = max(span[0], x0 - margin), min(span[1], x1 + margin)
+    return Surface(id=sid, kind=SupportKind.floor, label="floor plane (guessed under it)", segment=_seg(lo, y, hi, y),
+                   source=SurfaceSource.guessed, layers=[lay], friction=0.7, elasticity=0.2)
+
+
 def _floor_lines(on_floor: dict[str, str], bottoms: dict[str, float], boxes: dict[str, tuple], layer: dict[str, int],
-                 masks: dict[str, np.ndarray], w: int, tol: float) -> tuple[list[Surface], dict[str, str]]:
-    """The floor plane under floor-standing objects: per layer, one line per base row
-    (objects within ``tol`` share one), as wide as it can be without crossing another object
-    of that layer."""
+                 masks: dict[str, np.ndarray], surface_rows: dict[int, float], shape: tuple[int, int],
+                 tol: float) -> tuple[list[Surface], dict[str, str]]:
+    """One guessed floor per layer, where that layer's depth meets the ground: at the base of
+    the layer's lowest floor-standing object (the ground plane gave it its depth from that
+    row). A layer with no such object (things on a back shelf) stands on the floor of the
+    layer in front of it -- it is farther, so its floor is no lower in the picture -- or on
+    the image bottom. A floor is never above anything of its layer (object bases, the
+    shelves that hold them). A floor-standing object well above its layer's floor gets a
+    local guess at its base, no wider than its base and a margin (never a full-width line
+    in mid-air; a mask too sparse for its box gets none: it is airborne). ``surface_rows``:
+    per layer, the lowest row of a surface that holds one of its objects."""
+    h, w = shape
     out: list[Surface] = []
     holder: dict[str, str] = {}
-    by_layer: dict[int, list[str]] = {}
-    for oid in on_floor:
-        by_layer.setdefault(layer[oid], []).append(oid)
-    for lay, ids in sorted(by_layer.items()):
-        rows: list[list[str]] = []
-        for oid in sorted(ids, key=lambda i: bottoms[i]):
-            if rows and bottoms[oid] - bottoms[rows[-1][-1]] <= tol:
-                rows[-1].append(oid)
-            else:
-                rows.append([oid])
-        for k, r in enumerate(rows):
-            y = max(bottoms[i] for i in r) + 1.0
-            others = [masks[o] for o in masks if layer.get(o) == lay and o not in r]
-            low = max(r, key=lambda i: bottoms[i])
-            base = np.flatnonzero(masks[low][int(bottoms[low])])
-            start = int(base.mean()) if base.size else int((boxes[low][0] + boxes[low][2]) / 2)
-            span = _clear_span(y, start, others, w)
-            if span is None:
-                continue  # another object is right under it: it is airborne for the settle to judge
-            lo, hi = span
-            sid = f"floor_L{lay}" + (f"_{k + 1}" if len(rows) > 1 else "")
-            guessed = all(on_floor[i] == "guessed" for i in r)
-            out.append(Surface(id=sid, kind=SupportKind.floor, label="floor plane", segment=_seg(lo, y, hi, y),
-                               source=SurfaceSource.guessed if guessed else SurfaceSource.detected, layers=[lay],
-                               friction=0.7, elasticity=0.2))
-            holder.update({i: sid for i in r})
+    front: float | None = None
+    for lay in sorted(set(layer.values())):  # nearest first
+        members = [o for o in layer if layer[o] == lay and o in bottoms]
+        standing = [o for o in on_floor if layer.get(o) == lay and _trusted(masks[o], boxes[o])]
+        lowest = max([bottoms[o] + 1.0 for o in members] + [surface_rows.get(lay, 0.0) + tol])
+        row = max(bottoms[o] for o in standing) + 1.0 if standing else (front if front is not None else float(h))
+        row = min(max(row, lowest), float(h))
+        front = row
+        on = [o for o in on_floor if layer.get(o) == lay and row - (bottoms[o] + 1.0) <= tol]
+        for o in standing:
+            if o not in on:
+                local = _local_floor(o, f"floor_L{lay}_{o}", bottoms, boxes, members, masks, w, lay)
+                if local is not None:
+                    out.append(local)
+                    holder[o] = local.id
+        if row >= h - 1 - tol:
+            holder.update({o: "floor" for o in on})  # the image bottom: the guessed floor covers it
+            continue
+        sid = f"floor_L{lay}"
+        guessed = not any(on_floor[o] == "detected" for o in on)
+        out.append(Surface(id=sid, kind=SupportKind.floor, label="floor plane", segment=_seg(0, row, w, row),
+                           source=SurfaceSource.guessed if guessed else SurfaceSource.detected, layers=[lay],
+                           friction=0.7, elasticity=0.2))
+        holder.update({o: sid for o in on})
     return out, holder
 
 
@@ -131,15 +163,16 @@ def finish_surfaces(used: list[Surface], held_by: dict[str, list[str]], on_floor
         layers = sorted({layer[o] for o in on}) if on else list(s.layers)
         d = float(np.median([depth[o] for o in on])) if on else s.depth
         out.append(_at_bases(s, [bottoms[o] for o in on]).model_copy(update={"layers": layers, "depth": d}))
-    plane = {oid: src for oid, src in on_floor.items() if bottoms[oid] < h - 1 - tol}
-    lines, holder = _floor_lines(plane, bottoms, boxes, layer, masks, w, tol)
+    rows: dict[int, float] = {}
+    for s_ in used:
+        for oid, hb in held_by.items():
+            if s_.id in hb and oid in layer and s_.horizontal:
+                rows[layer[oid]] = max(rows.get(layer[oid], 0.0), max(s_.segment.a.y, s_.segment.b.y))
+    lines, holder = _floor_lines(on_floor, bottoms, boxes, layer, masks, rows, shape, tol)
     out += lines
-    for oid, sid in holder.items():
-        held_by[oid] = [sid]
-    out.append(guessed_floor(w, h))
     for oid in on_floor:
-        if oid not in plane:  # at the image bottom
-            held_by[oid] = ["floor"]
+        held_by[oid] = [holder[oid]] if oid in holder else []  # not on its layer's floor: airborne
+    out.append(guessed_floor(w, h))
     return out + walls
 
 
