@@ -1,4 +1,4 @@
-"""Collision outlines of objects that touch side by side: split at one line, never overlapping.
+"""Collision outlines of objects in contact at rest: side by side, or one on others.
 
 Two blocks standing side by side in a photo share a boundary. Their masks do not share a
 pixel, but their collision pieces do: the outline runs through the boundary pixels' centres
@@ -9,6 +9,13 @@ apart at t=0 (the scene is not at rest) or, deeper, look like an occlusion and a
 (:attr:`Scene.touching`) has its *collision* masks cut at one vertical line between the two
 (the middle of where the boundary runs), with half a pixel left on each side of it: the
 pieces start touching, not interpenetrating. The drawn cut-outs keep their full masks.
+
+An object held by other objects (a block on two blocks) rests on all of them in the photo,
+but segmented masks end a pixel or a few short of, or beyond, each other: the block's
+squared-off base then overlaps one holder and floats above the other, and it tips at t=0.
+So its collision base sits on its highest holder (the rows below that holder's top are cut
+off) and a thin foot reaches down to each lower holder within the contact tolerance
+(:func:`feet_on_holders`): a rigid body touching every support the support graph found.
 
 >>> import numpy as np
 >>> a = np.zeros((10, 20), bool); a[2:8, 2:11] = True      # columns 2..10
@@ -24,7 +31,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-__all__ = ["split_pair", "collision_masks"]
+__all__ = ["split_pair", "collision_masks", "feet_on_holders"]
 
 MAX_CUT = 0.2  # a cut that would take more than this share of a mask is not a side contact
 
@@ -69,3 +76,59 @@ def collision_masks(touching: list[list[str]], masks: Mapping[str, np.ndarray]) 
         a, b = pair
         out[a], out[b] = split_pair(out[a], out[b])
     return out
+
+
+def top_at(geo, x: float) -> float | None:
+    """Highest point (smallest y, at its skin) of a collision geometry at column ``x``."""
+    if geo.kind == "circle":
+        cx, cy, r = geo.circle
+        return float(cy - np.sqrt(r * r - (x - cx) ** 2)) if abs(x - cx) <= r else None
+    best = None
+    for poly in geo.polygons:
+        p = np.asarray(poly, np.float64)
+        q = np.roll(p, -1, axis=0)
+        lo, hi = np.minimum(p[:, 0], q[:, 0]), np.maximum(p[:, 0], q[:, 0])
+        on = (lo <= x) & (x <= hi) & (hi > lo)
+        if not on.any():
+            continue
+        t = (x - p[on, 0]) / (q[on, 0] - p[on, 0])
+        y = float((p[on, 1] + t * (q[on, 1] - p[on, 1])).min()) - geo.skin
+        best = y if best is None else min(best, y)
+    return best
+
+
+def feet_on_holders(mask: np.ndarray, holders: list, tol: int) -> tuple[np.ndarray, list[list[tuple]]]:
+    """``mask`` cut to rest on its highest holder, and one foot (a convex piece in pixel-centre
+    coordinates, to be given the half-pixel skin) down to each lower holder at most ``tol``
+    px below its base. ``holders``: (mask, collision geometry) of each object holding it.
+    Unchanged (and no feet) when the holders do not lie under it or it would lose more than
+    ``tol`` rows."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    if rows.size == 0 or not holders:
+        return mask, []
+    bottom = float(rows[-1]) + 0.5  # its lower edge
+    cols = mask.any(axis=0)
+    under: list[tuple[int, int, float, float]] = []  # (first col, last col, holder's top edge at each)
+    for m, geo in holders:
+        shared = np.flatnonzero(cols & m.any(axis=0))
+        if shared.size == 0:
+            continue
+        tl, tr = top_at(geo, float(shared[0])), top_at(geo, float(shared[-1]))
+        if tl is None or tr is None or not (bottom - tol <= min(tl, tr) and max(tl, tr) <= bottom + tol):
+            continue  # not right under its base
+        under.append((int(shared[0]), int(shared[-1]), tl, tr))
+    if not under:
+        return mask, []
+    base = min(bottom, min(min(tl, tr) for _, _, tl, tr in under))  # where its lower edge may be
+    last = int(np.floor(base - 0.5 + 1e-6))  # its last pixel row
+    if rows[-1] - last > tol or last - int(rows[0]) < 2:
+        return mask, []
+    out = mask
+    if last < rows[-1]:
+        out = mask.copy()
+        out[last + 1:] = False
+    edge = last + 0.5
+    # a foot's underside follows the holder's top (a tilted top would tip a flat base)
+    feet = [[(float(c0), float(last)), (float(c1), float(last)), (float(c1), tr - 0.5), (float(c0), tl - 0.5)]
+            for c0, c1, tl, tr in under if max(tl, tr) - edge > 0.25]
+    return out, feet

@@ -35,7 +35,7 @@ from ..errors import InvalidPlan, Problem, UserError
 from ..materials import clamp_mass, guess_material, material
 from ..schema.plan import AnimationPlan
 from ..schema.scene import Scene
-from .contacts import collision_masks
+from .contacts import collision_masks, feet_on_holders
 from .shapes import Geometry, primitive_geometry, shape_from_mask
 
 __all__ = ["BodySpec", "Setup", "prepare", "load_plan", "MAX_SUBSTEPS_TOTAL"]
@@ -155,11 +155,28 @@ def _default_mass(mat, area_px: float, z: float, scene: Scene) -> float:
     return clamp_mass(mat.density * 0.5 * area_m2**1.5)
 
 
-def _cached_shape(cache: dict[str, Geometry] | None, oid: str, mask: np.ndarray) -> Geometry:
-    """The collision shape of a mask, made once per ``cache`` (None: no cache)."""
+def _holders(scene: Scene, o, masks: Mapping[str, np.ndarray], removed: list[str]) -> list | None:
+    """Side view: (mask, shape) of the objects holding ``o`` when only objects hold it (none removed)."""
+    ids = set(scene.object_ids)
+    if str(scene.view) != "side" or not o.held_by or not all(h in ids for h in o.held_by):
+        return None
+    if set(o.held_by) & set(removed):
+        return None
+    return [(masks[h], shape_from_mask(masks[h], name=f"masks[{h!r}]")) for h in o.held_by if h in masks]
+
+
+def _cached_shape(cache: dict[str, Geometry] | None, oid: str, mask: np.ndarray,
+                  holders: list | None = None) -> Geometry:
+    """The collision shape of a mask, made once per ``cache`` (None: no cache); on
+    ``holders`` (masks of the objects holding it) it rests on each of them."""
     if cache is not None and oid in cache:
         return cache[oid]
+    feet: list = []
+    if holders:
+        mask, feet = feet_on_holders(mask, holders, max(3, round(0.015 * mask.shape[0])))  # perception's contact tolerance
     geo = shape_from_mask(mask, name=f"masks[{oid!r}]")
+    if feet and geo.kind == "polygon":
+        geo.polygons = geo.polygons + feet
     if cache is not None:
         cache[oid] = geo
     return geo
@@ -208,7 +225,7 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
         if g is not None and g.primitive is not None:
             geo = primitive_geometry(full[o.id], g.primitive, name=f"masks[{o.id!r}]")
         else:
-            geo = _cached_shape(geometries, o.id, coll[o.id])
+            geo = _cached_shape(geometries, o.id, coll[o.id], _holders(scene, o, coll, removed))
         po = plan.physics_for(o.id)
         if po is not None:
             mass, fr, el = po.mass_kg, po.friction, po.elasticity
