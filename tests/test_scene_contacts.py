@@ -68,11 +68,63 @@ def test_a_pushed_block_pushes_its_neighbour_instead_of_sliding_into_it():
     assert pb[-1].x - pb[0].x > 5  # the neighbour was pushed
     gap0 = pb[0].x - pa[0].x
     assert min(q.x - p.x for p, q in zip(pa, pb, strict=True)) > gap0 - 4  # a never slid into b
-    # without the contact known (an occlusion), the two overlap at t=0 and pass through
+    # deeper overlaps are occlusions (one in front of the other): ghosted, the push passes through
     s.touching = []
-    traj, _ = simulate(s, plan, b.masks)
+    deep = {"a": b.masks["a"].copy(), "b": b.masks["b"]}
+    deep["a"][150:200, 160:172] = 255
+    traj, _ = simulate(s, plan, deep)
     pa, pb = traj.path("a"), traj.path("b")
     assert pb[-1].x - pb[0].x < 1 and pa[-1].x - pa[0].x > 30
+
+
+def _wiggly_pair(amp: int):
+    H, W = 240, 320
+    left, right = np.zeros((H, W), bool), np.zeros((H, W), bool)
+    for y in range(150, 200):
+        e = 160 + (amp if y % 2 else -amp)
+        left[y, 100:e], right[y, e:220] = True, True
+    b = SceneBuilder(W, H).mask("a", left).mask("b", right)
+    return b, _scene(b, [_line("table", 0, 320, 200, kind="table")], {"a": ["table"], "b": ["table"]})
+
+
+def test_overlapping_outlines_push_apart_and_the_settle_separates_them():
+    from physlayer_agent.perception.settle import settle_scene, simulate_still
+
+    b, s = _wiggly_pair(3)  # a boundary wiggling 3 px either way, the pair not known as touching
+    masks = {k: v > 0 for k, v in b.masks.items()}
+    moved, _ = simulate_still(s, masks)
+    assert moved["a"] > 2 and moved["b"] > 2  # as perceived, they push each other apart
+    before = masks["a"].sum()
+    rep = settle_scene(s, masks)
+    assert [(r.object_id, r.action) for r in rep.repairs] == [("a", "separate_outlines")]
+    assert 0 < before - masks["a"].sum() <= 0.2 * before and not (masks["a"] & masks["b"]).any()
+    assert rep.passed and max(rep.residual_px.values()) <= 1.0 and not any(o.held_static for o in s.objects)
+
+
+def test_a_small_settling_from_mask_noise_reseats_the_outline_and_the_photo_stays():
+    from physlayer_agent.perception.settle import settle_scene
+
+    # a block on a block whose top slopes by 4 px (a segmentation's ragged edge), the support
+    # graph having missed the contact: it tilts onto it, a few px
+    b = SceneBuilder(320, 480)
+    low = np.zeros((480, 320), bool)
+    for x in range(100, 200):
+        low[156 + (x - 100) * 4 // 100:200, x] = True
+    b.mask("low", low).box("top", 120, 116, 180, 156)
+    s = _scene(b, [_line("floor", 0, 320, 200, kind="floor")], {"low": ["floor"]})
+    rep = settle_scene(s, {k: v > 0 for k, v in b.masks.items()})
+    assert [(r.object_id, r.action) for r in rep.repairs] == [("top", "reseat_outline")]
+    assert rep.moved_px["top"] > 2 and rep.residual_px["top"] <= 1.0 and rep.passed
+    dx, dy, angle, cx, cy = s.object("top").rest_pose
+    assert 0 < abs(angle) < 0.1 and abs(dx) < 3 and abs(dy) < 5 and not s.object("top").held_static
+    # it still falls when its support goes, drawn from where the photo has it
+    plan = {"task_type": "remove", "targets": ["low"], "remove": {"object_ids": ["low"]}, "simulation": {"steps": 30}}
+    traj, _ = simulate(s, plan, b.masks)
+    path = traj.path("top")
+    origin = next(t.origin for t in traj.tracks if t.id == "top")
+    # p -> (x, y) + R(angle) (p - origin) is the identity at t=0: the cut-out is drawn as in the photo
+    assert (path[0].x, path[0].y, path[0].angle) == pytest.approx((origin.x, origin.y, 0.0), abs=1e-6)
+    assert path[-1].y - path[0].y > 20
 
 
 def test_the_row_is_at_rest_without_any_repair():

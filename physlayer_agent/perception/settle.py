@@ -9,6 +9,9 @@ simulation with no action reveals a perception error, repaired in this order:
 - ``extend_support``: a surface ends just short of its base: the surface is extended under it;
 - ``separate_outlines``: its outline overlaps a neighbour's in the same layer (not one that
   holds it) and the two push apart: the rim where they meet is taken off its outline;
+- ``reseat_outline``: it moves a little (up to the contact tolerance) and comes to rest -- its
+  outline is a pixel or two off what holds it (segmentation noise): the collision outline is
+  moved to where it rests (``rest_pose``), the cut-out stays where the photo has it;
 - ``hold_static``: nothing explains its rest: it is held still until something touches it or
   what holds it changes (then it is dynamic again, so what it held can still fall).
 
@@ -44,6 +47,13 @@ def simulate_still(scene: Scene, masks: dict[str, np.ndarray], duration_s: float
     """Per-object largest displacement (px: centre travel plus rotation at its radius) in
     ``duration_s`` of no action, and the run's diagnostics. ``geometries``: a cache of the
     collision shapes, shared by the settle's runs."""
+    moved, diag, _ = _still(scene, masks, duration_s, geometries)
+    return moved, diag
+
+
+def _still(scene: Scene, masks: dict[str, np.ndarray], duration_s: float, geometries: dict | None):
+    """:func:`simulate_still` plus where each body came to rest: ``[dx, dy, angle, cx, cy]``
+    of its collision outline (lifted clear at t0 or not) and whether it is still moving."""
     from ..physics.engine import run_world
     from ..physics.inputs import prepare
 
@@ -57,7 +67,13 @@ def simulate_still(scene: Scene, masks: dict[str, np.ndarray], duration_s: float
             r = diag.radius.get(s.id, 0.0)
             d = math.hypot(s.x - s0.x, s.y - s0.y) + abs(s.angle - s0.angle) * r
             moved[s.id] = max(moved[s.id], d)
-    return moved, diag
+    rest: dict[str, tuple[list[float], bool]] = {}
+    for s in traj.frames[-1].objects:
+        s0 = first[s.id]
+        lift = diag.lift.get(s.id, 0.0)  # its outline started this much above the photo's
+        speed = math.hypot(s.vx, s.vy) + abs(s.omega) * diag.radius.get(s.id, 0.0)
+        rest[s.id] = ([s.x - s0.x, s.y - s0.y - lift, s.angle - s0.angle, s0.x, s0.y], speed < 2.0)
+    return moved, diag, rest
 
 
 def _partner_layer(scene: Scene, oid: str) -> int | None:
@@ -126,7 +142,38 @@ def _separate(scene: Scene, masks: dict[str, np.ndarray], oid: str, other: str |
     return f"{int(rim.sum())} px of its outline next to {other} removed"
 
 
-def _repair(scene: Scene, masks: dict[str, np.ndarray], oid: str, diag, tol: float) -> SettleRepair:
+def _reseat(scene: Scene, oid: str, moved: float, rest: tuple[list[float], bool] | None,
+            tol: float) -> str | None:
+    """A small move that ends at rest is mask noise (an outline a pixel or two off what holds
+    it): the collision outline is moved to where it rests; the cut-out stays where it is."""
+    o = scene.object(oid)
+    if rest is None or not rest[1] or moved > tol or o.rest_pose is not None:
+        return None
+    o.rest_pose = [round(v, 4) for v in rest[0]]
+    dx, dy, a = rest[0][:3]
+    return f"its outline rests {math.hypot(dx, dy):.1f} px and {math.degrees(a):.1f} deg from the photo's; moved there"
+
+
+def _pushed_by(scene: Scene, masks: dict[str, np.ndarray], oid: str, movers: list[str]) -> str | None:
+    """Another mover of its layer whose outline meets this one side by side (within 2 px):
+    the two pushed each other apart (overlapping outlines resolved within the first steps,
+    before the penetration probe saw them)."""
+    import cv2
+
+    me = scene.object(oid)
+    near = cv2.dilate(masks[oid].astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool)
+    for other in movers:
+        o = scene.object(other)
+        if other == oid or o.layer != me.layer or other in me.held_by or oid in o.held_by or other not in masks:
+            continue
+        if (near & masks[other]).any():
+            return other
+    return None
+
+
+def _repair(scene: Scene, masks: dict[str, np.ndarray], oid: str, diag, tol: float, moved: float = 0.0,
+            rest: tuple[list[float], bool] | None = None, movers: list[str] | None = None,
+            paired: set[str] | None = None) -> SettleRepair:
     o = scene.object(oid)
     layer = _partner_layer(scene, oid)
     if layer is not None:
@@ -141,10 +188,15 @@ def _repair(scene: Scene, masks: dict[str, np.ndarray], oid: str, diag, tol: flo
     if fix is not None:
         return SettleRepair(object_id=oid, action=SettleAction(fix[0]), detail=fix[1])
     pen = diag.penetration.get(oid)
-    if pen is not None and pen[3] > 1.0:
-        detail = _separate(scene, masks, oid, pen[2])
-        if detail is not None:
-            return SettleRepair(object_id=oid, action=SettleAction.separate_outlines, detail=detail)
+    partner = pen[2] if pen is not None and pen[3] > 1.0 else _pushed_by(scene, masks, oid, movers or [])
+    detail = _separate(scene, masks, oid, partner)
+    if detail is not None:
+        if paired is not None and partner is not None:
+            paired.add(partner)  # one outline of the pair is enough: the other rests against it
+        return SettleRepair(object_id=oid, action=SettleAction.separate_outlines, detail=detail)
+    seat = _reseat(scene, oid, moved, rest, tol)
+    if seat is not None:
+        return SettleRepair(object_id=oid, action=SettleAction.reseat_outline, detail=seat)
     o.held_static = True
     what = "what holds it: " + ", ".join(o.held_by) if o.held_by else "nothing under it (airborne)"
     return SettleRepair(object_id=oid, action=SettleAction.hold_static, detail=f"held still until touched; {what}")
@@ -181,21 +233,22 @@ def settle_scene(scene: Scene, masks: dict[str, np.ndarray], duration_s: float =
         return SettleReport(duration_s=duration_s, limit_px=limit_px, passed=True)
     tol = max(3.0, 0.012 * scene.image.height)
     geos: dict = {}
-    moved, diag = simulate_still(scene, masks, duration_s, geos)
+    moved, diag, rest = _still(scene, masks, duration_s, geos)
     first = {k: round(v, 2) for k, v in moved.items()}
     repairs: list[SettleRepair] = []
     for round_ in range(rounds):
         movers = sorted((k for k, v in moved.items() if v > limit_px), key=lambda k: -moved[k])
         if not movers:
             break
+        paired: set[str] = set()
         for oid in movers:
             o = scene.object(oid)
-            if o.held_static:
+            if o.held_static or oid in paired:
                 continue
             if round_ + 1 < rounds and set(o.held_by) & set(movers):
                 continue  # it may only be falling with what holds it: repair that first
             tried = {r.action for r in repairs if r.object_id == oid}
-            rep = _repair(scene, masks, oid, diag, tol)
+            rep = _repair(scene, masks, oid, diag, tol, moved[oid], rest.get(oid), movers, paired)
             if rep.action in tried and rep.action != "hold_static":
                 o.held_static = True
                 rep = SettleRepair(object_id=oid, action=SettleAction.hold_static,
@@ -203,7 +256,7 @@ def settle_scene(scene: Scene, masks: dict[str, np.ndarray], duration_s: float =
             repairs.append(rep)
             if rep.action == "separate_outlines":
                 geos.pop(oid, None)  # its outline changed
-        moved, diag = simulate_still(scene, masks, duration_s, geos)
+        moved, diag, rest = _still(scene, masks, duration_s, geos)
     still = [k for k, v in moved.items() if v > limit_px and not scene.object(k).held_static]
     if still:  # the last resort for what the rounds left moving: hold it, and check again
         for oid in still:

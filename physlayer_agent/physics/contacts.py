@@ -31,7 +31,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-__all__ = ["split_pair", "collision_masks", "feet_on_holders"]
+__all__ = ["split_pair", "collision_masks", "feet_on_holders", "reseated"]
 
 MAX_CUT = 0.2  # a cut that would take more than this share of a mask is not a side contact
 
@@ -132,3 +132,24 @@ def feet_on_holders(mask: np.ndarray, holders: list, tol: int) -> tuple[np.ndarr
     feet = [[(float(c0), float(last)), (float(c1), float(last)), (float(c1), tr - 0.5), (float(c0), tl - 0.5)]
             for c0, c1, tl, tr in under if max(tl, tr) - edge > 0.25]
     return out, feet
+
+
+def reseated(geo, pose: list[float]):
+    """``geo`` turned by ``pose[2]`` about ``(pose[3], pose[4])`` and shifted by ``pose[:2]``:
+    the outline where the t=0 settle found it at rest (:attr:`SceneObject.rest_pose`)."""
+    import math
+
+    dx, dy, a, cx, cy = pose
+    c, s = math.cos(a), math.sin(a)
+
+    def move(x: float, y: float) -> tuple[float, float]:
+        return cx + c * (x - cx) - s * (y - cy) + dx, cy + s * (x - cx) + c * (y - cy) + dy
+
+    g = geo.scaled(1.0, (0.0, 0.0))
+    g.polygons = [[move(x, y) for x, y in p] for p in geo.polygons]
+    if geo.circle is not None:
+        x, y = move(geo.circle[0], geo.circle[1])
+        g.circle = (x, y, geo.circle[2])
+    g.centroid = move(*geo.centroid)
+    g.bottom = geo.bottom + dy
+    return g

@@ -50,6 +50,7 @@ class Diagnostics:
     input_speed: dict[str, float] = field(default_factory=dict)  # m/s the inputs can explain
     touched: set = field(default_factory=set)
     released: list[tuple[str, int]] = field(default_factory=list)  # held bodies let go: (id, step)
+    lift: dict[str, float] = field(default_factory=dict)  # px a body started lifted clear of a t0 overlap
 
 
 def sample_steps(steps: int, frames: int | None, physgen: bool = False) -> list[int]:
@@ -107,6 +108,7 @@ def run_world(setup: Setup, progress=None, probe_every: int = PENETRATION_EVERY)
         world.ghost_initial_overlaps()
     if setup.inserted is not None:
         _place_insert(world, world.bodies[setup.inserted], diag)
+    diag.lift = dict(world.offset)
     for sb in world.bodies.values():
         diag.masses[sb.spec.id] = sb.spec.mass
         diag.moments[sb.spec.id] = sb.moment0

@@ -35,7 +35,7 @@ from ..errors import InvalidPlan, Problem, UserError
 from ..materials import clamp_mass, guess_material, material
 from ..schema.plan import AnimationPlan
 from ..schema.scene import Scene
-from .contacts import collision_masks, feet_on_holders
+from .contacts import collision_masks, feet_on_holders, reseated
 from .shapes import Geometry, primitive_geometry, shape_from_mask
 
 __all__ = ["BodySpec", "Setup", "prepare", "load_plan", "MAX_SUBSTEPS_TOTAL"]
@@ -173,7 +173,8 @@ def _cached_shape(cache: dict[str, Geometry] | None, oid: str, mask: np.ndarray,
         return cache[oid]
     feet: list = []
     if holders:
-        mask, feet = feet_on_holders(mask, holders, max(3, round(0.015 * mask.shape[0])))  # perception's contact tolerance
+        tol = max(3, round(0.015 * mask.shape[0]))  # perception's contact tolerance
+        mask, feet = feet_on_holders(mask, holders, tol)
     geo = shape_from_mask(mask, name=f"masks[{oid!r}]")
     if feet and geo.kind == "polygon":
         geo.polygons = geo.polygons + feet
@@ -226,6 +227,8 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
             geo = primitive_geometry(full[o.id], g.primitive, name=f"masks[{o.id!r}]")
         else:
             geo = _cached_shape(geometries, o.id, coll[o.id], _holders(scene, o, coll, removed))
+        if o.rest_pose is not None:
+            geo = reseated(geo, o.rest_pose)
         po = plan.physics_for(o.id)
         if po is not None:
             mass, fr, el = po.mass_kg, po.friction, po.elasticity

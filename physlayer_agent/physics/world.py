@@ -261,7 +261,11 @@ class World:
         return hi
 
     def ghost_initial_overlaps(self) -> None:
-        """Ghost every pair of scene bodies' pieces that (still) overlap at t0."""
+        """Ghost every pair of scene bodies' pieces that (still) overlap at t0 -- except, in a
+        side view, a shallow overlap (up to :func:`settle_limit`) of two bodies side by side:
+        that is a contact whose outlines overlap, not one in front of the other, and they
+        push apart (the t=0 settle then separates their outlines)."""
+        side = self.setup.gravity_px_s2 > 0
         for sb in self.bodies.values():
             if sb.spec.source != "scene":
                 continue
@@ -270,9 +274,14 @@ class World:
                     other = self.owner.get(info.shape)
                     if other is None or other == sb.spec.id or other not in self.bodies:
                         continue
+                    ob = self.bodies[other]
                     deep = max((abs(p.distance) for p in info.contact_point_set.points), default=0.0)
-                    if self.bodies[other].spec.source == "scene" and deep > GHOST_MIN_PX:
-                        self.ghost.add(frozenset((shp, info.shape)))
+                    if ob.spec.source != "scene" or deep <= GHOST_MIN_PX:
+                        continue
+                    if side and deep <= min(settle_limit(sb.geometry), settle_limit(ob.geometry)) and \
+                            _side_by_side(info.contact_point_set.normal):
+                        continue
+                    self.ghost.add(frozenset((shp, info.shape)))
 
     # -- queries -----------------------------------------------------------------------
     def penetration(self, sb: SimBody, ignore_ghosts: bool = True,
@@ -472,6 +481,11 @@ class World:
     def new_step(self, index: int) -> None:
         self.step_index = index
         self._event_pairs_this_step.clear()
+
+
+def _side_by_side(normal) -> bool:
+    """A contact normal closer to horizontal than to vertical: the two meet at their sides."""
+    return abs(normal.x) > abs(normal.y)
 
 
 def _moved(now: tuple[float, float], then: tuple[float, float] | None, px: float = 2.0) -> bool:

@@ -98,6 +98,10 @@ class SceneObject(Model):
                                "base (mask contact); [] = airborne (it falls once the plan lets it).")
     held_static: bool = Field(default=False, description="Held still by the t=0 settle (perception could not explain "
                               "its rest) until something touches it or what holds it changes.")
+    rest_pose: list[float] | None = Field(default=None, min_length=5, max_length=5, description="The t=0 settle's "
+                                          "reseat: [dx, dy, angle_rad, cx, cy], the collision outline moved (turned "
+                                          "about (cx, cy), then shifted) to where it came to rest; the cut-out is "
+                                          "drawn where the photo has it.")
     layer: int = Field(default=0, ge=0, le=7)
     movable: bool = True
     material: str | None = Field(default=None, description="Material guess, e.g. 'ceramic', 'wood', 'rubber'.")
@@ -173,6 +177,7 @@ class SettleAction(StrEnum):
     extend_support = "extend_support"
     merge_layers = "merge_layers"
     separate_outlines = "separate_outlines"
+    reseat_outline = "reseat_outline"
     hold_static = "hold_static"
 
 
