@@ -9,7 +9,8 @@ simulation with no action reveals a perception error, repaired in this order:
 - ``extend_support``: a surface ends just short of its base: the surface is extended under it;
 - ``separate_outlines``: its outline overlaps a neighbour's in the same layer (not one that
   holds it) and the two push apart: the rim where they meet is taken off its outline;
-- ``reseat_outline``: it moves a little (up to the contact tolerance) and comes to rest -- its
+- ``reseat_outline``: it moves a little (up to twice the contact tolerance, turning at most
+  :data:`RESEAT_MAX_DEG`) and comes to rest -- its
   outline is a pixel or two off what holds it (segmentation noise): the collision outline is
   moved to where it rests (``rest_pose``), the cut-out stays where the photo has it;
 - ``hold_static``: nothing explains its rest: it is held still until something touches it or
@@ -30,6 +31,7 @@ __all__ = ["settle_scene", "simulate_still", "settle_summary", "SETTLE_S", "LIMI
 
 SETTLE_S = 1.0
 LIMIT_PX = 2.0
+RESEAT_MAX_DEG = 3.0  # a reseat turns an outline at most this much
 
 
 def _still_plan(scene: Scene, duration_s: float, dt: float = 1 / 30):
@@ -147,8 +149,10 @@ def _reseat(scene: Scene, oid: str, moved: float, rest: tuple[list[float], bool]
     """A small move that ends at rest is mask noise (an outline a pixel or two off what holds
     it): the collision outline is moved to where it rests; the cut-out stays where it is."""
     o = scene.object(oid)
-    if rest is None or not rest[1] or moved > tol or o.rest_pose is not None:
+    if rest is None or not rest[1] or moved > 2 * tol or o.rest_pose is not None:
         return None
+    if abs(math.degrees(rest[0][2])) > RESEAT_MAX_DEG:
+        return None  # turned that far, it is not a pixel of noise
     o.rest_pose = [round(v, 4) for v in rest[0]]
     dx, dy, a = rest[0][:3]
     return f"its outline rests {math.hypot(dx, dy):.1f} px and {math.degrees(a):.1f} deg from the photo's; moved there"

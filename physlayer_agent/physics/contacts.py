@@ -15,7 +15,9 @@ but segmented masks end a pixel or a few short of, or beyond, each other: the bl
 squared-off base then overlaps one holder and floats above the other, and it tips at t=0.
 So its collision base sits on its highest holder (the rows below that holder's top are cut
 off) and a thin foot reaches down to each lower holder within the contact tolerance
-(:func:`feet_on_holders`): a rigid body touching every support the support graph found.
+(:func:`feet_on_holders`, at most :data:`FOOT_MAX_PX` long: the foot moves with the body, and
+a long one would prop it up on whatever it slides onto; larger gaps are the settle's to
+reseat): a rigid body touching every support the support graph found.
 
 >>> import numpy as np
 >>> a = np.zeros((10, 20), bool); a[2:8, 2:11] = True      # columns 2..10
@@ -34,6 +36,7 @@ import numpy as np
 __all__ = ["split_pair", "collision_masks", "feet_on_holders", "reseated"]
 
 MAX_CUT = 0.2  # a cut that would take more than this share of a mask is not a side contact
+FOOT_MAX_PX = 2.0  # a foot no longer than this: it moves with the body, and a long one would prop it up elsewhere
 
 
 def _boundary_cols(left: np.ndarray, right: np.ndarray) -> tuple[float, float] | None:
@@ -130,7 +133,7 @@ def feet_on_holders(mask: np.ndarray, holders: list, tol: int) -> tuple[np.ndarr
     edge = last + 0.5
     # a foot's underside follows the holder's top (a tilted top would tip a flat base)
     feet = [[(float(c0), float(last)), (float(c1), float(last)), (float(c1), tr - 0.5), (float(c0), tl - 0.5)]
-            for c0, c1, tl, tr in under if max(tl, tr) - edge > 0.25]
+            for c0, c1, tl, tr in under if 0.25 < max(tl, tr) - edge <= FOOT_MAX_PX]
     return out, feet
 
 

@@ -205,3 +205,20 @@ cases:
   - {id: tabletop-spin-big-coin, scene: table_top, kind: outcome, text: spin the biggest coin clockwise, task: control,
      targets: [big_coin], outcome: {big coin: {tips: 45}, cup: still},
      verdict: right, verdict_note: "turns in place", verdict_commit: 25406f4}
+  # -- new side-view runs (issue 11, side-view part), written before tuning ----------------
+  - {id: moto-push-box-off, scene: motorcycle, kind: outcome, text: push the cardboard box off the shelf, task: control,
+     targets: [cardboard_box], outcome: {cardboard box: {falls: 40}, white basin: still}}
+  - {id: row-push-last-left, scene: row, kind: outcome, text: push the rightmost block to the left, task: control,
+     targets: [block_3], outcome: {block 3: {moved: left, min_px: 10}}}
+  - {id: stack-remove-middle, scene: stack, kind: outcome, text: remove the middle block, task: remove,
+     targets: [middle_block], outcome: {middle block: removed, top block: {falls: 30}, bottom block: still, ball: still}}
+  - {id: dominoes-push-last, scene: dominoes, kind: outcome, text: push the rightmost domino to the left, task: control,
+     targets: [domino_5], outcome: {domino 5: {moved: left, min_px: 20}}}
+  - {id: balls-roll-first-left, scene: balls_shelf, kind: outcome, text: roll the leftmost ball to the left, task: control,
+     targets: [ball_1], outcome: {ball 1: {moved: left, min_px: 20}, ball 3: still}}
+  - {id: bookball-push-ball-off, scene: book_ball, kind: outcome, text: push the ball off the shelf, task: control,
+     targets: [ball], outcome: {ball: {falls: 40}, book: still}}
+  - {id: candle-tip, scene: candle_books, kind: outcome, text: tip the candle over, task: control, targets: [candle],
+     outcome: {candle: {tips: 30}, red book: still}}
+  - {id: pyramid-push-top, scene: pyramid, kind: outcome, text: push the top block to the left, task: control,
+     targets: [block_6], outcome: {block 6: {moved: left, min_px: 20}, block 1: still}}
