@@ -24,8 +24,9 @@ are not movable, or that the plan marks static, are static bodies.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -155,23 +156,32 @@ def _default_mass(mat, area_px: float, z: float, scene: Scene) -> float:
     return clamp_mass(mat.density * 0.5 * area_m2**1.5)
 
 
-def _holders(scene: Scene, o, masks: Mapping[str, np.ndarray], removed: list[str]) -> list | None:
-    """Side view: (mask, shape) of the objects holding ``o`` when only objects hold it (none removed)."""
+def _holders(scene: Scene, o, masks: Mapping[str, np.ndarray], removed: list[str],
+             plain: dict[str, Geometry]) -> list | None:
+    """Side view: (mask, shape) of the objects holding ``o`` when only objects hold it (none
+    removed); ``plain`` caches the holders' shapes for one ``prepare``."""
     ids = set(scene.object_ids)
     if str(scene.view) != "side" or not o.held_by or not all(h in ids for h in o.held_by):
         return None
     if set(o.held_by) & set(removed):
         return None
-    return [(masks[h], shape_from_mask(masks[h], name=f"masks[{h!r}]")) for h in o.held_by if h in masks]
+    out = []
+    for h in o.held_by:
+        if h in masks:
+            if h not in plain:
+                plain[h] = shape_from_mask(masks[h], name=f"masks[{h!r}]")
+            out.append((masks[h], plain[h]))
+    return out
 
 
 def _cached_shape(cache: dict[str, Geometry] | None, oid: str, mask: np.ndarray,
-                  holders: list | None = None) -> Geometry:
-    """The collision shape of a mask, made once per ``cache`` (None: no cache); on
-    ``holders`` (masks of the objects holding it) it rests on each of them."""
+                  holders_of: Callable[[], list | None] | None = None) -> Geometry:
+    """The collision shape of a mask, made once per ``cache`` (None: no cache); on the
+    holders ``holders_of()`` gives (mask and shape of each object holding it) it rests on each."""
     if cache is not None and oid in cache:
         return cache[oid]
     feet: list = []
+    holders = holders_of() if holders_of is not None else None
     if holders:
         tol = max(3, round(0.015 * mask.shape[0]))  # perception's contact tolerance
         mask, feet = feet_on_holders(mask, holders, tol)
@@ -214,6 +224,7 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
     H, W = scene.image.height, scene.image.width
     removed = list(plan.remove.object_ids) if plan.remove else []
     full = {o.id: _mask(masks, o.id, (H, W)) for o in scene.objects}
+    plain: dict[str, Geometry] = {}
     # Side-by-side contacts: shapes from masks split at their shared boundary (never overlapping).
     coll = collision_masks(scene.touching, full) if scene.touching else full
     acted = _acted_on(plan, release_targets)
@@ -226,7 +237,7 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
         if g is not None and g.primitive is not None:
             geo = primitive_geometry(full[o.id], g.primitive, name=f"masks[{o.id!r}]")
         else:
-            geo = _cached_shape(geometries, o.id, coll[o.id], _holders(scene, o, coll, removed))
+            geo = _cached_shape(geometries, o.id, coll[o.id], partial(_holders, scene, o, coll, removed, plain))
         if o.rest_pose is not None:
             geo = reseated(geo, o.rest_pose)
         po = plan.physics_for(o.id)
