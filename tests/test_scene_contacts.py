@@ -90,7 +90,7 @@ def _wiggly_pair(amp: int):
 def test_overlapping_outlines_push_apart_and_the_settle_separates_them():
     from physlayer_agent.perception.settle import settle_scene, simulate_still
 
-    b, s = _wiggly_pair(3)  # a boundary wiggling 3 px either way, the pair not known as touching
+    b, s = _wiggly_pair(2)  # a boundary wiggling 2 px either way, the pair not known as touching
     masks = {k: v > 0 for k, v in b.masks.items()}
     moved, _ = simulate_still(s, masks)
     assert moved["a"] > 2 and moved["b"] > 2  # as perceived, they push each other apart

@@ -37,6 +37,7 @@ from .shapes import Geometry
 __all__ = ["SimBody", "World"]
 
 GHOST_MIN_PX = 0.5  # touching (or a sliver of overlap) is a contact, not an occlusion
+SIDE_CONTACT_PX = 5.0  # a side-by-side overlap up to this is a contact with overlapping outlines, deeper an occlusion
 CLEAR_PX = 0.1  # pymunk's collision slop: pieces that meet this close are touching, not overlapping
 FLOOR_HALF_THICKNESS_PX = 8.0
 HELD_WAKE_PX_S = 20.0  # a held body is let go when something faster than this touches it
@@ -262,9 +263,9 @@ class World:
 
     def ghost_initial_overlaps(self) -> None:
         """Ghost every pair of scene bodies' pieces that (still) overlap at t0 -- except, in a
-        side view, a shallow overlap (up to :func:`settle_limit`) of two bodies side by side:
-        that is a contact whose outlines overlap, not one in front of the other, and they
-        push apart (the t=0 settle then separates their outlines)."""
+        side view, a shallow overlap (up to :data:`SIDE_CONTACT_PX`) of two bodies side by
+        side: that is a contact whose outlines overlap, not one in front of the other, and
+        they push apart (the t=0 settle then separates their outlines)."""
         side = self.setup.gravity_px_s2 > 0
         for sb in self.bodies.values():
             if sb.spec.source != "scene":
@@ -278,8 +279,7 @@ class World:
                     deep = max((abs(p.distance) for p in info.contact_point_set.points), default=0.0)
                     if ob.spec.source != "scene" or deep <= GHOST_MIN_PX:
                         continue
-                    if side and deep <= min(settle_limit(sb.geometry), settle_limit(ob.geometry)) and \
-                            _side_by_side(info.contact_point_set.normal):
+                    if side and deep <= SIDE_CONTACT_PX and _side_by_side(info.contact_point_set.normal):
                         continue
                     self.ghost.add(frozenset((shp, info.shape)))
 
