@@ -1,14 +1,14 @@
 """PhysLayer: animate a still photo with real physics from one sentence.
 
-The pipeline flows one way: perception -> layering -> planning -> physics -> render.
-Every arrow is a model from :mod:`physlayer_agent.schema`, written to a run folder.
+The pipeline flows one way: perception -> layering -> planning -> physics -> synthesis
+(the render stage). Every arrow is a model from :mod:`physlayer_agent.schema`, written to a run folder.
 
 The stage functions and the main models are exported here, and imported only when first
 used (PEP 562), so ``import physlayer_agent`` and ``physlayer --help`` stay fast:
 
 >>> import physlayer_agent as pl
 >>> sorted(n for n in pl.__all__ if n.islower() and not n.startswith("_"))
-['analyze', 'animate', 'plan', 'simulate']
+['analyze', 'animate', 'plan', 'render', 'simulate']
 >>> pl.AnimationPlan.__name__
 'AnimationPlan'
 """
@@ -23,14 +23,15 @@ __version__ = "0.1.0"
 # name -> (module, attribute); one line per public name, read by __getattr__ and __dir__.
 _EXPORTS: dict[str, tuple[str, str]] = {
     # the stages, each on a run folder
-    "analyze": (".perception.pipeline", "analyze"),
+    "analyze": (".perception.scene_builder", "analyze"),
     "plan": (".planning", "plan_run"),
     "simulate": (".physics", "simulate_run"),
+    "render": (".synthesis", "render_run"),
     "animate": (".pipeline", "animate"),
     # their options and results
     "AnalyzeOptions": (".perception.options", "AnalyzeOptions"),
     "ObjectHint": (".perception.options", "ObjectHint"),
-    "RenderOptions": (".render", "RenderOptions"),
+    "RenderOptions": (".synthesis", "RenderOptions"),
     "PlanResult": (".planning", "PlanResult"),
     "AnimateSummary": (".pipeline", "AnimateSummary"),
     "RunDir": (".rundir", "RunDir"),
@@ -48,7 +49,7 @@ _EXPORTS: dict[str, tuple[str, str]] = {
 
 __all__ = [  # a literal list, so linters see what the TYPE_CHECKING imports are for
     "__version__",
-    "analyze", "plan", "simulate", "animate",
+    "analyze", "plan", "simulate", "render", "animate",
     "AnalyzeOptions", "ObjectHint", "RenderOptions", "PlanResult", "AnimateSummary", "RunDir",
     "Scene", "AnimationPlan", "Trajectory", "CheckReport", "RenderReport",
     "PhysLayerError", "UserError", "PhysicsCheckFailed",
@@ -57,18 +58,19 @@ __all__ = [  # a literal list, so linters see what the TYPE_CHECKING imports are
 if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports on demand
     from .errors import PhysicsCheckFailed, PhysLayerError, UserError
     from .perception.options import AnalyzeOptions, ObjectHint
-    from .perception.pipeline import analyze
+    from .perception.scene_builder import analyze
     from .physics import simulate_run as simulate
     from .pipeline import AnimateSummary, animate
     from .planning import PlanResult
     from .planning import plan_run as plan
-    from .render import RenderOptions
     from .rundir import RunDir
     from .schema.checks import CheckReport
     from .schema.plan import AnimationPlan
     from .schema.render import RenderReport
     from .schema.scene import Scene
     from .schema.trajectory import Trajectory
+    from .synthesis import RenderOptions
+    from .synthesis import render_run as render
 
 
 def __getattr__(name: str) -> Any:

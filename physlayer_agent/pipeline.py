@@ -129,7 +129,7 @@ class _Steps:
 def _animate_in(run: RunDir, instruction: str, steps: _Steps,
                 render_options: Any) -> tuple[AnimateSummary, PhysicsCheckFailed | None]:
     """The stages inside the run's transaction. A UserError leaves the results untouched."""
-    from . import render
+    from . import synthesis
 
     summary = AnimateSummary(run_dir=str(run.path), instruction=instruction)
     t = time.perf_counter()
@@ -163,7 +163,7 @@ def _animate_in(run: RunDir, instruction: str, steps: _Steps,
 
     if steps.make_video:
         t = time.perf_counter()
-        rendered = render.render_run(run, render_options, progress=_stage(steps.progress, "render"))
+        rendered = synthesis.render_run(run, render_options, progress=_stage(steps.progress, "render"))
         summary.timings_s["render"] = round(time.perf_counter() - t, 3)
         summary.outputs = {k: str(run.path / v) for k, v in _outputs(rendered).items()}
         summary.quality = _quality(rendered)

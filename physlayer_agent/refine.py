@@ -110,7 +110,7 @@ def refine(
     only (corpus runs); the turn then keeps no video. Raises UserError for bad input (nothing
     changed then), PhysicsCheckFailed when the checks still fail (the best attempt is kept as
     the turn, as ``animate`` does)."""
-    from . import planning, render
+    from . import planning, synthesis
     from .planning.followup import read_followup, turn_summary
     from .planning.prompt import Message
     from .schema.scene import Scene
@@ -158,7 +158,7 @@ def refine(
 
     if make_video:
         t = time.perf_counter()
-        rendered = render.render_run(run, render_options, progress=_stage(progress, "render"))
+        rendered = synthesis.render_run(run, render_options, progress=_stage(progress, "render"))
         summary.timings_s["render"] = round(time.perf_counter() - t, 3)
         summary.outputs = {k: str(run.file(v)) for k, v in _outputs(rendered).items()}
         summary.quality = _quality(rendered)

@@ -238,7 +238,7 @@ def test_live_bar_in_a_terminal():
 
 
 def test_ffmpeg_gets_the_pinned_threads(monkeypatch):
-    from physlayer_agent.render.encode import _threads
+    from physlayer_agent.synthesis.encode import _threads
 
     args = ["-i", "-", "-c:v", "libx264", "out.mp4"]
     assert _threads(args) == args

@@ -31,8 +31,8 @@ PACKAGE = Path(__file__).resolve().parent.parent / "physlayer_agent"
 def test_only_the_imageio_module_decodes_images():
     pattern = re.compile(r"cv2\.imread|cv2\.imdecode|Image\.open\(")
     users = sorted(str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py") if pattern.search(p.read_text()))
-    # render/encode.py opens its own GIF output to count frames (a probe, not an input)
-    assert users == ["imageio.py", "render/encode.py"], users
+    # synthesis/encode.py opens its own GIF output to count frames (a probe, not an input)
+    assert users == ["imageio.py", "synthesis/encode.py"], users
 
 
 def test_exif_orientation_is_applied_so_displayed_boxes_work(tmp_path, coffee):
@@ -141,8 +141,8 @@ def test_generated_plans_through_the_mcp_tool_get_a_verdict(tmp_path, plans):
 def test_normals_are_stored_at_a_working_resolution_and_scaled_back_up():
     """An 11000x3600 photo left 475 MB of float32 normals; stored at <= 2048 px a side in
     float16 they take 1/50 of that or less, and the renderer gets unit normals at full size again."""
-    from physlayer_agent.perception.pipeline import ARRAY_SIDE, _working
-    from physlayer_agent.render.inputs import _full_size
+    from physlayer_agent.perception.scene_builder import ARRAY_SIDE, _working
+    from physlayer_agent.synthesis.inputs import _full_size
 
     h, w = 3600, 11000
     yy, xx = np.mgrid[0:h:4, 0:w:4].astype(np.float32)  # a smooth dome at a quarter of the size (fast)

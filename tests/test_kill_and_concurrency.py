@@ -78,7 +78,7 @@ KILL_AT = {
         planning.plan_run = lambda *a, **k: die()
     """,
     "while-rendering": """
-        from physlayer_agent.render import encode
+        from physlayer_agent.synthesis import encode
         real = encode.Mp4Writer.write
         count = [0]
         def write(self, frame):

@@ -14,7 +14,7 @@ from _holes import HOLES, hole_for, psnr, ssim  # noqa: E402
 from physlayer_agent.perception.inpaint import fill_region, inpaint  # noqa: E402
 from physlayer_agent.perception.joint import segment_objects  # noqa: E402
 from physlayer_agent.perception.options import ObjectHint  # noqa: E402
-from physlayer_agent.render.quality import ghost_fraction, smear_ratio  # noqa: E402
+from physlayer_agent.synthesis.quality import ghost_fraction, smear_ratio  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -177,7 +177,7 @@ def test_colour_words_survive_highlights_shadows_and_number_discs():
 
 
 def test_soft_alpha_is_full_resolution_opaque_inside_and_soft_only_at_the_rim():
-    from physlayer_agent.render.cutout import _matte
+    from physlayer_agent.synthesis.cutout import _matte
 
     rgb = G.photo("flower")
     truth = G.masks_of("flower", G.load()["flower"], rgb.shape[:2])["flower"]

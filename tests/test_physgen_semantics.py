@@ -288,7 +288,7 @@ def test_cli_says_which_semantics(tmp_path, capsys):
 def test_no_shadow_or_outline_stays_where_the_car_started(tmp_path):
     import cv2
 
-    from physlayer_agent.render import RenderOptions, frames, load_inputs
+    from physlayer_agent.synthesis import RenderOptions, frames, load_inputs
 
     res, _ = simulate_scene("car", tmp_path)
     traj, _ = simulate_run(res.run, res.plan)

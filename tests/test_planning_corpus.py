@@ -15,7 +15,7 @@ import pytest
 
 from physlayer_agent.planning.grading import load_corpus as load
 from physlayer_agent.planning.grading import score_plan, summarize
-from physlayer_agent.planning.offline import plan_instruction
+from physlayer_agent.planning.rule_planner import plan_instruction
 from physlayer_agent.schema import Scene
 
 CORPUS = Path(__file__).parent / "data" / "prompt_corpus.yaml"

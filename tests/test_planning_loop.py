@@ -16,10 +16,10 @@ from test_planning_providers import INSTRUCTION, script, speed_checks, turns
 from physlayer_agent import cli
 from physlayer_agent.planning import Settings, plan_run, plan_scene
 from physlayer_agent.planning.loop import parse_reply
-from physlayer_agent.planning.offline import plan_instruction
 from physlayer_agent.planning.providers import get_provider
 from physlayer_agent.planning.providers.callable import CallableProvider
 from physlayer_agent.planning.providers.replay import ReplayMiss, ReplayProvider
+from physlayer_agent.planning.rule_planner import plan_instruction
 from physlayer_agent.rundir import RunDir
 from physlayer_agent.schema import AnimationPlan
 from physlayer_agent.schema.validate import validate_plan

@@ -16,8 +16,8 @@ from test_planning_corpus import load_corpus
 
 from physlayer_agent.errors import UserError
 from physlayer_agent.planning import Budget, Settings, plan_scene
-from physlayer_agent.planning.offline import plan_instruction
 from physlayer_agent.planning.providers import TransportError
+from physlayer_agent.planning.rule_planner import plan_instruction
 from physlayer_agent.schema import CheckReport, Violation
 from physlayer_agent.schema.wire import wire_schema
 from physlayer_agent.testing.fake_llm import FakeLLMServer, Scripted

@@ -10,7 +10,7 @@ import pytest
 from test_planning_corpus import load_corpus
 
 from physlayer_agent.planning.grading import described_masks, speed_of
-from physlayer_agent.planning.offline import plan_instruction
+from physlayer_agent.planning.rule_planner import plan_instruction
 from physlayer_agent.planning.solver import G
 
 SCENES = load_corpus()[0]
@@ -182,7 +182,7 @@ def test_a_slide_travels_visibly_and_stops_in_the_frame(scene, text, oid, sign):
 def test_an_insert_on_something_the_scene_lacks_asks_for_it_instead_of_inventing_a_spot():
     """Offline, without vision: 'on the astronaut' with no astronaut found is a refusal that
     says so and asks for a box (or a vision provider), never a ball dropped anywhere."""
-    from physlayer_agent.planning.offline import plan_instruction
+    from physlayer_agent.planning.rule_planner import plan_instruction
 
     res = plan_instruction(SCENES["tabletop"], "drop a ball on the elephant")
     assert res.plan is None and res.refusal.kind == "missing" and res.refusal.subject == "elephant"

@@ -6,9 +6,9 @@ from __future__ import annotations
 import pytest
 from test_planning_corpus import load_corpus
 
-from physlayer_agent.planning.offline import plan_instruction
 from physlayer_agent.planning.providers.base import Tried, Turn
 from physlayer_agent.planning.providers.offline import OfflineProvider, Repair, repair
+from physlayer_agent.planning.rule_planner import plan_instruction
 from physlayer_agent.planning.solver import solve_speed
 from physlayer_agent.schema.checks import Violation
 

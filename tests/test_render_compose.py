@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from physlayer_agent.render import RenderOptions, frames, prepare
 from physlayer_agent.schema.scene import Light
+from physlayer_agent.synthesis import RenderOptions, frames, prepare
 from physlayer_agent.testing.synthetic_render import Thing, linear_motion, synthetic_inputs
 
 RED, GREEN, BLUE = (220, 40, 40), (40, 200, 60), (40, 60, 220)
@@ -111,7 +111,7 @@ def _shaded_sphere_inputs(angle_per_frame: float, frames_n: int = 5, dz: float =
     ys, xs = np.nonzero(m)
     x0, y0 = xs.min(), ys.min()
     n = inp.normals[y0:ys.max() + 1, x0:xs.max() + 1]
-    from physlayer_agent.render.relight import base_shading, light_vector
+    from physlayer_agent.synthesis.relight import base_shading, light_vector
 
     s = base_shading(n, light_vector(light), light.intensity, light.ambient)
     crop = inp.photo[y0:ys.max() + 1, x0:xs.max() + 1]

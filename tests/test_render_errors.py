@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from physlayer_agent.errors import InputFileError, UserError
-from physlayer_agent.render import RenderOptions, render, render_run
 from physlayer_agent.rundir import RunDir
+from physlayer_agent.synthesis import RenderOptions, render, render_run
 from physlayer_agent.testing.synthetic_render import Thing, synthetic_inputs, write_run
 
 OUTPUTS = ("video.mp4", "preview.gif", "sheet.png", "render.json")

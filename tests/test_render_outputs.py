@@ -8,11 +8,11 @@ import json
 import numpy as np
 import pytest
 
-from physlayer_agent.render import RenderOptions, render, render_run
-from physlayer_agent.render.encode import probe_gif, probe_video
 from physlayer_agent.rundir import RunDir
 from physlayer_agent.schema.plan import AnimationPlan
 from physlayer_agent.schema.render import RenderReport
+from physlayer_agent.synthesis import RenderOptions, render, render_run
+from physlayer_agent.synthesis.encode import probe_gif, probe_video
 from physlayer_agent.testing.synthetic_render import Thing, linear_motion, synthetic_inputs, write_run
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from physlayer_agent.render.quality import flow_warping_error, vbench_flicker
+from physlayer_agent.synthesis.quality import flow_warping_error, vbench_flicker
 from physlayer_agent.testing.synthetic_render import backdrop
 
 

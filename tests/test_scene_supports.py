@@ -263,7 +263,7 @@ def test_contact_groups_are_never_split_and_the_layer_count_is_kept():
 
 
 def test_top_view_draws_what_rests_on_another_above_it():
-    from physlayer_agent.render.order import draw_key, stack_rank
+    from physlayer_agent.synthesis.order import draw_key, stack_rank
 
     b = SceneBuilder(200, 200, view="top").disk("saucer", 100, 100, 80, depth=1.0).disk("cup", 100, 100, 40, depth=1.2)
     s = _scene(b, [], {"cup": ["saucer"]})

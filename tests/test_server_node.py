@@ -97,7 +97,7 @@ def test_inspector_calls_analyze_scene_on_a_real_photo(coffee_root):
 def _stages_missing() -> str | None:
     import importlib
 
-    for mod, fn in (("perception", "analyze"), ("planning", "plan_run"), ("physics", "simulate_run"), ("render", "render_run")):
+    for mod, fn in (("perception", "analyze"), ("planning", "plan_run"), ("physics", "simulate_run"), ("synthesis", "render_run")):
         try:
             if not hasattr(importlib.import_module(f"physlayer_agent.{mod}"), fn):
                 return f"{mod}.{fn}"

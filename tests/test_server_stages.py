@@ -101,7 +101,7 @@ def test_base64_image_is_analyzed_too(app, root, mode):
 @pytest.mark.parametrize("mode", MODES)
 def test_stage_by_stage_validate_simulate_render(app, root, analyzed, mode):
     _need("physics", "simulate_run")
-    _need("render", "render_run")
+    _need("synthesis", "render_run")
     rid = analyzed.structured_content["run_id"]
     progress: list[tuple[float, str]] = []
 
@@ -179,7 +179,7 @@ def test_segment_object_and_estimate_depth_redo_the_scene(app, root):
 
 
 def _full_stack() -> None:
-    for mod, fn in (("perception", "analyze"), ("planning", "plan_run"), ("physics", "simulate_run"), ("render", "render_run")):
+    for mod, fn in (("perception", "analyze"), ("planning", "plan_run"), ("physics", "simulate_run"), ("synthesis", "render_run")):
         _need(mod, fn)
 
 
@@ -254,7 +254,7 @@ def test_animate_unsupported_instruction_is_a_clear_answer(app):
 def test_cancelling_a_long_call_stops_it_and_the_server_keeps_serving(app, root, analyzed):
     """A cancelled request returns at once; the stage thread stops at its next progress call,
     and its atomic writes leave no video behind."""
-    _need("render", "render_run")
+    _need("synthesis", "render_run")
     _need("physics", "simulate_run")
     rid = analyzed.structured_content["run_id"]
     run = root / "runs" / rid

@@ -147,7 +147,7 @@ def run_case(case: Case, tmp: Path, tag: str) -> dict:
     from physlayer_agent.errors import PhysicsCheckFailed
     from physlayer_agent.perception import AnalyzeOptions, parse_object_hint
     from physlayer_agent.pipeline import animate
-    from physlayer_agent.render import RenderOptions
+    from physlayer_agent.synthesis import RenderOptions
 
     path, hints = photo_file(case, tmp)
     out = tmp / "runs" / f"{case.name}-{tag}"
@@ -245,8 +245,8 @@ def objects_scaling(counts, repeat: int) -> list[dict]:
     from bench_physics import build  # noqa: E402  (tools/ is on sys.path when run as a script)
 
     from physlayer_agent.physics import simulate
-    from physlayer_agent.render import RenderInputs, RenderOptions, render
     from physlayer_agent.rundir import RunDir
+    from physlayer_agent.synthesis import RenderInputs, RenderOptions, render
     from physlayer_agent.testing.synthetic_render import backdrop
 
     rows = []

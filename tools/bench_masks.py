@@ -54,7 +54,7 @@ def fill_table(sheet: str | None) -> None:
     from _holes import HOLES, hole_for, psnr, ssim
 
     from physlayer_agent.perception.inpaint import inpaint
-    from physlayer_agent.render.quality import smear_ratio
+    from physlayer_agent.synthesis.quality import smear_ratio
 
     methods = ["patch", "telea", "shiftmap"]
     res = {m: [] for m in methods}

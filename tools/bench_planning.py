@@ -27,7 +27,7 @@ CORPUS = ROOT / "tests" / "data" / "prompt_corpus.yaml"
 
 def corpus_rates(c, splits, verbose):
     from physlayer_agent.planning.grading import score_plan, summarize
-    from physlayer_agent.planning.offline import plan_instruction
+    from physlayer_agent.planning.rule_planner import plan_instruction
 
     for split in splits:
         t = time.perf_counter()

@@ -24,8 +24,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from physlayer_agent.render import RenderOptions, render  # noqa: E402
 from physlayer_agent.rundir import RunDir  # noqa: E402
+from physlayer_agent.synthesis import RenderOptions, render  # noqa: E402
 from physlayer_agent.testing.synthetic_render import Thing, linear_motion, synthetic_inputs  # noqa: E402
 
 TARGETS_MS = {(512, 16): 300.0, (512, 160): 1200.0}

@@ -39,9 +39,9 @@ def cases(split: str, limit: int):
 
 def record(shape: str, split: str, limit: int, live: bool, model: str | None) -> Path:
     from physlayer_agent.planning import Settings, plan_scene
-    from physlayer_agent.planning.offline import plan_instruction
     from physlayer_agent.planning.providers import get_provider
     from physlayer_agent.planning.providers.replay import ReplayProvider
+    from physlayer_agent.planning.rule_planner import plan_instruction
     from physlayer_agent.testing.fake_llm import FakeLLMServer
 
     path = ROOT / "tests" / "cassettes" / f"corpus_{shape}.json"

@@ -38,7 +38,7 @@ def add_render_arguments(p) -> None:
 
 
 def render_options(args: argparse.Namespace):
-    from ..render import RenderOptions
+    from ..synthesis import RenderOptions
 
     return RenderOptions(size=args.size, fps=args.fps, frames_png=args.frames_png, gif=not args.no_gif,
                          backend=args.backend, device=args.device, relight=not args.no_relight,
@@ -50,8 +50,8 @@ def render_options(args: argparse.Namespace):
 def run(args: argparse.Namespace) -> int:
     import sys
 
-    from ..render import render_run
     from ..rundir import RunDir
+    from ..synthesis import render_run
 
     check_args(args)
     opts = render_options(args)

@@ -265,7 +265,7 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
 
 def _layer(z: float, scene: Scene, under: str | None) -> int:
     if scene.layers:
-        from .layers import layer_of
+        from .collision_filters import layer_of
 
         return layer_of(z, scene.layers)
     if under is not None:

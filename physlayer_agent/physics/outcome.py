@@ -683,7 +683,7 @@ def _first(ids: list[str]) -> str | None:
 
 
 def _task_and_targets(scene: Scene, instruction: str, plan, sense) -> tuple:
-    from ..planning.offline import plan_instruction
+    from ..planning.rule_planner import plan_instruction
 
     res = plan_instruction(scene, instruction)
     ref = res.plan if res.ok else plan

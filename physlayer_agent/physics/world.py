@@ -29,9 +29,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..schema.trajectory import CollisionEvent
+from .collision_filters import layer_filter, layer_of, stack_groups, support_filter
 from .depth import DepthState
 from .inputs import BodySpec, Setup
-from .layers import layer_filter, layer_of, stack_groups, support_filter
 from .shapes import Geometry
 
 __all__ = ["SimBody", "World"]

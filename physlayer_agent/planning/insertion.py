@@ -29,7 +29,7 @@ from .resolver import Obj, names
 from .sentence import NP, Unsupported
 
 if TYPE_CHECKING:
-    from .offline import OfflineResult, Planner
+    from .rule_planner import OfflineResult, Planner
 
 __all__ = ["build_insert", "ray_box"]
 
@@ -149,7 +149,7 @@ class Insertion:
 
     # -- where -------------------------------------------------------------------------
     def plan(self) -> OfflineResult:
-        from .offline import OfflineResult
+        from .rule_planner import OfflineResult
 
         sv, anchor = self.sv, self.anchor
         x, y = sv.W / 2, (0.15 * sv.H if sv.side else sv.H / 2)

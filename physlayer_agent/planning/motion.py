@@ -29,7 +29,7 @@ from .resolver import Obj
 from .sentence import NP, Unsupported
 
 if TYPE_CHECKING:
-    from .offline import OfflineResult, Planner
+    from .rule_planner import OfflineResult, Planner
 
 __all__ = ["build_control"]
 
@@ -73,7 +73,7 @@ def _mode(pl: Planner, stem: str, sense: L.VerbSense, patients: list[Obj]) -> st
 
 
 def build_control(pl: Planner, stem: str, sense: L.VerbSense, patients: list[Obj], refs: list[NP]) -> OfflineResult:
-    from .offline import OfflineResult
+    from .rule_planner import OfflineResult
 
     mode = _mode(pl, stem, sense, patients)
     phys = pl.all_physics()

@@ -143,7 +143,7 @@ def _describe(o: Any) -> str:
 # -- which question ------------------------------------------------------------------------
 
 def _refusal(scene: Any, instruction: str) -> Any:
-    from ..planning.offline import plan_instruction
+    from ..planning.rule_planner import plan_instruction
 
     try:
         return plan_instruction(scene, instruction).refusal
@@ -200,7 +200,7 @@ def nearest_tasks(scene: Any, instruction: str) -> dict[str, str]:
 
 def name_for(scene: Any, obj: Any) -> str:
     """A phrase that names ``obj`` alone ('right ball' when two are labelled 'ball')."""
-    from ..planning.offline import plan_instruction
+    from ..planning.rule_planner import plan_instruction
 
     noun = obj.label.split()[-1] if obj.label.split() else obj.id
     for phrase in _phrases(scene, obj, noun):
@@ -227,7 +227,7 @@ def _phrases(scene: Any, chosen: Any, subject: str) -> list[str]:
 
 def rewrite_for(scene: Any, instruction: str, subject: str, chosen_id: str) -> str:
     """``instruction`` with ``subject`` replaced by a phrase that resolves to ``chosen_id``."""
-    from ..planning.offline import plan_instruction
+    from ..planning.rule_planner import plan_instruction
 
     chosen = next((o for o in scene.objects if o.id == chosen_id), None)
     if chosen is None or subject not in instruction:

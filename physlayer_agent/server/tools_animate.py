@@ -298,7 +298,7 @@ async def animate_once(ctx: Any, run: Any, req: Request, provider: Any, model: s
     from ..pipeline import animate as animate_loop
 
     loop = Loop(used)
-    render_options = stage_fn("render", "RenderOptions")(size=None, gif=True, frames_png=False)
+    render_options = stage_fn("synthesis", "RenderOptions")(size=None, gif=True, frames_png=False)
 
     def body(progress: Any) -> Any:
         def staged(stage: str, fraction: float, message: str = "") -> None:

@@ -27,7 +27,7 @@ def _follow_up(run: Any, instruction: str, config: Any, max_attempts: int, rende
     from ..errors import PhysicsCheckFailed
     from ..refine import refine as refine_run
 
-    render_options = stage_fn("render", "RenderOptions")(size=None, gif=True, frames_png=False)
+    render_options = stage_fn("synthesis", "RenderOptions")(size=None, gif=True, frames_png=False)
 
     def body(progress: Any) -> Any:
         with run.transaction("refine", wait=0, command="mcp refine"):

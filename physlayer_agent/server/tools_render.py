@@ -36,8 +36,8 @@ def render_summary(run: Any, rep: Any) -> RenderSummary:
 
 
 async def do_render(ctx: Ctx, run: Any, size: int | None, gif: bool, frames: bool, span: Span) -> RenderSummary:
-    render_run = stage_fn("render", "render_run")
-    opts = stage_fn("render", "RenderOptions")(size=size, gif=gif, frames_png=frames)
+    render_run = stage_fn("synthesis", "render_run")
+    opts = stage_fn("synthesis", "RenderOptions")(size=size, gif=gif, frames_png=frames)
     rep = await run_stage(ctx, state_of(ctx).limiter(), in_tx(run, "render", render_run), run, opts, span=span)
     return render_summary(run, rep)
 

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..render.inputs import RenderInputs
 from ..schema.scene import Scene
 from ..schema.trajectory import Trajectory
+from ..synthesis.inputs import RenderInputs
 
 __all__ = ["Thing", "backdrop", "synthetic_inputs", "linear_motion", "write_run"]
 

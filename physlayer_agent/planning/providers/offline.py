@@ -262,7 +262,7 @@ class OfflineProvider:
     def complete(
         self, messages: Sequence[Message], wire: WireSchema, settings: Settings, turn: Turn | None = None
     ) -> Reply:
-        from ..offline import plan_instruction
+        from ..rule_planner import plan_instruction
 
         if turn is None:
             raise ProviderError(

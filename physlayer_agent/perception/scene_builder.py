@@ -241,8 +241,8 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     from .occlusion import exclusive_masks
     from .sam import SamModel
     from .scale import camera_height_from_sizes
+    from .scene_sheet import scene_sheet
     from .segment import propose_objects
-    from .sheet import scene_sheet
     from .supports import finish_surfaces, wall_surfaces
 
     options = options or AnalyzeOptions()

@@ -13,7 +13,7 @@ physics checks can verify that the motion happened.
 When it cannot tell what is meant (an unknown verb, an object the scene lacks, "the cup"
 with two cups) it returns ``unsupported`` with the reason instead of guessing.
 
->>> from physlayer_agent.planning.offline import plan_instruction
+>>> from physlayer_agent.planning.rule_planner import plan_instruction
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
-"""Rendering: trajectory -> frames -> video.mp4, preview.gif, sheet.png, render.json.
+"""Physics-guided synthesis (the render stage): trajectory -> frames -> video.mp4,
+preview.gif, sheet.png, render.json.
 
->>> from physlayer_agent.render import RenderOptions
+>>> from physlayer_agent.synthesis import RenderOptions
 >>> RenderOptions(size=256).backend
 'opencv'
 
@@ -9,7 +10,7 @@ build Scene, Trajectory and arrays directly); ``frames(inputs)`` just yields the
 frames. Modules, one idea each: ``inputs`` (load + check), ``cutout`` (layers at the output
 size), ``placement`` (per-frame warps, order, holes, shadows), ``relight``, ``shadows``,
 ``compose`` (OpenCV), ``torch_backend`` (batched grid_sample), ``encode``, ``quality``,
-``sheet`` (synthetic inputs for tests live in ``physlayer_agent.testing``).
+``contact_sheet`` (the keyframe sheet; synthetic inputs for tests live in ``physlayer_agent.testing``).
 """
 
 from __future__ import annotations
@@ -160,9 +161,9 @@ def render(inputs: RenderInputs, run: RunDir, options: RenderOptions | None = No
     import cv2
     import numpy as np
 
+    from .contact_sheet import contact_sheet, keyframe_indices
     from .encode import Background, GifWriter, Mp4Writer
     from .quality import QualityMeter
-    from .sheet import contact_sheet, keyframe_indices
 
     t_all = time.perf_counter()
     timings: dict[str, float] = {}
@@ -280,7 +281,13 @@ def _paths(prep: Prepared) -> dict:
 
 
 def render_run(run: RunDir | str | Path, options: RenderOptions | None = None, progress: Progress = None) -> RenderReport:
-    """Render a run folder (scene.json, trajectory.json, plan.json, sprites/)."""
+    """Render a run folder: reads scene.json, trajectory.json, plan.json, masks/ and sprites/,
+    writes video.mp4, preview.gif, sheet.png and render.json; returns the RenderReport.
+
+    ``options`` (a :class:`RenderOptions`) sets the size, frame rate, backend, relighting and
+    shadows; ``progress(stage, fraction, message)`` is called as frames are composed. Raises
+    UserError for bad options or inputs (the earlier outputs then stay as they were).
+    This is ``physlayer_agent.render``."""
     if not isinstance(run, RunDir):
         run = RunDir(run, create=False)
     options = options or RenderOptions()
