@@ -33,6 +33,7 @@ _EXPORTS: dict[str, tuple[str, str]] = {
     "ObjectHint": (".perception.options", "ObjectHint"),
     "RenderOptions": (".synthesis", "RenderOptions"),
     "PlanResult": (".planning", "PlanResult"),
+    "SimulationResult": (".physics", "SimulationResult"),
     "AnimateSummary": (".pipeline", "AnimateSummary"),
     "RunDir": (".rundir", "RunDir"),
     # the contract models
@@ -50,7 +51,7 @@ _EXPORTS: dict[str, tuple[str, str]] = {
 __all__ = [  # a literal list, so linters see what the TYPE_CHECKING imports are for
     "__version__",
     "analyze", "plan", "simulate", "render", "animate",
-    "AnalyzeOptions", "ObjectHint", "RenderOptions", "PlanResult", "AnimateSummary", "RunDir",
+    "AnalyzeOptions", "ObjectHint", "RenderOptions", "PlanResult", "SimulationResult", "AnimateSummary", "RunDir",
     "Scene", "AnimationPlan", "Trajectory", "CheckReport", "RenderReport",
     "PhysLayerError", "UserError", "PhysicsCheckFailed",
 ]
@@ -59,6 +60,7 @@ if TYPE_CHECKING:  # for type checkers and IDEs; at run time __getattr__ imports
     from .errors import PhysicsCheckFailed, PhysLayerError, UserError
     from .perception.options import AnalyzeOptions, ObjectHint
     from .perception.scene_builder import analyze
+    from .physics import SimulationResult
     from .physics import simulate_run as simulate
     from .pipeline import AnimateSummary, animate
     from .planning import PlanResult

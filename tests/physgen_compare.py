@@ -31,7 +31,7 @@ def simulate_scene(name: str, tmp: Path, substeps: int | None = None, semantics:
     res = import_physgen(folder, tmp / "run", substeps=substeps, semantics=semantics)
     plan = res.plan.model_copy(deep=True)
     plan.simulation.frames = None  # every step, to compare with PhysGen's full history
-    traj, _ = simulate_run(res.run, plan)
+    traj = simulate_run(res.run, plan).trajectory
     return res, traj
 
 

@@ -472,7 +472,7 @@ def test_free_fall_is_physgen_integrator_exactly(tmp_path):
     sim["obj_info"] = {1: sim["obj_info"][1]}
     d = write_scene(tmp_path / "pg", sim)
     res = import_physgen(d, tmp_path / "run")
-    traj, _ = simulate_run(res.run, res.plan)
+    traj = simulate_run(res.run, res.plan).trajectory
     assert traj.px_per_m == pytest.approx(PX_PER_M) and traj.gravity_px_s2 == pytest.approx(980.0)
     assert [f.step for f in traj.frames] == [0] + [4 * k + 1 for k in range(1, 16)]
     y0 = traj.frames[0].objects[0].y

@@ -56,7 +56,7 @@ def _folder(tmp: Path, masks: dict[int, np.ndarray], obj_info: dict, **sim) -> P
 def _every_step(res):
     plan = res.plan.model_copy(deep=True)
     plan.simulation.frames = None
-    traj, _ = simulate_run(res.run, plan)
+    traj = simulate_run(res.run, plan).trajectory
     return traj
 
 
@@ -247,7 +247,7 @@ def test_our_refinements_would_not_match(tmp_path):
 
 def test_frames_are_the_states_physgen_shows(tmp_path):
     res, _ = simulate_scene("domino", tmp_path / "a")
-    traj, _ = simulate_run(res.run, res.plan)
+    traj = simulate_run(res.run, res.plan).trajectory
     assert [f.step for f in traj.frames] == [0] + [10 * k + 1 for k in range(1, 16)]  # 160 steps, 16 frames
     ref = reference()["scenes"]["domino"]["objects"]
     ours = centroid_tracks(res, traj)
@@ -291,7 +291,7 @@ def test_no_shadow_or_outline_stays_where_the_car_started(tmp_path):
     from physlayer_agent.synthesis import RenderOptions, frames, load_inputs
 
     res, _ = simulate_scene("car", tmp_path)
-    traj, _ = simulate_run(res.run, res.plan)
+    traj = simulate_run(res.run, res.plan).trajectory
     folder = tmp_path / "data" / "car"
     photo = cv2.cvtColor(cv2.imread(str(folder / "original.png")), cv2.COLOR_BGR2RGB).astype(int)
     inpaint = cv2.cvtColor(cv2.imread(str(folder / "inpaint.png")), cv2.COLOR_BGR2RGB).astype(int)

@@ -39,7 +39,8 @@ def test_depth_state_integrates_and_friction_never_reverses():
 
 def test_receding_object_in_top_view_scales_exactly():
     b = SceneBuilder(view="top").box("a", 100, 200, 140, 240, depth=2.0)
-    traj, report = simulate(b.scene(), control_plan(["a"], [phys("a", v=(0, 0, 1.5))], steps=30), b.masks)
+    result = simulate(b.scene(), control_plan(["a"], [phys("a", v=(0, 0, 1.5))], steps=30), b.masks)
+    traj, report = result.trajectory, result.report
     for f, s in zip(traj.frames, traj.path("a")):
         z = 2.0 + 1.5 * f.time_s
         assert s.z == pytest.approx(z, rel=1e-12)
@@ -53,7 +54,8 @@ def test_receding_ground_object_slides_to_the_horizon():
     ground = v0 + f_px * 1.0 / z0  # camera 1 m above the ground: the ground at 2 m is row 349.5
     b = SceneBuilder(focal=f_px, horizon=v0).box("a", 100, 310, 160, 350, depth=z0)  # pixel rows 310..349: edge 349.5
     b.ground(y=ground + 0.5, friction=0.0)  # segment radius 0.5: its surface is the ground row
-    traj, report = simulate(b.scene(), control_plan(["a"], [phys("a", 1.0, 0.5, 0.1, v=(0, 0, 2.0))], steps=45), b.masks)
+    result = simulate(b.scene(), control_plan(["a"], [phys("a", 1.0, 0.5, 0.1, v=(0, 0, 2.0))], steps=45), b.masks)
+    traj, report = result.trajectory, result.report
     half = ground - traj.track("a").origin.y  # centre of gravity to the contact row at t0
     for f, s in zip(traj.frames, traj.path("a")):
         z = z0 + 2.0 * f.time_s  # frictionless ground: constant depth velocity
@@ -69,7 +71,7 @@ def test_receding_ground_object_slides_to_the_horizon():
 def test_depth_motion_feels_ground_friction():
     b = SceneBuilder().box("a", 100, 360, 180, 400, depth=2.0).ground(y=400.5, friction=1.0)
     mu, vz0 = 0.5, 2.0
-    traj, _ = simulate(b.scene(), control_plan(["a"], [phys("a", 1.0, mu, 0.1, v=(0, 0, vz0))], steps=30), b.masks)
+    traj = simulate(b.scene(), control_plan(["a"], [phys("a", 1.0, mu, 0.1, v=(0, 0, vz0))], steps=30), b.masks).trajectory
     h = traj.dt / traj.substeps
     for f, s in zip(traj.frames, traj.path("a")):
         if 0.05 < f.time_s < vz0 / (mu * G) - 0.05:
@@ -86,7 +88,7 @@ def test_crossing_a_layer_boundary_changes_the_layer():
     b.box("far", 300, 200, 340, 240, depth=4.0, layer=1)
     # a recedes (2 -> past 3 m at t = 0.5 s) and moves right towards far: it hits far only in layer 1
     plan = control_plan(["a"], [phys("a", 1.0, 0.1, 0.5, v=(1.0, 0, 2.0)), phys("far", 1.0, 0.1, 0.5)], steps=40)
-    traj, _ = simulate(b.scene(), plan, b.masks)
+    traj = simulate(b.scene(), plan, b.masks).trajectory
     for s in traj.path("a"):
         assert s.layer == (0 if s.z < 3.0 else 1)
     assert {s.layer for s in traj.path("a")} == {0, 1}
@@ -98,6 +100,6 @@ def test_depth_force_is_f_over_m():
     b = SceneBuilder(view="top").box("a", 100, 200, 140, 240, depth=2.0)
     plan = control_plan(["a"], [phys("a", 2.0)], actions=[
         {"object_id": "a", "kind": "force", "vector": {"x": 0, "y": 0, "z": 4.0}, "duration_s": 1.0}], steps=30)
-    traj, _ = simulate(b.scene(), plan, b.masks)
+    traj = simulate(b.scene(), plan, b.masks).trajectory
     for f, s in zip(traj.frames, traj.path("a")):
         assert s.z == pytest.approx(2.0 + 0.5 * (4.0 / 2.0) * f.time_s**2, abs=1e-9)

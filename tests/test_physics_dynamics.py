@@ -25,7 +25,7 @@ G = 9.81
 def test_free_fall_is_half_g_t_squared_at_every_frame():
     b = SceneBuilder().box("a", 100, 60, 140, 100)  # far above anything: no supports
     scene = b.scene()
-    traj, _ = simulate(scene, control_plan(["a"], [phys("a")]), b.masks)
+    traj = simulate(scene, control_plan(["a"], [phys("a")]), b.masks).trajectory
     assert traj.px_per_m == pytest.approx(500 / 2.0)  # f / Z of the target
     g_px = G * traj.px_per_m
     assert traj.gravity_px_s2 == pytest.approx(g_px)
@@ -45,7 +45,7 @@ def test_free_fall_is_half_g_t_squared_at_every_frame():
 def test_projectile_follows_the_parabola_and_range():
     b = SceneBuilder(width=800).disk("ball", 60, 250, 10)
     vx, vy = 3.0, -2.0
-    traj, _ = simulate(b.scene(), control_plan(["ball"], [phys("ball", mass=0.2, v=(vx, vy, 0))]), b.masks)
+    traj = simulate(b.scene(), control_plan(["ball"], [phys("ball", mass=0.2, v=(vx, vy, 0))]), b.masks).trajectory
     ppm, g_px = traj.px_per_m, traj.gravity_px_s2
     p0 = traj.path("ball")[0]
     for f, s in zip(traj.frames, traj.path("ball")):
@@ -67,7 +67,7 @@ def test_one_dimensional_collision_momentum_and_restitution(e_each):
     b = SceneBuilder(view="top").disk("a", 150, 240, 20).disk("b", 260, 240, 20)
     ma, mb, v = 1.0, 3.0, 2.0
     plan = control_plan(["a", "b"], [phys("a", ma, 0.1, e_each, v=(v, 0, 0)), phys("b", mb, 0.1, e_each)], steps=40)
-    traj, _ = simulate(b.scene(), plan, b.masks)
+    traj = simulate(b.scene(), plan, b.masks).trajectory
     assert traj.gravity_px_s2 == 0  # top view: no gravity in the image plane
     ppm = traj.px_per_m
     end = traj.frames[-1]
@@ -85,7 +85,7 @@ def test_one_dimensional_collision_momentum_and_restitution(e_each):
 def test_sliding_decelerates_at_mu_g():
     b = SceneBuilder().box("crate", 100, 370, 180, 400).ground(y=400.5, friction=1.0)
     mu, v0 = 0.5, 3.0
-    traj, _ = simulate(b.scene(), control_plan(["crate"], [phys("crate", 2.0, mu, 0.1, v=(v0, 0, 0))]), b.masks)
+    traj = simulate(b.scene(), control_plan(["crate"], [phys("crate", 2.0, mu, 0.1, v=(v0, 0, 0))]), b.masks).trajectory
     ppm = traj.px_per_m
     h = traj.dt / traj.substeps
     a = mu * G
@@ -104,7 +104,7 @@ def test_layers_isolate_and_the_same_layer_collides():
     def run(layer_b):
         b = SceneBuilder(view="top").box("a", 100, 200, 140, 240, layer=0).box("b", 200, 200, 240, 240, depth=2.1, layer=layer_b)
         plan = control_plan(["a"], [phys("a", 1.0, 0.1, 0.5, v=(3.0, 0, 0)), phys("b", 1.0, 0.1, 0.5)], steps=40)
-        return simulate(b.scene(), plan, b.masks)[0]
+        return simulate(b.scene(), plan, b.masks).trajectory
 
     apart = run(1)
     pa, pb = apart.path("a"), apart.path("b")
@@ -123,8 +123,8 @@ def test_removing_the_support_makes_the_object_fall():
     b = SceneBuilder().box("book", 100, 340, 260, 400, label="book").box("cup", 150, 300, 190, 340, label="cup").ground(y=400.5)
     scene = b.scene()
     base = {"targets": ["book"], "objects": [phys("cup", 0.3, 0.5, 0.2)], "simulation": {"steps": 30}}
-    kept = simulate(scene, {**base, "task_type": "control", "control": {"actions": []}}, b.masks)[0]
-    gone = simulate(scene, {**base, "task_type": "remove", "remove": {"object_ids": ["book"]}}, b.masks)[0]
+    kept = simulate(scene, {**base, "task_type": "control", "control": {"actions": []}}, b.masks).trajectory
+    gone = simulate(scene, {**base, "task_type": "remove", "remove": {"object_ids": ["book"]}}, b.masks).trajectory
     c_kept, c_gone = kept.path("cup"), gone.path("cup")
     assert abs(c_kept[-1].y - c_kept[0].y) < 1.0  # resting on the book
     assert c_gone[-1].y - c_gone[0].y == pytest.approx(60, abs=1.5)  # fell by the book's height onto the ground
@@ -139,7 +139,7 @@ def test_impulse_force_spin_units():
         {"object_id": "b", "kind": "force", "vector": {"x": 0, "y": -4.0, "z": 0}, "duration_s": 0.5},
         {"object_id": "c", "kind": "spin", "amount": 3.0, "start_s": 0.2},
     ], steps=30)
-    traj, _ = simulate(b.scene(), plan, b.masks)
+    traj = simulate(b.scene(), plan, b.masks).trajectory
     ppm = traj.px_per_m
     assert traj.path("a")[-1].vx / ppm == pytest.approx(2.0 / 0.5)  # dv = J / m
     pb = traj.path("b")
@@ -154,7 +154,7 @@ def test_impulse_force_spin_units():
 
 def test_mass_sets_density_and_defaults_come_from_materials():
     b = SceneBuilder(view="top").box("a", 100, 200, 140, 240, material="metal").box("b", 300, 200, 340, 240, material="foam")
-    traj, _ = simulate(b.scene(), control_plan(["a"], [phys("a", 3.0)]), b.masks)
+    traj = simulate(b.scene(), control_plan(["a"], [phys("a", 3.0)]), b.masks).trajectory
     assert traj.track("a").mass_kg == 3.0
     # not in the plan: density * 0.5 A^1.5 (A in m^2 at its depth), clamped to 0.1..10
     area_m2 = 1600 / (500 / 2.0) ** 2
@@ -166,13 +166,13 @@ def test_mass_sets_density_and_defaults_come_from_materials():
 def test_sampling_every_step_or_sixteen_frames_and_determinism():
     b = SceneBuilder().box("a", 100, 60, 140, 100).disk("ball", 300, 80, 15).ground(y=400.5)
     plan = control_plan(["a"], [phys("a"), phys("ball", 0.2, 0.5, 0.8, v=(-1, 0, 0))])
-    t1, _ = simulate(b.scene(), plan, b.masks)
-    t2, _ = simulate(b.scene(), plan, b.masks)
+    t1 = simulate(b.scene(), plan, b.masks).trajectory
+    t2 = simulate(b.scene(), plan, b.masks).trajectory
     d1, d2 = t1.model_dump(exclude={"timings_ms"}), t2.model_dump(exclude={"timings_ms"})
     assert json.dumps(d1) == json.dumps(d2)
     assert {"prepare", "build", "step", "checks", "total"} <= set(t1.timings_ms)
     sixteen = control_plan(["a"], [phys("a"), phys("ball", 0.2, 0.5, 0.8, v=(-1, 0, 0))], frames=16)
-    t16, _ = simulate(b.scene(), sixteen, b.masks)
+    t16 = simulate(b.scene(), sixteen, b.masks).trajectory
     assert len(t16.frames) == 16 and t16.frames[0].step == 0 and t16.frames[-1].step == 160
     assert [f.step for f in t16.frames] == [round(k * 160 / 15) for k in range(16)]
     assert t16.fps == pytest.approx(15 / (160 / 30))
@@ -187,7 +187,8 @@ def test_insert_falls_onto_the_ground_and_is_lifted_clear():
     plan = {"task_type": "insert", "targets": ["ball"], "objects": [phys("ball", 0.2, 0.6, 0.5)],
             "insert": {"object_id": "ball", "label": "red ball", "size_px": 40, "position": {"x": 320, "y": 310}},
             "expectations": [{"kind": "collides", "object_id": "ball", "other_id": "table"}]}
-    traj, report, diag, setup = simulate(scene, plan, b.masks, return_diagnostics=True)
+    result = simulate(scene, plan, b.masks)
+    traj, report, diag, setup = result.trajectory, result.report, result.diagnostics, result.setup
     assert diag.insert_lift_px == pytest.approx(30, abs=1.0)  # centre 310, radius 20, table top 300 -> lifted ~30 px
     assert diag.insert_overlap_px <= 0.5
     assert setup.bodies[-1].z0 == 2.0  # depth of what lies under it
@@ -203,7 +204,8 @@ def test_frame_bounds_close_the_picture(bounds):
     # perception marks the picture's border as 'frame' supports: they close the world only with bounds
     b.supports.append({"id": "frame_right", "kind": "frame", "segment": {"a": {"x": 640, "y": 0}, "b": {"x": 640, "y": 480}}})
     plan = control_plan(["ball"], [phys("ball", 0.2, 0.5, 0.5, v=(5, 0, 0))], bounds=bounds, steps=60)
-    traj, report = simulate(b.scene(), plan, b.masks)
+    result = simulate(b.scene(), plan, b.masks)
+    traj, report = result.trajectory, result.report
     xmax = max(s.x for s in traj.path("ball"))
     if bounds:
         assert xmax <= 640 + 1 and report.passed
@@ -214,7 +216,8 @@ def test_frame_bounds_close_the_picture(bounds):
 def test_overlapping_scene_masks_do_not_explode():
     # two masks from one photo share a 6 px strip; without ghosting pymunk would push them apart
     b = SceneBuilder().box("book", 100, 340, 260, 400).box("cup", 150, 294, 190, 346).ground(y=400.5)
-    traj, report = simulate(b.scene(), control_plan(["cup"], [phys("cup", 0.3), phys("book", 1.0)], steps=60), b.masks)
+    result = simulate(b.scene(), control_plan(["cup"], [phys("cup", 0.3), phys("book", 1.0)], steps=60), b.masks)
+    traj, report = result.trajectory, result.report
     for oid in ("cup", "book"):
         p = traj.path(oid)
         assert max(math.hypot(s.vx, s.vy) for s in p) / traj.px_per_m < 0.5
@@ -225,7 +228,8 @@ def test_torque_gives_angular_acceleration_tau_over_i():
     b = SceneBuilder(view="top").box("a", 100, 200, 180, 240)
     plan = control_plan(["a"], [phys("a", 2.0)], actions=[
         {"object_id": "a", "kind": "torque", "amount": 0.05, "duration_s": 0.5}], steps=30)
-    traj, _, diag, _ = simulate(b.scene(), plan, b.masks, return_diagnostics=True)
+    result = simulate(b.scene(), plan, b.masks)
+    traj, diag = result.trajectory, result.diagnostics
     ppm = traj.px_per_m
     inertia_m = diag.moments["a"] / ppm**2  # kg m^2
     # a solid 80 x 40 px box: I = m (w^2 + h^2) / 12
@@ -238,7 +242,7 @@ def test_torque_gives_angular_acceleration_tau_over_i():
 
 def test_relative_depth_uses_the_physgen_scale():
     b = SceneBuilder(height=512, width=512, depth_units="relative").box("a", 100, 60, 140, 100, depth=0.5)
-    traj, _ = simulate(b.scene(), control_plan(["a"], [phys("a")], steps=5), b.masks)
+    traj = simulate(b.scene(), control_plan(["a"], [phys("a")], steps=5), b.masks).trajectory
     assert traj.px_per_m == pytest.approx(100.0) and traj.gravity_px_s2 == pytest.approx(981.0)
 
 
@@ -247,7 +251,8 @@ def test_trajectory_and_report_round_trip_through_json():
     from physlayer_agent.schema.trajectory import Trajectory
 
     b = SceneBuilder().box("a", 100, 60, 140, 100).disk("ball", 300, 380, 15).ground(y=400.5)
-    traj, report = simulate(b.scene(), control_plan(["a"], [phys("a"), phys("ball", 0.2, v=(-1, 0, 0))], steps=40), b.masks)
+    result = simulate(b.scene(), control_plan(["a"], [phys("a"), phys("ball", 0.2, v=(-1, 0, 0))], steps=40), b.masks)
+    traj, report = result.trajectory, result.report
     again = Trajectory.model_validate_json(traj.model_dump_json())  # full validation of what was built fast
     assert again == traj
     assert CheckReport.model_validate_json(report.model_dump_json()) == report

@@ -80,7 +80,7 @@ def test_simulate_run_writes_the_insert_sprite_mask_trajectory_and_checks(tmp_pa
     plan = {"task_type": "insert", "targets": ["ball"],
             "insert": {"object_id": "ball", "label": "blue ball", "size_px": 30, "position": {"x": 230, "y": 100}},
             "expectations": [{"kind": "falls", "object_id": "ball", "min_distance_px": 100}]}
-    traj, report = simulate_run(run, plan)
+    report = simulate_run(run, plan).report
     assert report.passed, report.violations
     for rel in ("trajectory.json", "checks.json", "sprites/ball.png", "masks/ball.png"):
         assert run.exists(rel), rel

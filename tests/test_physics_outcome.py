@@ -54,14 +54,14 @@ def push(oid, vx, instruction, friction=0.5, **sim):
 
 def test_a_right_push_passes_every_outcome_check():
     b = floor_scene()
-    _, report = simulate(b.scene(), push("box", -1.2, "push the box to the left"), b.masks)
+    report = simulate(b.scene(), push("box", -1.2, "push the box to the left"), b.masks).report
     assert "asked_motion" in report.checks_run and "bystander" in report.checks_run
     assert outcome(report) == []
 
 
 def test_a_push_the_wrong_way_is_not_what_was_asked():
     b = floor_scene()
-    _, report = simulate(b.scene(), push("box", 1.2, "push the box to the left"), b.masks)
+    report = simulate(b.scene(), push("box", 1.2, "push the box to the left"), b.masks).report
     v = next(v for v in report.violations if v.check == "asked_motion")
     assert v.object_id == "box" and v.needed is not None and v.needed.x == pytest.approx(-1.0)
     assert v.limit == pytest.approx(0.05 * S) and v.unit == "px"
@@ -72,7 +72,8 @@ def test_asked_distance_matches_the_sliding_box_analytically():
     v0^2 / (2 mu g): the check's observed distance is that number, and it is short of 5 % of S."""
     b = floor_scene()
     v0, mu = 0.5, 0.5 * 1.0  # the builder's floor has friction 1.0; pymunk multiplies the two
-    traj, report = simulate(b.scene(), push("box", -v0, "push the box to the left"), b.masks)
+    result = simulate(b.scene(), push("box", -v0, "push the box to the left"), b.masks)
+    traj, report = result.trajectory, result.report
     analytic = v0**2 / (2 * mu * 9.81) * traj.px_per_m
     v = next(v for v in report.violations if v.check == "asked_motion")
     assert float(v.observed) == pytest.approx(analytic, rel=0.1)
@@ -87,14 +88,15 @@ def test_a_bystander_that_nothing_touched_may_not_move():
     b.box("cup", 450, 350, 490, 400, label="white cup", layer=1)
     b.ground("floor", y=400.5, kind="floor", layers=[0])
     held(b, "box", "floor")
-    _, report = simulate(b.scene(), push("box", -1.2, "push the box to the left"), b.masks)
+    report = simulate(b.scene(), push("box", -1.2, "push the box to the left"), b.masks).report
     v = next(v for v in report.violations if v.check == "bystander")
     assert v.object_id == "cup" and float(v.observed) > 0.005 * S and v.limit == pytest.approx(0.005 * S)
 
 
 def test_a_bystander_hit_by_the_target_may_move():
     b = floor_scene()
-    traj, report = simulate(b.scene(), push("box", 6.0, "push the box to the right hard"), b.masks)
+    result = simulate(b.scene(), push("box", 6.0, "push the box to the right hard"), b.masks)
+    traj, report = result.trajectory, result.report
     cup = traj.path("cup")
     assert cup[-1].x - cup[0].x > 0.005 * S  # it was hit and moved
     assert [v for v in report.violations if v.check == "bystander"] == []
@@ -112,13 +114,13 @@ def test_a_pyramid_that_collapses_by_itself_is_caught():
     for o in ("block_1", "block_2", "ball"):
         held(b, o, "floor")
     held(b, "block_3", "block_1", "block_2")
-    _, report = simulate(b.scene(), push("ball", -0.3, "roll the ball to the left"), b.masks)
+    report = simulate(b.scene(), push("ball", -0.3, "roll the ball to the left"), b.masks).report
     found = {(v.check, v.object_id) for v in report.violations}
     assert ("pass_through", "block_3") in found and ("bystander", "block_3") in found
     # the same pyramid in one layer stands
     for o in b.objects:
         o["layer"], o["depth"] = 0, 2.0
-    _, report = simulate(b.scene(), push("ball", -0.3, "roll the ball to the left"), b.masks)
+    report = simulate(b.scene(), push("ball", -0.3, "roll the ball to the left"), b.masks).report
     assert outcome(report) == []
 
 
@@ -132,7 +134,7 @@ def test_a_book_through_its_shelf_is_caught_and_a_ball_in_front_of_it_is_free():
     held(b, "ball")  # airborne, in front of the shelf
     plan = control_plan(["ball"], [phys("ball", 0.3, 0.5, 0.3)], [])
     plan.instruction = "drop the ball"
-    _, report = simulate(b.scene(), plan, b.masks)
+    report = simulate(b.scene(), plan, b.masks).report
     found = {(v.check, v.object_id) for v in report.violations}
     assert ("pass_through", "book") in found
     assert ("pass_through", "ball") not in found and ("asked_motion", "ball") not in found
@@ -144,7 +146,8 @@ def test_a_push_that_leaves_at_once_is_too_fast_and_frame_times_do_not_matter():
     b = SceneBuilder(W, H, view="top").box("box", 500, 200, 560, 260, label="wooden box")
     for frames in (None, 16):
         sim = {"frames": frames} if frames else {}
-        traj, report = simulate(b.scene(), push("box", 4.0, "push the box to the right", **sim), b.masks)
+        result = simulate(b.scene(), push("box", 4.0, "push the box to the right", **sim), b.masks)
+        traj, report = result.trajectory, result.report
         v = next(v for v in report.violations if v.check == "verb_speed")
         centre = 530.0
         t_exit = (W - centre) / (4.0 * traj.px_per_m)
@@ -154,19 +157,19 @@ def test_a_push_that_leaves_at_once_is_too_fast_and_frame_times_do_not_matter():
 
 def test_off_the_table_allows_leaving_but_not_within_a_third_of_a_second():
     b = SceneBuilder(W, H, view="top").box("box", 300, 200, 360, 260, label="wooden box")
-    _, slow = simulate(b.scene(), push("box", 0.9, "push the box off the table"), b.masks)
+    slow = simulate(b.scene(), push("box", 0.9, "push the box off the table"), b.masks).report
     assert not {"stays_visible", "verb_speed"} & names(slow)
-    _, fast = simulate(b.scene(), push("box", 30.0, "push the box off the table"), b.masks)
+    fast = simulate(b.scene(), push("box", 30.0, "push the box off the table"), b.masks).report
     assert "verb_speed" in names(fast) and "stays_visible" not in names(fast)
 
 
 def test_gently_is_slower_than_hard():
     b = floor_scene()
-    _, gentle_fast = simulate(b.scene(), push("box", -3.0, "gently push the box to the left"), b.masks)
+    gentle_fast = simulate(b.scene(), push("box", -3.0, "gently push the box to the left"), b.masks).report
     assert "verb_speed" in names(gentle_fast)
-    _, hard_slow = simulate(b.scene(), push("box", -0.9, "push the box hard to the left"), b.masks)
+    hard_slow = simulate(b.scene(), push("box", -0.9, "push the box hard to the left"), b.masks).report
     assert "verb_speed" in names(hard_slow)
-    _, gentle_ok = simulate(b.scene(), push("box", -0.9, "gently push the box to the left"), b.masks)
+    gentle_ok = simulate(b.scene(), push("box", -0.9, "gently push the box to the left"), b.masks).report
     assert "verb_speed" not in names(gentle_ok)
 
 
@@ -188,9 +191,9 @@ def remove_plan(*static):
 
 def test_removing_the_book_drops_the_candle_and_a_plan_cannot_pin_it():
     b = candle_scene()
-    _, report = simulate(b.scene(), remove_plan(), b.masks)
+    report = simulate(b.scene(), remove_plan(), b.masks).report
     assert outcome(report) == []
-    _, pinned = simulate(b.scene(), remove_plan("candle"), b.masks)
+    pinned = simulate(b.scene(), remove_plan("candle"), b.masks).report
     v = next(v for v in pinned.violations if v.check == "removed_support")
     assert v.object_id == "candle" and v.limit == pytest.approx(min(0.05 * S, 0.5 * 40))
 
@@ -207,9 +210,9 @@ def insert_plan(x):
 
 def test_an_insert_must_land_on_its_target():
     b = candle_scene()
-    _, good = simulate(b.scene(), insert_plan(360), b.masks)
+    good = simulate(b.scene(), insert_plan(360), b.masks).report
     assert [v for v in good.violations if v.check == "lands_on"] == []
-    _, missed = simulate(b.scene(), insert_plan(560), b.masks)
+    missed = simulate(b.scene(), insert_plan(560), b.masks).report
     v = next(v for v in missed.violations if v.check == "lands_on")
     assert v.needed is not None and v.needed.x < 0 and float(v.limit) == pytest.approx(320 - 560, abs=1)
 
@@ -228,7 +231,8 @@ def test_the_intent_comes_from_the_words_not_the_plan():
     assert (d.x, d.y, d.z) == (1, 0, 0)
     # a plan that says the motion may leave the frame relaxes nothing: the checks never read it
     plan = push("box", 4.0, "push the box to the left", allow_leave_frame=True)
-    traj, report = simulate(scene, plan, b.masks)
+    result = simulate(scene, plan, b.masks)
+    traj, report = result.trajectory, result.report
     assert {"asked_motion"} <= names(report)
     left = Intent(task="control", verb="push", targets=["box"], direction={"x": -1, "y": 0, "z": 0})
     direct = outcome_checks(scene, left, traj)
@@ -242,7 +246,7 @@ def test_a_line_along_the_removed_books_top_does_not_hold_the_candle():
     b.ground("edge_1", y=359.5, kind="shelf", x0=250, x1=390)
     b.supports[-1]["source"] = "detected"
     held(b, "candle", "book", "edge_1")
-    _, report = simulate(b.scene(), remove_plan(), b.masks)
+    report = simulate(b.scene(), remove_plan(), b.masks).report
     v = next(v for v in report.violations if v.check == "removed_support")
     assert v.object_id == "candle" and float(v.observed) < 1.0
 
@@ -252,10 +256,10 @@ def test_off_the_table_means_it_must_fall():
     b.box("box", 300, 260, 360, 300, label="wooden box")
     b.ground("table", y=299.5, kind="table", x0=100, x1=500).ground("floor", y=470.5, kind="floor")
     held(b, "box", "table")
-    _, short = simulate(b.scene(), push("box", 1.2, "push the box off the table"), b.masks)
+    short = simulate(b.scene(), push("box", 1.2, "push the box off the table"), b.masks).report
     v = next(v for v in short.violations if v.check == "asked_motion")
     assert v.needed is not None and v.needed.y == 1.0
-    _, over = simulate(b.scene(), push("box", 3.0, "push the box off the table"), b.masks)
+    over = simulate(b.scene(), push("box", 3.0, "push the box off the table"), b.masks).report
     assert "asked_motion" not in names(over) and "pass_through" not in names(over)
 
 
@@ -271,6 +275,6 @@ def test_an_insert_that_comes_to_rest_out_of_sight_is_not_a_landing():
         "objects": [phys("ball_new", 0.2, 0.6, 0.3), phys("cat", 5.0, static=True)],
         "insert": {"object_id": "ball_new", "label": "ball", "size_px": 60, "position": {"x": 300, "y": -80}}})
     plan.instruction = "drop a ball on the cat"
-    _, report = simulate(b.scene(), plan, b.masks)
+    report = simulate(b.scene(), plan, b.masks).report
     v = next(v for v in report.violations if v.check == "lands_on")
     assert "outside the picture" in str(v.observed)

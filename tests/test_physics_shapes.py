@@ -172,6 +172,6 @@ def test_flat_base_squares_off_a_curved_bottom_and_leaves_flat_ones_alone():
 def test_a_mug_with_a_round_bottom_and_a_handle_stands_still():
     """Objects in a photo are at rest: the traced base must not make them rock or tip."""
     b = SceneBuilder().mask("mug", _mug_mask()).ground(y=400.5)
-    traj, rep = simulate(b.scene(), control_plan(["mug"], [phys("mug", mass=0.35, friction=0.5)]), b.masks)
+    traj = simulate(b.scene(), control_plan(["mug"], [phys("mug", mass=0.35, friction=0.5)]), b.masks).trajectory
     end = traj.path("mug")[-1]
     assert abs(end.angle) < 0.01 and abs(end.x - traj.path("mug")[0].x) < 1.0

@@ -250,12 +250,15 @@ def test_offline_planner_with_real_physics(tmp_path, scenes):
 
 
 def test_cli_exit_3_when_physics_keeps_failing(tmp_path, scenes, capsys, monkeypatch):
+    from types import SimpleNamespace
+
     import physlayer_agent.planning as planning
     from physlayer_agent.schema import CheckReport, Violation
 
     def always_fails(run, plan):
         v = Violation(check="penetration", object_id=plan.targets[0], frame=5, observed=9.0, allowed="<= 2 px", hint="slower")
-        return None, CheckReport(passed=False, violations=[v], checks_run=["penetration"])
+        report = CheckReport(passed=False, violations=[v], checks_run=["penetration"])
+        return SimpleNamespace(trajectory=None, report=report)  # simulate_run's result, as far as planning reads it
 
     monkeypatch.setattr(planning, "physics_simulate_run", lambda: always_fails)
     run = write_run(tmp_path / "run", scenes["tabletop"])

@@ -49,7 +49,7 @@ def speed_checks(plan):
         if a.kind == "velocity" and a.vector.norm() > SPEED_LIMIT:
             viol.append(Violation(check="explosion", object_id=a.object_id, frame=3, observed=round(a.vector.norm(), 3),
                                   allowed=f"<= {SPEED_LIMIT:g} m/s", hint="lower the velocity action"))
-    return None, CheckReport(passed=not viol, violations=viol, checks_run=["explosion"])
+    return CheckReport(passed=not viol, violations=viol, checks_run=["explosion"])
 
 
 def turns(shape: str, body: dict) -> list[tuple[str, str]]:

@@ -169,7 +169,8 @@ def test_a_slide_travels_visibly_and_stops_in_the_frame(scene, text, oid, sign):
 
     sc = SCENES[scene]
     p = plan(scene, text)
-    traj, report = simulate(sc, p, described_masks(sc))
+    result = simulate(sc, p, described_masks(sc))
+    traj, report = result.trajectory, result.report
     first = next(o for o in traj.frames[0].objects if o.id == oid)
     last = next(o for o in traj.frames[-1].objects if o.id == oid)
     assert report.passed, [v.feedback() for v in report.violations]

@@ -226,7 +226,7 @@ def test_what_nothing_explains_is_held_still_until_touched_or_acted_on():
     assert [r.action for r in rep.repairs] == ["hold_static"] and s.object("block").held_static
     assert rep.moved_px["block"] > 20 and rep.residual_px["block"] == 0.0 and rep.passed
     # a plan that pushes it lets it go: it moves and falls
-    traj, _ = simulate(s, control_plan(["block"], [phys("block", v=(0.5, 0.0, 0.0))], steps=30), b.masks)
+    traj = simulate(s, control_plan(["block"], [phys("block", v=(0.5, 0.0, 0.0))], steps=30), b.masks).trajectory
     a, z = traj.path("block")[0], traj.path("block")[-1]
     assert z.x - a.x > 20 and z.y - a.y > 20
 
@@ -236,13 +236,13 @@ def test_a_held_object_is_let_go_when_touched_or_when_its_support_goes():
     b = SceneBuilder(320, 240).box("block", 150, 60, 190, 100).disk("ball", 60, 80, 12)
     s = _scene(b, [_line("floor", 0, 320, 200, kind="floor")], {}, {"block": 2.0, "ball": 2.0})
     s.object("block").held_static = True
-    traj, _ = simulate(s, control_plan(["ball"], [phys("ball", v=(3.0, -0.4, 0.0)), phys("block")], steps=40),
-                       b.masks)
+    traj = simulate(s, control_plan(["ball"], [phys("ball", v=(3.0, -0.4, 0.0)), phys("block")], steps=40),
+                   b.masks).trajectory
     a, z = traj.path("block")[0], traj.path("block")[-1]
     assert z.y - a.y > 20  # touched, then it fell
     # not touched: it stays exactly where the photo has it
-    traj, _ = simulate(s, control_plan(["ball"], [phys("ball", v=(-1.0, 0.0, 0.0)), phys("block")], steps=40),
-                       b.masks)
+    traj = simulate(s, control_plan(["ball"], [phys("ball", v=(-1.0, 0.0, 0.0)), phys("block")], steps=40),
+                   b.masks).trajectory
     assert traj.path("block")[-1].y == pytest.approx(a.y, abs=1e-6)
     # a held cup on a book falls when the book is removed
     b = SceneBuilder(320, 240).box("book", 80, 170, 200, 200).box("cup", 110, 130, 150, 170)
@@ -251,7 +251,7 @@ def test_a_held_object_is_let_go_when_touched_or_when_its_support_goes():
     s.object("cup").held_static = True
     plan = {"task_type": "remove", "targets": ["book"], "remove": {"object_ids": ["book"]},
             "simulation": {"steps": 30}}
-    traj, _ = simulate(s, plan, b.masks)
+    traj = simulate(s, plan, b.masks).trajectory
     assert traj.path("cup")[-1].y - traj.path("cup")[0].y > 20
 
 
@@ -308,7 +308,7 @@ def test_drop_lets_a_held_airborne_object_fall_from_where_it_is():
     b = SceneBuilder(320, 240).disk("ball", 160, 60, 15)
     s = _scene(b, [_line("floor", 0, 320, 200, kind="floor")], {}, {"ball": 2.0})
     s.object("ball").held_static = True
-    traj, _ = simulate(s, control_plan(["ball"], [phys("ball")], steps=30), b.masks)  # "drop the ball"
+    traj = simulate(s, control_plan(["ball"], [phys("ball")], steps=30), b.masks).trajectory  # "drop the ball"
     path = traj.path("ball")
     assert path[0].y == pytest.approx(60, abs=0.5) and path[-1].y > 150  # from where it was, down to the floor
     assert abs(path[-1].x - path[0].x) < 1

@@ -262,7 +262,7 @@ def objects_scaling(counts, repeat: int) -> list[dict]:
         sims, rens, steps = [], [], []
         for _ in range(repeat):
             t = time.perf_counter()
-            traj, report = simulate(scene, plan, masks)
+            traj = simulate(scene, plan, masks).trajectory
             sims.append(time.perf_counter() - t)
             steps.append(traj.timings_ms.get("step", float("nan")) / 1000)
             inp = RenderInputs(scene=scene, trajectory=traj, photo=photo, background=bg, masks=masks, plan=plan)

@@ -81,7 +81,7 @@ def measure(n_objects: int, n_layers: int, repeat: int) -> tuple[float, float, f
     loops, totals, builds = [], [], []
     for _ in range(repeat):
         t = time.perf_counter()
-        traj, _ = simulate(scene, plan, masks)
+        traj = simulate(scene, plan, masks).trajectory
         totals.append((time.perf_counter() - t) * 1000)
         loops.append(traj.timings_ms["step"])
         builds.append(traj.timings_ms["prepare"] + traj.timings_ms["build"])

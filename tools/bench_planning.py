@@ -57,9 +57,9 @@ def _run(scene, text, provider=None, extra=None):
     last = {}
 
     def sim(plan):
-        traj, rep = simulate(scene, plan, masks)
-        last["t"] = traj
-        return traj, rep
+        result = simulate(scene, plan, masks)
+        last["t"] = result.trajectory
+        return result.report
 
     out, _, _ = plan_scene(scene, text, provider=provider or "offline", simulate=sim)
     return out, last.get("t")

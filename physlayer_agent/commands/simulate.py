@@ -41,7 +41,8 @@ def run(args: argparse.Namespace) -> int:
     with rd.transaction("simulate", wait=args.wait, command="simulate"):
         if Path(args.plan).resolve() != (rd.path / "plan.json").resolve():
             rd.write_json("plan.json", plan, stage="plan")
-        traj, report = simulate_run(rd, plan)
+        result = simulate_run(rd, plan)
+        traj, report = result.trajectory, result.report
     if args.json:
         print(json.dumps({"passed": report.passed, "trajectory": str(rd.file("trajectory.json")),
                           "checks": str(rd.file("checks.json")), "frames": len(traj.frames), "events": len(traj.events),

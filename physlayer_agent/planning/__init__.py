@@ -67,8 +67,9 @@ class PlanResult:
         }
 
 
-def physics_simulate_run() -> Callable[[RunDir, AnimationPlan], tuple[Any, CheckReport]] | None:
-    """``physlayer_agent.physics.simulate_run`` when the physics stage is installed, else None."""
+def physics_simulate_run() -> Callable[[RunDir, AnimationPlan], Any] | None:
+    """``physlayer_agent.physics.simulate_run`` (run, plan) -> SimulationResult when the physics
+    stage is installed, else None."""
     try:
         mod = importlib.import_module("physlayer_agent.physics")
     except ImportError:
@@ -123,7 +124,7 @@ def plan_scene(
     base_url: str | None = None,
     settings: Settings | None = None,
     budget: Budget | None = None,
-    simulate: Callable[[AnimationPlan], tuple[Any, CheckReport]] | None = None,
+    simulate: Callable[[AnimationPlan], CheckReport] | None = None,
     record: Callable[[dict[str, Any]], None] = lambda e: None,
     sleep: Callable[[float], None] | None = None,
     sim_overrides: dict[str, Any] | None = None,
@@ -159,7 +160,7 @@ def plan_run(
     max_attempts: int = 3,
     *,
     base_url: str | None = None,
-    simulate: bool | Callable[[RunDir, AnimationPlan], tuple[Any, CheckReport]] = True,
+    simulate: bool | Callable[[RunDir, AnimationPlan], Any] = True,
     settings: Settings | None = None,
     budget: Budget | None = None,
     sleep: Callable[[float], None] | None = None,
@@ -172,7 +173,8 @@ def plan_run(
 
     ``simulate``: True uses ``physics.simulate_run`` when installed (skipped, and said so in
     the transcript, when not); False validates without simulating; a callable
-    ``(run, plan) -> (Trajectory, CheckReport)`` replaces the physics step (tests).
+    ``(run, plan) -> result`` with a ``.report`` (a CheckReport), as ``simulate_run``'s
+    SimulationResult, replaces the physics step (tests).
     ``seed_reply``: the first attempt's answer is given (a follow-up's revised plan); repairs
     go to the provider. ``history``: a conversation's earlier turns for the provider to read.
     """
@@ -204,7 +206,7 @@ def plan_run(
     try:
         out, prov, settings = plan_scene(
             scene, text, provider, model, max_attempts, base_url=base_url, settings=settings, budget=budget,
-            simulate=(lambda plan: sim_fn(run, plan)) if sim_fn else None, record=record, sleep=sleep,
+            simulate=(lambda plan: sim_fn(run, plan).report) if sim_fn else None, record=record, sleep=sleep,
             sim_overrides=sim_overrides, photo=_photo(run, scene), history=history,
         )
     except Exception as e:

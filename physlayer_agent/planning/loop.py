@@ -30,7 +30,8 @@ from .providers.base import Provider, Settings, TransportError, Tried, Turn, Usa
 
 __all__ = ["Budget", "Attempt", "LoopOutcome", "run_loop", "parse_reply", "Simulate"]
 
-Simulate = Callable[[AnimationPlan], tuple[Any, CheckReport]]
+# One simulation of a plan -> its check report (the loop reads the checks, not the motion).
+Simulate = Callable[[AnimationPlan], CheckReport]
 
 
 @dataclass
@@ -180,7 +181,7 @@ def run_loop(
             if not plan.instruction:
                 plan.instruction = instruction
             try:
-                _, report = simulate(plan)
+                report = simulate(plan)
             except InputFileError:
                 raise  # the run folder is broken (a missing mask): no plan can fix that
             except PhysLayerError as e:  # the plan asked for something physics cannot build
@@ -216,7 +217,7 @@ def run_loop(
     # overwrote its trajectory, so plan, trajectory and checks on disk belong together.
     _, n_best, plan, last_report = best
     if n_best != last_simulated and simulate is not None:
-        _, last_report = simulate(plan)
+        last_report = simulate(plan)
         last_report.attempt = n_best
     return outcome(
         "failed",

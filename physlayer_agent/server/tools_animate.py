@@ -283,7 +283,7 @@ def settle_hook(ctx: Any, run: Any, req: Request, loop: Loop, fallback: bool, pr
         plan = apply_failure_choice(res.plan, loop.settled.choice)
         check_plan_limits(state_of(ctx).limits, plan)
         run.write_json("plan.json", plan, stage="plan")
-        _traj, rep = stage_fn("physics", "simulate_run")(run, plan, progress=progress)
+        rep = stage_fn("physics", "simulate_run")(run, plan, progress=progress).report
         res.plan, res.report, res.status = plan, rep, ("ok" if rep.passed else "failed")
         return res
 

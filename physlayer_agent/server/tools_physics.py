@@ -31,8 +31,8 @@ async def simulate(
         run.write_json("plan.json", good, stage="plan")
         return simulate_run(run, good, progress=progress)
 
-    traj, rep = await run_stage(ctx, state.limiter(), in_tx(run, "simulate", plan_and_simulate), good)
-    return sim_summary(run, traj, rep)
+    result = await run_stage(ctx, state.limiter(), in_tx(run, "simulate", plan_and_simulate), good)
+    return sim_summary(run, result.trajectory, result.report)
 
 
 def register(app: Any) -> None:
