@@ -16,7 +16,7 @@ from typing import Any
 from pydantic import ValidationError
 
 from ..errors import InputFileError, Problem
-from .plan import AnimationPlan
+from .plan import AnimationPlan, InsertSpec
 from .registry import json_schema
 from .scene import Scene
 
@@ -155,53 +155,79 @@ def _non_finite(data: Any, path=()) -> list[Problem]:
     return []
 
 
-def _semantic(plan: AnimationPlan, scene: Scene) -> list[Problem]:
-    probs: list[Problem] = []
-    scene_ids = set(scene.object_ids)
-    inserted = plan.insert.object_id if plan.insert else None
-    known = scene_ids | ({inserted} if inserted else set())
-    listing = ", ".join(sorted(scene_ids)) or "(none)"
+class _Semantic:
+    """The semantic problems of one plan on one scene, collected in the order of the plan."""
 
-    def need(loc: str, oid: str | None, pool: set[str] = known) -> None:
-        if oid is not None and oid not in pool:
-            probs.append(Problem(loc, f"object id {oid!r} is not in the scene", oid, f"one of {listing}", "semantic"))
+    def __init__(self, plan: AnimationPlan, scene: Scene) -> None:
+        self.scene = scene
+        self.scene_ids = set(scene.object_ids)
+        inserted = plan.insert.object_id if plan.insert else None
+        self.known = self.scene_ids | ({inserted} if inserted else set())
+        self.listing = ", ".join(sorted(self.scene_ids)) or "(none)"
+        self.probs: list[Problem] = []
 
-    for i, t in enumerate(plan.targets):
-        need(f"/targets/{i}", t)
-    for i, o in enumerate(plan.objects):
-        need(f"/objects/{i}/object_id", o.object_id)
-    for i, e in enumerate(plan.expectations):
-        need(f"/expectations/{i}/object_id", e.object_id)
-        need(f"/expectations/{i}/other_id", e.other_id)
-        if e.kind == "collides" and e.other_id is None:
-            probs.append(Problem(f"/expectations/{i}/other_id", "collides needs other_id", None, "an object id", "semantic"))
-    if plan.control:
-        for i, a in enumerate(plan.control.actions):
-            need(f"/control/actions/{i}/object_id", a.object_id)
-            if a.object_id in scene_ids and not scene.object(a.object_id).movable:
-                probs.append(Problem(f"/control/actions/{i}/object_id", "object is not movable", a.object_id, "a movable object", "semantic"))
-    if plan.remove:
-        for i, oid in enumerate(plan.remove.object_ids):
-            need(f"/remove/object_ids/{i}", oid, scene_ids)
-    if plan.insert:
+    def add(self, loc: str, msg: str, value: Any, allowed: str) -> None:
+        self.probs.append(Problem(loc, msg, value, allowed, "semantic"))
+
+    def need(self, loc: str, oid: str | None, pool: set[str] | None = None) -> None:
+        """``oid`` names an object of ``pool`` (default: the scene's and the inserted one)."""
+        if oid is not None and oid not in (self.known if pool is None else pool):
+            self.add(loc, f"object id {oid!r} is not in the scene", oid, f"one of {self.listing}")
+
+    def references(self, plan: AnimationPlan) -> None:
+        for i, t in enumerate(plan.targets):
+            self.need(f"/targets/{i}", t)
+        for i, o in enumerate(plan.objects):
+            self.need(f"/objects/{i}/object_id", o.object_id)
+        for i, e in enumerate(plan.expectations):
+            self.need(f"/expectations/{i}/object_id", e.object_id)
+            self.need(f"/expectations/{i}/other_id", e.other_id)
+            if e.kind == "collides" and e.other_id is None:
+                self.add(f"/expectations/{i}/other_id", "collides needs other_id", None, "an object id")
+
+    def control(self, plan: AnimationPlan) -> None:
+        for i, a in enumerate(plan.control.actions if plan.control else []):
+            self.need(f"/control/actions/{i}/object_id", a.object_id)
+            if a.object_id in self.scene_ids and not self.scene.object(a.object_id).movable:
+                self.add(f"/control/actions/{i}/object_id", "object is not movable", a.object_id, "a movable object")
+
+    def remove(self, plan: AnimationPlan) -> None:
+        for i, oid in enumerate(plan.remove.object_ids if plan.remove else []):
+            self.need(f"/remove/object_ids/{i}", oid, self.scene_ids)
+
+    def insert(self, plan: AnimationPlan) -> None:
         ins = plan.insert
-        if ins.object_id in scene_ids:
-            probs.append(Problem("/insert/object_id", "id already used by a scene object", ins.object_id, "a new id", "semantic"))
-        W, H = scene.image.width, scene.image.height
+        if ins is None:
+            return
+        if ins.object_id in self.scene_ids:
+            self.add("/insert/object_id", "id already used by a scene object", ins.object_id, "a new id")
+        W, H = self.scene.image.width, self.scene.image.height
         if not (0 <= ins.position.x < W):
-            probs.append(Problem("/insert/position/x", "position outside the image", ins.position.x, f"0 to {W}", "semantic"))
+            self.add("/insert/position/x", "position outside the image", ins.position.x, f"0 to {W}")
         if not (-H <= ins.position.y < H):  # above the frame is allowed: things can drop in
-            probs.append(Problem("/insert/position/y", "position outside the image", ins.position.y, f"{-H} to {H}", "semantic"))
+            self.add("/insert/position/y", "position outside the image", ins.position.y, f"{-H} to {H}")
+        self.sprite(ins)
+
+    def sprite(self, ins: InsertSpec) -> None:
+        """What each kind of inserted sprite needs."""
         if ins.sprite == "cutout":
             if ins.source_object_id is None:
-                probs.append(Problem("/insert/source_object_id", "cutout needs source_object_id", None, f"one of {listing}", "semantic"))
+                self.add("/insert/source_object_id", "cutout needs source_object_id", None, f"one of {self.listing}")
             else:
-                need("/insert/source_object_id", ins.source_object_id, scene_ids)
+                self.need("/insert/source_object_id", ins.source_object_id, self.scene_ids)
         if ins.sprite == "image" and not ins.image_file:
-            probs.append(Problem("/insert/image_file", "sprite=image needs image_file", None, "a path to an RGBA image", "semantic"))
+            self.add("/insert/image_file", "sprite=image needs image_file", None, "a path to an RGBA image")
         if ins.sprite == "primitive" and ins.primitive is None:
-            probs.append(Problem("/insert/primitive", "sprite=primitive needs primitive", None, "sphere, box or cylinder", "semantic"))
-    return probs
+            self.add("/insert/primitive", "sprite=primitive needs primitive", None, "sphere, box or cylinder")
+
+
+def _semantic(plan: AnimationPlan, scene: Scene) -> list[Problem]:
+    found = _Semantic(plan, scene)
+    found.references(plan)
+    found.control(plan)
+    found.remove(plan)
+    found.insert(plan)
+    return found.probs
 
 
 def validate_plan(data: Any, scene: Scene | None = None) -> tuple[AnimationPlan | None, list[Problem]]:
