@@ -80,7 +80,19 @@ class _Transformer:
     def _node(self, node: Any, path: str, defs: dict) -> Any:
         if not isinstance(node, dict):
             return node
-        node = dict(node)
+        node = self._strip(dict(node), path)
+        if "properties" in node:
+            self._object(node, path, defs)
+        for key in ("items", "additionalItems"):
+            if key in node:
+                node[key] = self._node(node[key], f"{path}/{key}", defs)
+        if "anyOf" in node:
+            node["anyOf"] = [self._node(s, f"{path}/anyOf/{i}", defs) for i, s in enumerate(node["anyOf"])]
+        return node
+
+    def _strip(self, node: dict, path: str) -> dict:
+        """Remove the keywords the provider rejects, recording each; bounds stay readable in the
+        description (``[enforced: >= 0]``) and are checked after parsing."""
         notes = []
         for kw in _BOUNDS + _LENGTHS:
             if kw in node:
@@ -101,24 +113,21 @@ class _Transformer:
         if notes:
             desc = node.get("description", "")
             node["description"] = (desc + " " if desc else "") + f"[enforced: {', '.join(notes)}]"
-        if "properties" in node:
-            req = set(node.get("required", []))
-            props = {}
-            for key, sub in node["properties"].items():
-                sub = self._node(sub, f"{path}/properties/{key}", defs)
-                if key not in req and not self._nullable(sub):
-                    sub = self.make_nullable(sub)
-                props[key] = sub
-            node["properties"] = props
-            node["required"] = list(props)
-            node["additionalProperties"] = False
-            node["type"] = "object"
-        for key in ("items", "additionalItems"):
-            if key in node:
-                node[key] = self._node(node[key], f"{path}/{key}", defs)
-        if "anyOf" in node:
-            node["anyOf"] = [self._node(s, f"{path}/anyOf/{i}", defs) for i, s in enumerate(node["anyOf"])]
         return node
+
+    def _object(self, node: dict, path: str, defs: dict) -> None:
+        """Strict objects: every property required (an optional one becomes nullable), no others."""
+        req = set(node.get("required", []))
+        props = {}
+        for key, sub in node["properties"].items():
+            sub = self._node(sub, f"{path}/properties/{key}", defs)
+            if key not in req and not self._nullable(sub):
+                sub = self.make_nullable(sub)
+            props[key] = sub
+        node["properties"] = props
+        node["required"] = list(props)
+        node["additionalProperties"] = False
+        node["type"] = "object"
 
     @staticmethod
     def _nullable(node: dict) -> bool:
