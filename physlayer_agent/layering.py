@@ -43,6 +43,21 @@ def cluster_1d(values: Sequence[float], k: int) -> list[int]:
     order = sorted(range(n), key=lambda i: values[i])
     xs = [float(values[i]) for i in order]
     k = max(1, min(k, len(set(xs))))
+    labels_sorted = _merge_ties(xs, _labels_from_cuts(_best_cuts(xs, k), n, k))
+    # Renumber 0..k'-1.
+    remap: dict[int, int] = {}
+    for lab in labels_sorted:
+        remap.setdefault(lab, len(remap))
+    out = [0] * n
+    for pos, i in enumerate(order):
+        out[i] = remap[labels_sorted[pos]]
+    return out
+
+
+def _best_cuts(xs: list[float], k: int) -> list[list[int]]:
+    """The dynamic programme over sorted ``xs``: ``cut[c][j]`` is where the last of c+1
+    clusters starts in the best split of ``xs[:j]``."""
+    n = len(xs)
     # Prefix sums give the SSE of any run xs[i:j] in O(1).
     s1 = [0.0]
     s2 = [0.0]
@@ -56,7 +71,7 @@ def cluster_1d(values: Sequence[float], k: int) -> list[int]:
         return (s2[j] - s2[i]) - t * t / m
 
     inf = float("inf")
-    # cost[c][j]: best cost of xs[:j] in c+1 clusters; cut[c][j]: start of the last cluster.
+    # cost[c][j]: best cost of xs[:j] in c+1 clusters.
     cost = [[inf] * (n + 1) for _ in range(k)]
     cut = [[0] * (n + 1) for _ in range(k)]
     for j in range(1, n + 1):
@@ -69,8 +84,12 @@ def cluster_1d(values: Sequence[float], k: int) -> list[int]:
                 if v < best:
                     best, arg = v, i
             cost[c][j], cut[c][j] = best, arg
-    # Walk the cuts back; equal values never straddle a cut because a cut between equal
-    # values cannot lower the error (ties resolved to the earliest start).
+    return cut
+
+
+def _labels_from_cuts(cut: list[list[int]], n: int, k: int) -> list[int]:
+    """Walk the cuts back; equal values never straddle a cut because a cut between equal
+    values cannot lower the error (ties resolved to the earliest start)."""
     labels_sorted = [0] * n
     j = n
     for c in range(k - 1, -1, -1):
@@ -78,21 +97,19 @@ def cluster_1d(values: Sequence[float], k: int) -> list[int]:
         for t in range(i, j):
             labels_sorted[t] = c
         j = i
-    # Merge any cut that splits identical values (possible with exact ties).
+    return labels_sorted
+
+
+def _merge_ties(xs: list[float], labels_sorted: list[int]) -> list[int]:
+    """Merge any cut that splits identical values (possible with exact ties)."""
+    n = len(xs)
     for t in range(1, n):
         if xs[t] == xs[t - 1] and labels_sorted[t] != labels_sorted[t - 1]:
             old = labels_sorted[t]
             for u in range(t, n):
                 if labels_sorted[u] == old:
                     labels_sorted[u] = labels_sorted[t - 1]
-    # Renumber 0..k'-1.
-    remap: dict[int, int] = {}
-    for lab in labels_sorted:
-        remap.setdefault(lab, len(remap))
-    out = [0] * n
-    for pos, i in enumerate(order):
-        out[i] = remap[labels_sorted[pos]]
-    return out
+    return labels_sorted
 
 
 def assign_layers(depths: Mapping[str, float] | Sequence[tuple[str, float]], n_layers: int | None = None) -> list[Layer]:
