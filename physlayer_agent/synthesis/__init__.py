@@ -23,6 +23,7 @@ import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ..errors import InputFileError, UserError
 from ..rundir import RunDir
@@ -158,12 +159,7 @@ def _swap_dir(tmp: Path, target: Path) -> None:
 def render(inputs: RenderInputs, run: RunDir, options: RenderOptions | None = None,
            progress: Progress = None) -> RenderReport:
     """Compose, encode and measure; write every output atomically into ``run``."""
-    import cv2
-    import numpy as np
-
-    from .contact_sheet import contact_sheet, keyframe_indices
-    from .encode import Background, GifWriter, Mp4Writer
-    from .quality import QualityMeter
+    from .contact_sheet import contact_sheet
 
     t_all = time.perf_counter()
     timings: dict[str, float] = {}
@@ -171,69 +167,10 @@ def render(inputs: RenderInputs, run: RunDir, options: RenderOptions | None = No
     options.check()
     _check_writable(run)
     inputs.validate()
-    W, H = _out_size(inputs, options)
-    fps = _fps(inputs, options)
-    n = len(inputs.trajectory.frames)
-    keys = set(keyframe_indices(n)) if options.sheet else set()
-    keyframes: dict[int, np.ndarray] = {}
     frames_tmp = Path(tempfile.mkdtemp(prefix=".frames.", dir=run.path)) if options.frames_png else None
-    t_comp = t_pipe = t_meas = 0.0
     try:
-        with contextlib.ExitStack() as stack:
-            mp4_path = stack.enter_context(run.writing("video.mp4", stage="render"))
-            gif_path = stack.enter_context(run.writing("preview.gif", stage="render")) if options.gif else None
-            # The encoders start first: ffmpeg loads and initialises while the layers are built.
-            writers = [Background(Mp4Writer(mp4_path, W, H, fps, crf=options.crf, preset=options.preset))]
-            try:
-                if gif_path is not None:
-                    writers.append(Background(GifWriter(gif_path, W, H, fps, options.gif_size, options.gif_fps)))
-                t = time.perf_counter()
-                prep = prepare(inputs, options)
-                timings["prepare"] = (time.perf_counter() - t) * 1e3
-                canvas, layers, placement = prep.canvas, prep.layers, prep.placement
-                meter = QualityMeter(inputs, canvas, layers, placement) if options.quality else None
-                report = RenderReport(
-                    width=W, height=H, video_width=W + W % 2, video_height=H + H % 2, fps=fps, frame_count=n,
-                    duration_s=n / fps, backend=options.backend, device=options.device, relight=options.relight,
-                    shadows=options.shadows, objects=[l.id for l in layers if l.kind != "static" and not l.removed],
-                    moving=[layers[i].id for i in placement.moving],
-                    outputs=RenderOutputs(gif="preview.gif" if options.gif else None,
-                                          sheet="sheet.png" if options.sheet else None,
-                                          frames="frames" if options.frames_png else None))
-                t = time.perf_counter()
-                for k, c in enumerate(compose_frames(prep)):
-                    t1 = time.perf_counter()
-                    t_comp += t1 - t
-                    for wr in writers:
-                        wr.write(c.image)
-                    t2 = time.perf_counter()
-                    t_pipe += t2 - t1
-                    if meter is not None:
-                        meter.add(c, k)
-                        t_meas += time.perf_counter() - t2
-                    if k in keys:
-                        keyframes[k] = c.image
-                    if frames_tmp is not None:
-                        cv2.imwrite(str(frames_tmp / f"{k:04d}.png"), cv2.cvtColor(c.image, cv2.COLOR_RGB2BGR),
-                                    [cv2.IMWRITE_PNG_COMPRESSION, 1])
-                    if progress is not None:
-                        progress("render", (k + 1) / n, f"frame {k + 1}/{n}")
-                    t = time.perf_counter()
-                t = time.perf_counter()
-                poll = (lambda: progress("render", 0.999, "encoding")) if progress is not None else None
-                for wr in writers:
-                    wr.close(poll)
-                timings["encode_wait"] = (time.perf_counter() - t) * 1e3
-            except BaseException:
-                for wr in writers:
-                    wr.abort()
-                raise
-            if gif_path is not None:
-                g = writers[1]
-                report.gif_fps, report.gif_frames, report.gif_width, report.gif_height = g.fps, g.frames, g.gw, g.gh
-        timings["compose"] = t_comp * 1e3
-        timings["pipe_write"] = t_pipe * 1e3  # frames handed to the encoders (blocks while they catch up)
-        timings["measure"] = t_meas * 1e3
+        prep, report, meter, keyframes = _encode(inputs, run, options, frames_tmp, progress, timings)
+        n, fps = report.frame_count, report.fps
         if frames_tmp is not None:
             _swap_dir(frames_tmp, run.path / "frames")
             frames_tmp = None
@@ -255,13 +192,103 @@ def render(inputs: RenderInputs, run: RunDir, options: RenderOptions | None = No
         t = time.perf_counter()
         report.quality = meter.finish(run.file("video.mp4"))
         timings["quality"] = (time.perf_counter() - t) * 1e3
-    for name in ("video.mp4", "preview.gif", "sheet.png"):
-        if run.exists(name) and (name != "preview.gif" or options.gif) and (name != "sheet.png" or options.sheet):
-            report.bytes[name] = run.file(name).stat().st_size
+    report.bytes.update(_sizes(run, options))
     timings["total"] = (time.perf_counter() - t_all) * 1e3
     report.timings_ms = {k: round(v, 2) for k, v in timings.items()}
     run.write_json("render.json", report, stage="render")
     return report
+
+
+def _encode(inputs: RenderInputs, run: RunDir, options: RenderOptions, frames_tmp: Path | None,
+            progress: Progress, timings: dict[str, float]) -> tuple[Prepared, RenderReport, Any, dict[int, Any]]:
+    """video.mp4 (and preview.gif) written as the frames are composed; the frames measured and
+    the keyframes kept for the sheet. Every writer is aborted when anything fails."""
+    from .contact_sheet import keyframe_indices
+    from .encode import Background, GifWriter, Mp4Writer
+    from .quality import QualityMeter
+
+    W, H = _out_size(inputs, options)
+    fps = _fps(inputs, options)
+    keys = set(keyframe_indices(len(inputs.trajectory.frames))) if options.sheet else set()
+    with contextlib.ExitStack() as stack:
+        mp4_path = stack.enter_context(run.writing("video.mp4", stage="render"))
+        gif_path = stack.enter_context(run.writing("preview.gif", stage="render")) if options.gif else None
+        # The encoders start first: ffmpeg loads and initialises while the layers are built.
+        writers = [Background(Mp4Writer(mp4_path, W, H, fps, crf=options.crf, preset=options.preset))]
+        try:
+            if gif_path is not None:
+                writers.append(Background(GifWriter(gif_path, W, H, fps, options.gif_size, options.gif_fps)))
+            t = time.perf_counter()
+            prep = prepare(inputs, options)
+            timings["prepare"] = (time.perf_counter() - t) * 1e3
+            meter = QualityMeter(inputs, prep.canvas, prep.layers, prep.placement) if options.quality else None
+            report = _new_report(prep, options, W, H, fps)
+            keyframes, spent = _stream(prep, writers, meter, keys, frames_tmp, progress)
+            t = time.perf_counter()
+            poll = (lambda: progress("render", 0.999, "encoding")) if progress is not None else None
+            for wr in writers:
+                wr.close(poll)
+            timings["encode_wait"] = (time.perf_counter() - t) * 1e3
+        except BaseException:
+            for wr in writers:
+                wr.abort()
+            raise
+        if gif_path is not None:
+            g = writers[1]
+            report.gif_fps, report.gif_frames, report.gif_width, report.gif_height = g.fps, g.frames, g.gw, g.gh
+    timings.update(spent)
+    return prep, report, meter, keyframes
+
+
+def _new_report(prep: Prepared, options: RenderOptions, W: int, H: int, fps: float) -> RenderReport:
+    n = len(prep.inputs.trajectory.frames)
+    layers = prep.layers
+    return RenderReport(
+        width=W, height=H, video_width=W + W % 2, video_height=H + H % 2, fps=fps, frame_count=n,
+        duration_s=n / fps, backend=options.backend, device=options.device, relight=options.relight,
+        shadows=options.shadows, objects=[l.id for l in layers if l.kind != "static" and not l.removed],
+        moving=[layers[i].id for i in prep.placement.moving],
+        outputs=RenderOutputs(gif="preview.gif" if options.gif else None,
+                              sheet="sheet.png" if options.sheet else None,
+                              frames="frames" if options.frames_png else None))
+
+
+def _stream(prep: Prepared, writers: list, meter: Any, keys: set[int], frames_tmp: Path | None,
+            progress: Progress) -> tuple[dict[int, Any], dict[str, float]]:
+    """Each composed frame to the encoders, the quality meter, the keyframes and frames/;
+    returns the keyframes and the time spent in each (ms)."""
+    import cv2
+
+    n = len(prep.inputs.trajectory.frames)
+    keyframes: dict[int, Any] = {}
+    t_comp = t_pipe = t_meas = 0.0
+    t = time.perf_counter()
+    for k, c in enumerate(compose_frames(prep)):
+        t1 = time.perf_counter()
+        t_comp += t1 - t
+        for wr in writers:
+            wr.write(c.image)
+        t2 = time.perf_counter()
+        t_pipe += t2 - t1
+        if meter is not None:
+            meter.add(c, k)
+            t_meas += time.perf_counter() - t2
+        if k in keys:
+            keyframes[k] = c.image
+        if frames_tmp is not None:
+            cv2.imwrite(str(frames_tmp / f"{k:04d}.png"), cv2.cvtColor(c.image, cv2.COLOR_RGB2BGR),
+                        [cv2.IMWRITE_PNG_COMPRESSION, 1])
+        if progress is not None:
+            progress("render", (k + 1) / n, f"frame {k + 1}/{n}")
+        t = time.perf_counter()
+    # pipe_write: frames handed to the encoders (blocks while they catch up)
+    return keyframes, {"compose": t_comp * 1e3, "pipe_write": t_pipe * 1e3, "measure": t_meas * 1e3}
+
+
+def _sizes(run: RunDir, options: RenderOptions) -> dict[str, int]:
+    """Bytes of each output this render wrote (not a preview or sheet left by an earlier one)."""
+    names = ["video.mp4"] + (["preview.gif"] if options.gif else []) + (["sheet.png"] if options.sheet else [])
+    return {name: run.file(name).stat().st_size for name in names if run.exists(name)}
 
 
 def _paths(prep: Prepared) -> dict:
