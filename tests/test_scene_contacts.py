@@ -63,7 +63,7 @@ def test_a_wiggly_shared_boundary_is_split_at_one_line():
 def test_a_pushed_block_pushes_its_neighbour_instead_of_sliding_into_it():
     b, s = _row()
     plan = control_plan(["a"], [phys("a", v=(1.5, 0.0, 0.0)), phys("b")], steps=30)
-    traj, diag = simulate(s, plan, b.masks)
+    traj = simulate(s, plan, b.masks).trajectory
     pa, pb = traj.path("a"), traj.path("b")
     assert pb[-1].x - pb[0].x > 5  # the neighbour was pushed
     gap0 = pb[0].x - pa[0].x
@@ -72,7 +72,7 @@ def test_a_pushed_block_pushes_its_neighbour_instead_of_sliding_into_it():
     s.touching = []
     deep = {"a": b.masks["a"].copy(), "b": b.masks["b"]}
     deep["a"][150:200, 160:172] = 255
-    traj, _ = simulate(s, plan, deep)
+    traj = simulate(s, plan, deep).trajectory
     pa, pb = traj.path("a"), traj.path("b")
     assert pb[-1].x - pb[0].x < 1 and pa[-1].x - pa[0].x > 30
 
@@ -119,7 +119,7 @@ def test_a_small_settling_from_mask_noise_reseats_the_outline_and_the_photo_stay
     assert 0 < abs(angle) < 0.1 and abs(dx) < 3 and abs(dy) < 5 and not s.object("top").held_static
     # it still falls when its support goes, drawn from where the photo has it
     plan = {"task_type": "remove", "targets": ["low"], "remove": {"object_ids": ["low"]}, "simulation": {"steps": 30}}
-    traj, _ = simulate(s, plan, b.masks)
+    traj = simulate(s, plan, b.masks).trajectory
     path = traj.path("top")
     origin = next(t.origin for t in traj.tracks if t.id == "top")
     # p -> (x, y) + R(angle) (p - origin) is the identity at t=0: the cut-out is drawn as in the photo
@@ -145,7 +145,7 @@ def _pad():
 
 def test_a_launch_burns_along_the_body_axis_for_the_whole_video_and_leaves_the_top():
     from physlayer_agent.physics.outcome import intent_for, outcome_checks
-    from physlayer_agent.planning.offline import plan_instruction
+    from physlayer_agent.planning.rule_planner import plan_instruction
     from physlayer_agent.planning.solver import animation_s
 
     b = _pad()
@@ -153,7 +153,7 @@ def test_a_launch_burns_along_the_body_axis_for_the_whole_video_and_leaves_the_t
     p = plan_instruction(s, "launch the rocket").plan
     (burn,) = [a for a in p.control.actions if a.kind == "force"]
     assert burn.duration_s == pytest.approx(animation_s(p.simulation), abs=0.05) and burn.vector.x == 0
-    traj, _ = simulate(s, p, b.masks)
+    traj = simulate(s, p, b.masks).trajectory
     ys = [q.y for q in traj.path("rocket")]
     assert all(y1 <= y0 + 0.5 for y0, y1 in zip(ys, ys[1:], strict=False))  # it never sinks back
     assert ys[-1] < 0  # its centre is above the top of the picture
@@ -169,7 +169,7 @@ def test_a_launch_that_coasts_up_and_falls_back_is_caught():
                         [{"object_id": "rocket", "kind": "force", "vector": {"x": 0, "y": -30.0, "z": 0},
                           "duration_s": 1.0}], steps=120)
     kick.instruction = "launch the rocket"
-    traj, _ = simulate(s, kick, b.masks)
+    traj = simulate(s, kick, b.masks).trajectory
     ys = [q.y for q in traj.path("rocket")]
     assert min(ys) < ys[0] - 50 and ys[-1] > min(ys) + 50  # up, then back down
     bad = [v for v in outcome_checks(s, intent_for(s, "launch the rocket", kick), traj)
