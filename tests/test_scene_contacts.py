@@ -104,19 +104,16 @@ def test_overlapping_outlines_push_apart_and_the_settle_separates_them():
 def test_a_small_settling_from_mask_noise_reseats_the_outline_and_the_photo_stays():
     from physlayer_agent.perception.settle import settle_scene
 
-    # a block on a block whose top slopes by 4 px (a segmentation's ragged edge), the support
-    # graph having missed the contact: it tilts onto it, a few px
-    b = SceneBuilder(320, 480)
-    low = np.zeros((480, 320), bool)
-    for x in range(100, 200):
-        low[156 + (x - 100) * 4 // 100:200, x] = True
-    b.mask("low", low).box("top", 120, 116, 180, 156)
+    # a block whose mask stops 4 px short of the block under it (a segmentation's ragged
+    # edge), the support graph having missed the contact: it drops 4 px onto it, level
+    b = SceneBuilder(320, 480).box("low", 100, 156, 200, 200).box("top", 120, 112, 180, 152)
     s = _scene(b, [_line("floor", 0, 320, 200, kind="floor")], {"low": ["floor"]})
     rep = settle_scene(s, {k: v > 0 for k, v in b.masks.items()})
     assert [(r.object_id, r.action) for r in rep.repairs] == [("top", "reseat_outline")]
     assert rep.moved_px["top"] > 2 and rep.residual_px["top"] <= 1.0 and rep.passed
     dx, dy, angle, cx, cy = s.object("top").rest_pose
-    assert 0 < abs(angle) < 0.1 and abs(dx) < 3 and abs(dy) < 5 and not s.object("top").held_static
+    assert dy == pytest.approx(4.0, abs=1.0) and abs(dx) < 0.5 and abs(angle) < 0.01
+    assert not s.object("top").held_static
     # it still falls when its support goes, drawn from where the photo has it
     plan = {"task_type": "remove", "targets": ["low"], "remove": {"object_ids": ["low"]}, "simulation": {"steps": 30}}
     traj = simulate(s, plan, b.masks).trajectory
@@ -125,6 +122,22 @@ def test_a_small_settling_from_mask_noise_reseats_the_outline_and_the_photo_stay
     # p -> (x, y) + R(angle) (p - origin) is the identity at t=0: the cut-out is drawn as in the photo
     assert (path[0].x, path[0].y, path[0].angle) == pytest.approx((origin.x, origin.y, 0.0), abs=1e-6)
     assert path[-1].y - path[0].y > 20
+
+
+def test_a_settling_that_turns_an_outline_is_held_not_reseated():
+    from physlayer_agent.perception.settle import settle_scene
+
+    # the block under it has a top sloping 4 px (a ragged mask): reseating it turned would
+    # leave a tilted top for whatever lands on it, so it is held still instead
+    b = SceneBuilder(320, 480)
+    low = np.zeros((480, 320), bool)
+    for x in range(100, 200):
+        low[156 + (x - 100) * 4 // 100:200, x] = True
+    b.mask("low", low).box("top", 120, 112, 180, 152)
+    s = _scene(b, [_line("floor", 0, 320, 200, kind="floor")], {"low": ["floor"]})
+    rep = settle_scene(s, {k: v > 0 for k, v in b.masks.items()})
+    assert [(r.object_id, r.action) for r in rep.repairs] == [("top", "hold_static")]
+    assert s.object("top").rest_pose is None and s.object("top").held_static and rep.passed
 
 
 def test_the_row_is_at_rest_without_any_repair():

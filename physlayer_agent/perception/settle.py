@@ -31,7 +31,7 @@ __all__ = ["settle_scene", "simulate_still", "settle_summary", "SETTLE_S", "LIMI
 
 SETTLE_S = 1.0
 LIMIT_PX = 2.0
-RESEAT_MAX_DEG = 3.0  # a reseat turns an outline at most this much
+RESEAT_MAX_DEG = 0.5  # a reseat turns an outline at most this much (a turned top would tilt what lands on it)
 
 
 def _still_plan(scene: Scene, duration_s: float, dt: float = 1 / 30):

@@ -263,10 +263,12 @@ class World:
 
     def ghost_initial_overlaps(self) -> None:
         """Ghost every pair of scene bodies' pieces that (still) overlap at t0 -- except, in a
-        side view, a shallow overlap (up to :data:`SIDE_CONTACT_PX`) of two bodies side by
-        side: that is a contact whose outlines overlap, not one in front of the other, and
-        they push apart (the t=0 settle then separates their outlines)."""
+        side view, two bodies side by side whose pieces overlap by at most
+        :data:`SIDE_CONTACT_PX` anywhere: that is a contact whose outlines overlap, not one in
+        front of the other, and they push apart (the t=0 settle then separates their
+        outlines). One deeper overlap makes the whole pair an occlusion."""
         side = self.setup.gravity_px_s2 > 0
+        pairs: dict[frozenset, list] = {}  # body pair -> [(piece pair, depth, side by side)]
         for sb in self.bodies.values():
             if sb.spec.source != "scene":
                 continue
@@ -275,13 +277,16 @@ class World:
                     other = self.owner.get(info.shape)
                     if other is None or other == sb.spec.id or other not in self.bodies:
                         continue
-                    ob = self.bodies[other]
+                    if self.bodies[other].spec.source != "scene":
+                        continue
                     deep = max((abs(p.distance) for p in info.contact_point_set.points), default=0.0)
-                    if ob.spec.source != "scene" or deep <= GHOST_MIN_PX:
-                        continue
-                    if side and deep <= SIDE_CONTACT_PX and _side_by_side(info.contact_point_set.normal):
-                        continue
-                    self.ghost.add(frozenset((shp, info.shape)))
+                    if deep > GHOST_MIN_PX:
+                        pairs.setdefault(frozenset((sb.spec.id, other)), []).append(
+                            (frozenset((shp, info.shape)), deep, _side_by_side(info.contact_point_set.normal)))
+        for found in pairs.values():
+            if side and all(d <= SIDE_CONTACT_PX and beside for _, d, beside in found):
+                continue
+            self.ghost.update(pp for pp, _, _ in found)
 
     # -- queries -----------------------------------------------------------------------
     def penetration(self, sb: SimBody, ignore_ghosts: bool = True,
