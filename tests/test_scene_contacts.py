@@ -244,3 +244,16 @@ def test_no_full_width_floor_in_mid_air_at_a_base():
                          {"post": 0, "blob": 0})
     held_blob = held["blob"]
     assert held_blob == [] and not [s for s in surf if s.startswith("floor_L0_")]
+
+
+def test_a_held_object_stays_held_while_something_slides_on_top_of_it():
+    # a held block (its rest not explained) under a block pushed across its top: pressed onto
+    # what holds it, it stays put; the pushed block slides on it
+    b = SceneBuilder(320, 240).box("base", 100, 150, 220, 200).box("top", 130, 120, 170, 150)
+    s = _scene(b, [_line("floor", 0, 320, 200, kind="floor")], {"base": ["floor"], "top": ["base"]})
+    s.object("base").held_static = True
+    traj = simulate(s, control_plan(["top"], [phys("top", v=(0.6, 0.0, 0.0)), phys("base")], steps=30),
+                    b.masks).trajectory
+    base, top = traj.path("base"), traj.path("top")
+    assert top[-1].x - top[0].x > 10
+    assert (base[-1].x, base[-1].y, base[-1].angle) == pytest.approx((base[0].x, base[0].y, 0.0), abs=1e-6)

@@ -349,13 +349,16 @@ class World:
         ``start``: t0 centre of each body, to tell that a support has moved (over 2 px: less is
         the settling of a resting stack, not a change)."""
         out = []
+        down = self.setup.gravity_px_s2 > 0
         for oid in list(self.held):
             sb = self.bodies[oid]
             hit = [False]
 
             def visit(arb, me=sb.body, flag=hit) -> None:
-                other = arb.shapes[1].body if arb.shapes[0].body is me else arb.shapes[0].body
-                if other.body_type == other.DYNAMIC and other.velocity.length > speed_px_s:
+                mine = arb.shapes[0].body is me
+                other = arb.shapes[1].body if mine else arb.shapes[0].body
+                if other.body_type == other.DYNAMIC and other.velocity.length > speed_px_s and \
+                        not (down and _from_above(arb.normal, mine)):
                     flag[0] = True
 
             sb.body.each_arbiter(visit)
@@ -368,10 +371,12 @@ class World:
         self.woken.clear()
         return out
 
-    def _note_held_touch(self, a: str, ba, b: str, bb) -> None:
-        """A held body hit by a moving one is let go after this step."""
-        for held, other in ((a, bb), (b, ba)):
-            if held in self.held and other.body_type == other.DYNAMIC and other.velocity.length > HELD_WAKE_PX_S:
+    def _note_held_touch(self, a: str, ba, b: str, bb, normal) -> None:
+        """A held body hit by a moving one is let go after this step -- not by one resting or
+        sliding on top of it: that presses it onto what holds it (a side view)."""
+        for held, other, mine in ((a, bb, True), (b, ba, False)):
+            if held in self.held and other.body_type == other.DYNAMIC and other.velocity.length > HELD_WAKE_PX_S \
+                    and not (self.setup.gravity_px_s2 > 0 and _from_above(normal, mine)):
                 self.woken.add(held)
 
     def release(self, sb: SimBody) -> None:
@@ -455,7 +460,7 @@ class World:
         if a is None or b is None or a == b:
             return
         if self.held and (a in self.held or b in self.held):
-            self._note_held_touch(a, sa.body, b, sb_.body)
+            self._note_held_touch(a, sa.body, b, sb_.body, arb.normal)
         key = frozenset((a, b))
         self.contacts.touched.add(key)
         if (key, self.step_index) in self._event_pairs_this_step:
@@ -486,6 +491,13 @@ class World:
     def new_step(self, index: int) -> None:
         self.step_index = index
         self._event_pairs_this_step.clear()
+
+
+def _from_above(normal, first: bool) -> bool:
+    """The arbiter's normal (from its first shape to its second) says the other body lies
+    above this one (image y points down); ``first``: this body owns the first shape."""
+    ny = normal.y if first else -normal.y  # from this body towards the other
+    return ny < -0.5
 
 
 def _side_by_side(normal) -> bool:
