@@ -4,7 +4,8 @@
 # surfaces come from the builder). Boxes are x0,y0,x1,y1 in image px. Each case's verdict is a
 # person's, from looking at the run's contact sheet (right, or failure words); verdict_commit
 # is the commit it was judged at (re-run at 15:30 UTC on 25406f4, changed runs looked at
-# again). Outcome keys: label or id (slugified label), $new = inserted.
+# again; re-run at 18:00 UTC on 4cbbce2 after the side-view scene work: changed and new runs
+# looked at). Outcome keys: label or id (slugified label), $new = inserted.
 version: 1
 scenes:
   coffee:  # cup with a spoon on a saucer, seen from above
@@ -68,7 +69,7 @@ cases:
      verdict: [NONSENSE], verdict_note: "the spoon slides right but pushes the saucer it lies on 78 px the other way", verdict_commit: 25406f4}
   - {id: moto-push-bottle-off, scene: motorcycle, kind: outcome, text: push the yellow bottle off the shelf, task: control,
      targets: [yellow_bottle], outcome: {yellow bottle: {falls: 40}, cardboard box: still},
-     verdict: right, verdict_note: "slides past the shelf's left end and falls behind the motorcycle to the floor", verdict_commit: 25406f4}
+     verdict: right, verdict_note: "slides past the shelf's left end and falls to its layer's floor at the motorcycle's base row, beside the rear wheel (a guessed floor, no longer the picture's bottom edge)", verdict_commit: 4cbbce2}
   - {id: moto-remove-box, scene: motorcycle, kind: outcome, text: remove the cardboard box, task: remove,
      targets: [cardboard_box], outcome: {cardboard box: removed, yellow bottle: still, white basin: still},
      verdict: right, appearance: [SMEAR], verdict_note: "the box goes, the bottle and basin stay", verdict_commit: 25406f4}
@@ -83,7 +84,7 @@ cases:
      verdict: right, appearance: [GHOST, SMEAR], verdict_note: "rolls a little to the right; a dark silhouette stays where it stood", verdict_commit: 25406f4}
   - {id: rocket-launch, scene: rocket, kind: outcome, text: launch the rocket, task: control, targets: [rocket],
      outcome: {rocket: {moved: up, min_px: 40}},
-     verdict: [NONSENSE], verdict_note: "one kick: flies out of the top, falls back and lies down on the pad", verdict_commit: 25406f4}
+     verdict: right, appearance: [GHOST], verdict_note: "a steady burn: it lifts off slowly, speeds up and leaves through the top; a faint copy stays on the pad", verdict_commit: 4cbbce2}
   - {id: rocket-push, scene: rocket, kind: outcome, text: push the rocket to the left, task: control, targets: [rocket],
      outcome: {rocket: {moved: left, min_px: 30}},
      verdict: right, appearance: [GHOST], verdict_note: "the tall rocket tips over to the left onto the pad; a faint copy of its top stays in the sky", verdict_commit: 25406f4}
@@ -141,7 +142,7 @@ cases:
      verdict: right, verdict_note: "rolls right and stops by the wall", verdict_commit: 25406f4}
   - {id: row-push-first, scene: row, kind: outcome, text: push the leftmost block to the right, task: control, targets: [block_1],
      outcome: {block 1: {moved: right, min_px: 10}},
-     verdict: [THROUGH], verdict_note: "block 1 slides into block 2, the outlines overlap", verdict_commit: 25406f4}
+     verdict: right, verdict_note: "block 1 pushes blocks 2 and 3 along the table; no overlap", verdict_commit: 4cbbce2}
   - {id: row-remove-middle, scene: row, kind: outcome, text: remove the middle block, task: remove, targets: [block_2],
      outcome: {block 2: removed, block 1: still, block 3: still},
      verdict: right, appearance: [SMEAR], verdict_note: "the neighbours stay", verdict_commit: 25406f4}
@@ -153,10 +154,10 @@ cases:
      verdict: right, verdict_note: "nothing else moves", verdict_commit: 25406f4}
   - {id: pyramid-remove-corner, scene: pyramid, kind: outcome, text: remove the leftmost block, task: remove, targets: [block_1],
      outcome: {block 1: removed, block 4: {max_drop: 20}, block 3: still},
-     verdict: right, verdict_note: "block 4 tilts a little on block 2 and stays (its centre of mass is at block 2's edge)", verdict_commit: 25406f4}
+     verdict: right, verdict_note: "block 4 (its centre of mass at block 2's edge) tips off to the left onto the floor; block 6 stays on block 5", verdict_commit: 4cbbce2}
   - {id: pyramid-drop-ball, scene: pyramid, kind: outcome, text: drop a ball on the top block, task: insert,
      outcome: {$new: {lands_on: block 6}, block 1: still},
-     verdict: [LEFT-FRAME], verdict_note: "lands on the top block, bounces down the steps and rolls out of the picture", verdict_commit: 25406f4}
+     verdict: right, verdict_note: "lands on the top block and stays", verdict_commit: 4cbbce2}
   - {id: pyramid-push-base, scene: pyramid, kind: outcome, text: push the rightmost block to the right, task: control, targets: [block_3],
      outcome: {block 3: {moved: right, min_px: 20}, block 1: still},
      verdict: right, verdict_note: "the corner block slides out; the blocks it held tumble down to the right", verdict_commit: 25406f4}
@@ -189,13 +190,13 @@ cases:
      verdict: right, verdict_note: "lands on the book and stays", verdict_commit: 25406f4}
   - {id: candle-remove-blue, scene: candle_books, kind: outcome, text: remove the blue book, task: remove, targets: [blue_book],
      outcome: {blue book: removed, candle: {falls: 15}, red book: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "the candle drops onto the red book and stands", verdict_commit: 25406f4}
+     verdict: right, appearance: [SMEAR], verdict_note: "the candle drops onto the red book, topples and lies on it", verdict_commit: 4cbbce2}
   - {id: candle-remove-red, scene: candle_books, kind: outcome, text: remove the red book, task: remove, targets: [red_book],
      outcome: {red book: removed, blue book: {falls: 15}, candle: {falls: 15}},
      verdict: right, appearance: [SMEAR], verdict_note: "the blue book drops to the table, the candle drops with it and stands", verdict_commit: 25406f4}
   - {id: candle-push, scene: candle_books, kind: outcome, text: push the candle to the left, task: control, targets: [candle],
      outcome: {candle: {moved: left, min_px: 15}, red book: still},
-     verdict: right, verdict_note: "slides off the books to the left and falls onto the table", verdict_commit: 25406f4}
+     verdict: right, verdict_note: "slides left on the blue book and stops on it (a push, not 'off')", verdict_commit: 4cbbce2}
   - {id: tabletop-push-cup, scene: table_top, kind: outcome, text: push the cup to the right, task: control, targets: [cup],
      outcome: {cup: {moved: right, min_px: 30}, big coin: still},
      verdict: right, appearance: [SMEAR], verdict_note: "glides right at constant speed (no friction in top views)", verdict_commit: 25406f4}
@@ -205,20 +206,28 @@ cases:
   - {id: tabletop-spin-big-coin, scene: table_top, kind: outcome, text: spin the biggest coin clockwise, task: control,
      targets: [big_coin], outcome: {big coin: {tips: 45}, cup: still},
      verdict: right, verdict_note: "turns in place", verdict_commit: 25406f4}
-  # -- new side-view runs (issue 11, side-view part), written before tuning ----------------
+  # -- new side-view runs (issue 11, side-view part), written before the settle tuning -----
   - {id: moto-push-box-off, scene: motorcycle, kind: outcome, text: push the cardboard box off the shelf, task: control,
-     targets: [cardboard_box], outcome: {cardboard box: {falls: 40}, white basin: still}}
+     targets: [cardboard_box], outcome: {cardboard box: {falls: 40}, white basin: still},
+     verdict: right, verdict_note: "slides right off the shelf's end and out of the picture as it starts to fall (the shelf ends 41 px before the edge)", verdict_commit: 4cbbce2}
   - {id: row-push-last-left, scene: row, kind: outcome, text: push the rightmost block to the left, task: control,
-     targets: [block_3], outcome: {block 3: {moved: left, min_px: 10}}}
+     targets: [block_3], outcome: {block 3: {moved: left, min_px: 10}},
+     verdict: right, verdict_note: "block 3 shoves blocks 2 and 1 left along the table and stops short of them", verdict_commit: 4cbbce2}
   - {id: stack-remove-middle, scene: stack, kind: outcome, text: remove the middle block, task: remove,
-     targets: [middle_block], outcome: {middle block: removed, top block: {falls: 30}, bottom block: still, ball: still}}
+     targets: [middle_block], outcome: {middle block: removed, top block: {falls: 30}, bottom block: still, ball: still},
+     verdict: right, appearance: [SMEAR], verdict_note: "the top block drops onto the bottom block; the ball stays", verdict_commit: 4cbbce2}
   - {id: dominoes-push-last, scene: dominoes, kind: outcome, text: push the rightmost domino to the left, task: control,
-     targets: [domino_5], outcome: {domino 5: {moved: left, min_px: 20}}}
+     targets: [domino_5], outcome: {domino 5: {moved: left, min_px: 20}},
+     verdict: right, verdict_note: "slides left into domino 4 and stops against it, both upright", verdict_commit: 4cbbce2}
   - {id: balls-roll-first-left, scene: balls_shelf, kind: outcome, text: roll the leftmost ball to the left, task: control,
-     targets: [ball_1], outcome: {ball 1: {moved: left, min_px: 20}, ball 3: still}}
+     targets: [ball_1], outcome: {ball 1: {moved: left, min_px: 20}, ball 3: still},
+     verdict: right, verdict_note: "rolls left and stops on the shelf; the others stay", verdict_commit: 4cbbce2}
   - {id: bookball-push-ball-off, scene: book_ball, kind: outcome, text: push the ball off the shelf, task: control,
-     targets: [ball], outcome: {ball: {falls: 40}, book: still}}
+     targets: [ball], outcome: {ball: {falls: 40}, book: still},
+     verdict: right, verdict_note: "rolls off the shelf's right end, falls to the floor by the wall and rolls out of the picture ('off' allows it)", verdict_commit: 4cbbce2}
   - {id: candle-tip, scene: candle_books, kind: outcome, text: tip the candle over, task: control, targets: [candle],
-     outcome: {candle: {tips: 30}, red book: still}}
+     outcome: {candle: {tips: 30}, red book: still},
+     verdict: right, verdict_note: "the candle tips over to the right, falls off the books and lies on the table", verdict_commit: 4cbbce2}
   - {id: pyramid-push-top, scene: pyramid, kind: outcome, text: push the top block to the left, task: control,
-     targets: [block_6], outcome: {block 6: {moved: left, min_px: 20}, block 1: still}}
+     targets: [block_6], outcome: {block 6: {moved: left, min_px: 20}, block 1: still},
+     verdict: right, verdict_note: "block 6 slides left and stays level on block 4, overhanging it", verdict_commit: 4cbbce2}
