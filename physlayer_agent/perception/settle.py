@@ -129,10 +129,13 @@ def _surface_fix(scene: Scene, oid: str, mask: np.ndarray, tol: float) -> tuple[
 
 
 def _separate(scene: Scene, masks: dict[str, np.ndarray], oid: str, other: str | None) -> str | None:
-    """Take the rim that touches ``other`` (same layer, not its holder) off this outline."""
+    """Take the rim that touches ``other`` (same layer, not its holder) off this outline --
+    never off a mask the user gave: that is taken as it is."""
     import cv2
 
     if other is None or other not in masks or other in scene.object(oid).held_by:
+        return None
+    if scene.object(oid).source == "given_mask":
         return None
     if scene.object(other).layer != scene.object(oid).layer or oid in scene.object(other).held_by:
         return None
