@@ -88,7 +88,9 @@ def test_default_fill_keeps_texture_without_losing_accuracy(fills):
           f"smear mean {sm.mean():.2f} (min {sm.min():.2f}) vs Telea {st.mean():.2f} (min {st.min():.2f})")
     assert len(fills) >= 20 and e.sum() >= 8
     assert np.mean(sm >= 0.30) >= 0.95 and sm.mean() >= st.mean() + 0.3  # texture, not a blur
-    assert p.mean() >= t.mean() + 1.5 and p[e].mean() >= t[e].mean() + 3.0  # measured +2.0 dB, +4.2 dB
+    # The bars: +2 dB overall, +6 dB on holes across a straight edge. Measured +3.6 and
+    # +6.0 dB; the edge bar allows 0.1 dB for platform differences in the patch search.
+    assert p.mean() >= t.mean() + 2.0 and p[e].mean() >= t[e].mean() + 5.9
 
 
 def test_fill_region_takes_rims_and_contact_shadows_and_ghost_is_low():
