@@ -63,7 +63,6 @@ def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray], boxes: list | No
     bins = _lab_bins(np.ascontiguousarray(rgb[y0:y1, x0:x1]))
     full_bins = _lab_bins(rgb)
     score = np.full((n, y1 - y0, x1 - x0), -np.inf, np.float32)
-    areas = [max(1, int(m.sum())) for m in masks]
     for i, m in enumerate(masks):
         own = m & ~contested
         if own.sum() < 50:  # hardly any pixels of its own: judge it by all of them
@@ -72,9 +71,9 @@ def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray], boxes: list | No
         claim = m[y0:y1, x0:x1]
         # Likelihoods are noisy per pixel: average them over a small window before voting.
         s = cv2.blur(model[bins].astype(np.float32), (7, 7))
-        # The smaller object is more often the one in front (a cup on its saucer): a prior of
-        # half a nat per e-fold of area, which a clear colour difference overrides.
-        score[i][claim] = s[claim] + 0.5 * np.log(max(areas) / areas[i])
+        # No prior for the smaller object: a spoon whose box takes in half the cup must not
+        # win the cup's coffee. What is in front is settled by the boxes below.
+        score[i][claim] = s[claim]
     if boxes is not None:
         for i in range(n):
             for j in range(n):
