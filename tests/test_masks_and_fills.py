@@ -18,15 +18,25 @@ from physlayer_agent.render.quality import ghost_fraction, smear_ratio  # noqa: 
 
 
 @pytest.fixture(scope="module")
-def iou_table():
-    rows = []
+def joint_masks():
+    """photo -> (truth masks, joint masks from the truth's boxes), for every photo."""
+    out = {}
     for name, objs in G.load().items():
         rgb = G.photo(name)
         truth = G.masks_of(name, objs, rgb.shape[:2])
         boxes = {k: G.truth_box(m) for k, m in truth.items()}
         segs = segment_objects(rgb, [ObjectHint(k, box=b) for k, b in boxes.items()])
-        for (k, m), s in zip(truth.items(), segs, strict=True):
-            rows.append((name, k, G.banded_iou(s.mask, m), G.banded_iou(G.box_mask(boxes[k], m.shape), m)))
+        out[name] = truth, {k: s.mask for k, s in zip(truth, segs, strict=True)}
+    return out
+
+
+@pytest.fixture(scope="module")
+def iou_table(joint_masks):
+    rows = []
+    for name, (truth, masks) in joint_masks.items():
+        for k, m in truth.items():
+            box = G.box_mask(G.truth_box(m), m.shape)
+            rows.append((name, k, G.banded_iou(masks[k], m), G.banded_iou(box, m)))
     return rows
 
 
@@ -47,17 +57,24 @@ def test_joint_masks_against_hand_drawn_truth(iou_table):
     boxes = np.array([r[3] for r in iou_table])
     print(f"mean {ious.mean():.3f} (box {boxes.mean():.3f}), min {ious.min():.3f}, "
           f"at or above the box: {(ious >= boxes).sum()}/{len(ious)}")
-    # Measured 0.886 mean; the issue's target (0.92, none below 0.80) is not reached yet:
-    # this guards what works (see the report) and fails on any regression.
-    assert ious.mean() >= 0.85
+    # Measured 0.892 mean, min 0.15 (the tripod); the issue's target (0.92, none below 0.80)
+    # is not reached yet: this guards what works (docs/masks_and_fills.md) against regressions.
+    assert ious.mean() >= 0.87
     assert (ious >= boxes).all()
     assert np.median(ious) >= 0.93
 
 
-def test_nested_objects_keep_their_own_pixels(iou_table):
+def test_nested_objects_keep_their_own_pixels(iou_table, joint_masks):
     by = {(n, k): iou for n, k, iou, _ in iou_table}
-    # The saucer's box holds the whole cup and the spoon: its mask must not be the disc.
-    assert by[("coffee", "saucer")] > 0.8 and by[("coffee", "spoon")] > 0.6
+    truth, masks = joint_masks["coffee"]
+    # The saucer's box holds the whole cup and the spoon: its mask must not be the disc, and
+    # the spoon, whose box takes in half the cup, must not take the cup's coffee. Measured:
+    # the saucer takes 21% of the cup (its red lower body, red on red: not solved yet), 5% of
+    # the spoon; the spoon 1% of the cup; the cup 9% of the spoon (the strip along its side).
+    for behind, front, most in [("saucer", "cup", 0.25), ("saucer", "spoon", 0.08), ("spoon", "cup", 0.04),
+                                ("cup", "spoon", 0.12)]:
+        assert (masks[behind] & truth[front]).sum() <= most * truth[front].sum(), (behind, front)
+    assert by[("coffee", "spoon")] > 0.8 and by[("coffee", "cup")] > 0.75
     assert by[("astronaut", "name_tag")] > 0.9 and by[("astronaut", "helmet")] > 0.9  # touching
 
 
