@@ -16,8 +16,8 @@ from test_planning_corpus import load_corpus
 
 from physlayer_agent.errors import UserError
 from physlayer_agent.planning import Budget, Settings, plan_scene
-from physlayer_agent.planning.offline import plan_instruction
 from physlayer_agent.planning.providers import TransportError
+from physlayer_agent.planning.rule_planner import plan_instruction
 from physlayer_agent.schema import CheckReport, Violation
 from physlayer_agent.schema.wire import wire_schema
 from physlayer_agent.testing.fake_llm import FakeLLMServer, Scripted
@@ -49,7 +49,7 @@ def speed_checks(plan):
         if a.kind == "velocity" and a.vector.norm() > SPEED_LIMIT:
             viol.append(Violation(check="explosion", object_id=a.object_id, frame=3, observed=round(a.vector.norm(), 3),
                                   allowed=f"<= {SPEED_LIMIT:g} m/s", hint="lower the velocity action"))
-    return None, CheckReport(passed=not viol, violations=viol, checks_run=["explosion"])
+    return CheckReport(passed=not viol, violations=viol, checks_run=["explosion"])
 
 
 def turns(shape: str, body: dict) -> list[tuple[str, str]]:
