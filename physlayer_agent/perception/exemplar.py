@@ -67,11 +67,13 @@ STRIDE = 4  # grid step of the voting patches (each pixel is covered by ~5 of 9x
 VOTE_SEARCH = 40  # half-side of the voting search window: what matches is close by
 
 
-def _vote(img: np.ndarray, hole: np.ndarray, src_ok: np.ndarray, patch: int, search: int) -> np.ndarray:
+def _vote(img: np.ndarray, hole: np.ndarray, src_ok: np.ndarray, patch: int,
+          search: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One refinement round (Wexler et al. 2007): every patch on a grid over the hole, now
     complete, looks up its best known match nearby; each hole pixel becomes the mean of
     what the matches of the patches covering it say. Mismatched blocks of the greedy fill
-    are corrected by their neighbours' agreement."""
+    are corrected by their neighbours' agreement. Also returns, per pixel, where its fine
+    texture came from (padded row, column; -1 where no patch voted)."""
     import cv2
 
     r = patch // 2
@@ -80,6 +82,8 @@ def _vote(img: np.ndarray, hole: np.ndarray, src_ok: np.ndarray, patch: int, sea
     cnt = np.zeros((H, W, 1), np.float32)
     sharp = img.copy()
     best_d = np.full((H, W), np.inf, np.float32)
+    win_y = np.full((H, W), -1, np.int32)
+    win_x = np.full((H, W), -1, np.int32)
     ys, xs = np.nonzero(cv2.dilate(hole.astype(np.uint8), np.ones((patch, patch), np.uint8)))
     sel = (ys % STRIDE == 0) & (xs % STRIDE == 0)
     for py, px in zip(ys[sel], xs[sel], strict=True):
@@ -101,6 +105,9 @@ def _vote(img: np.ndarray, hole: np.ndarray, src_ok: np.ndarray, patch: int, sea
         win = best_d[py - r:py + r + 1, px - r:px + r + 1] > d
         sharp[py - r:py + r + 1, px - r:px + r + 1][win] = img[by + y0:by + y0 + patch, bx + x0:bx + x0 + patch][win]
         best_d[py - r:py + r + 1, px - r:px + r + 1][win] = d
+        oy, ox = np.mgrid[by + y0:by + y0 + patch, bx + x0:bx + x0 + patch]
+        win_y[py - r:py + r + 1, px - r:px + r + 1][win] = oy[win]
+        win_x[py - r:py + r + 1, px - r:px + r + 1][win] = ox[win]
     out = img.copy()
     m = hole & (cnt[..., 0] > 0)
     mean = img.copy()
@@ -110,7 +117,7 @@ def _vote(img: np.ndarray, hole: np.ndarray, src_ok: np.ndarray, patch: int, sea
     low = cv2.GaussianBlur(mean, (0, 0), DETAIL_SIGMA)
     detail = sharp - cv2.GaussianBlur(sharp, (0, 0), DETAIL_SIGMA)
     out[m] = low[m] + detail[m]
-    return out
+    return out, np.where(m, win_y, -1), np.where(m, win_x, -1)
 
 
 def exemplar_fill(rgb: np.ndarray, hole: np.ndarray, patch: int = 9, search: int = 80) -> np.ndarray:
@@ -192,7 +199,9 @@ def exemplar_fill_with_sources(rgb: np.ndarray, hole: np.ndarray, patch: int = 9
         todo[py - r:py + r + 1, px - r:px + r + 1] = False
     hole_p = cv2.copyMakeBorder(hole.astype(np.uint8), r, r, r, r, cv2.BORDER_CONSTANT, value=0).astype(bool)
     for _ in range(REFINE_ROUNDS):
-        img = _vote(img, hole_p, src_ok, patch, VOTE_SEARCH)
+        img, vy, vx = _vote(img, hole_p, src_ok, patch, VOTE_SEARCH)
+        voted = vy >= 0  # a caller copying offsets at full size copies the repaired ones
+        src_y[voted], src_x[voted] = vy[voted], vx[voted]
     out = np.clip(img[r:H - r, r:W - r], 0, 255).astype(np.uint8)
     res_img = rgb.copy()
     res_img[hole] = out[hole]
