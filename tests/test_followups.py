@@ -31,7 +31,7 @@ from physlayer_agent.schema.plan import AnimationPlan
 from physlayer_agent.schema.scene import Scene
 
 CORPUS = Path(__file__).parent / "data" / "followup_corpus.yaml"
-BOXES = ["cup=175,35,445,300", "saucer=95,15,535,390", "spoon=60,250,300,335"]
+BOXES = ["cup=170,15,415,305", "saucer=75,90,485,392", "spoon=320,62,428,328"]
 
 
 @pytest.fixture(scope="module")
