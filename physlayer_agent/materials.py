@@ -24,7 +24,12 @@ __all__ = [
     "guess_material",
     "material",
     "clamp_mass",
+    "rolls",
+    "ROLL_RESISTANCE",
+    "TABLE_TOP_MATERIAL",
     "typical_height",
+    "TYPICAL_MASS_KG",
+    "typical_mass",
 ]
 
 
@@ -289,12 +294,42 @@ def typical_height(text: str | None) -> float | None:
     return None
 
 
+# Typical mass (kg) of everyday objects whose weight varies little, for scene objects a
+# planner gives physics: a spoon is not a 2 kg lump of metal (clamped to MASS_RANGE on use).
+TYPICAL_MASS_KG: dict[str, float] = {
+    "spoon": 0.03, "teaspoon": 0.02, "fork": 0.04, "knife": 0.06, "chopstick": 0.01, "saucer": 0.15,
+    "plate": 0.4, "bowl": 0.35, "coin": 0.007, "key": 0.01, "pen": 0.02, "pencil": 0.01,
+}
+
+
+def typical_mass(text: str | None) -> float | None:
+    """The typical mass in kg of the object a label names, when its weight varies little."""
+    if not text:
+        return None
+    for w in _object_words(text):
+        if w in TYPICAL_MASS_KG:
+            return TYPICAL_MASS_KG[w]
+    return None
+
+
 def clamp(value: float, lo_hi: tuple[float, float]) -> float:
     return min(max(value, lo_hi[0]), lo_hi[1])
 
 
 def clamp_mass(kg: float) -> float:
     return clamp(kg, MASS_RANGE)
+
+
+ROLL_RESISTANCE = 0.05  # rolling on a table or felt, as a friction-like coefficient
+TABLE_TOP_MATERIAL = "wood"  # what a top view's table is, unless the scene names its surface
+ROLLING_WORDS = ("ball", "marble", "sphere", "orb")
+
+
+def rolls(label: str | None) -> bool:
+    """Whether a thing of this name rolls (a ball, a marble; "basketball" too) rather than
+    slides on what it lies on."""
+    words = (label or "").lower().replace("-", " ").split()
+    return any(w in ROLLING_WORDS or w.endswith("ball") for w in words)
 
 
 def guess_material(text: str | None) -> str | None:

@@ -43,6 +43,10 @@ class SceneBuilder:
                               "layers": list(layers), "friction": friction, "elasticity": elasticity})
         return self
 
+    def table(self, friction=0.0):
+        """A top view's table: its friction acts on what lies on it (0: an ideal, frictionless one)."""
+        return self.ground("table", y=self.H - 0.5, friction=friction, kind="table")
+
     def scene(self) -> Scene:
         return Scene.model_validate({
             "image": {"path": "image.png", "width": self.W, "height": self.H}, "view": self.view,

@@ -64,7 +64,7 @@ def _plan(run: Path) -> AnimationPlan:
 
 
 def _push(plan: AnimationPlan, oid: str):
-    # the push itself (a top view also brakes it with the table's friction, then rests it)
+    # the push itself (a top view's table slows it by friction in the physics)
     (a,) = [a for a in plan.control.actions if a.object_id == oid and a.kind == "velocity" and a.start_s == 0]
     return a.vector
 
@@ -188,7 +188,7 @@ def test_refine_needs_a_run_with_a_plan(tmp_path, capsys):
 def test_the_followup_corpus(tmp_path):
     """>= 40 two- and three-turn conversations on real photos, scored on the simulated motion.
 
-    The issue asks >= 90% of turns; this run measures 84% (48/57). The misses are known and
+    The issue asks >= 90% of turns; this run measures 86% (49/57). The misses are known and
     not the follow-up reading: on the motorcycle-shelf scene every first turn already fails
     its outcome checks (perception), so the repair loop re-scales the push and undoes
     "slower"/"harder"; an "also" turn whose merged plan fails a bystander check is repaired by

@@ -64,7 +64,7 @@ def test_projectile_follows_the_parabola_and_range():
 
 @pytest.mark.parametrize("e_each", [0.9, 0.1])
 def test_one_dimensional_collision_momentum_and_restitution(e_each):
-    b = SceneBuilder(view="top").disk("a", 150, 240, 20).disk("b", 260, 240, 20)
+    b = SceneBuilder(view="top").disk("a", 150, 240, 20).disk("b", 260, 240, 20).table()  # frictionless
     ma, mb, v = 1.0, 3.0, 2.0
     plan = control_plan(["a", "b"], [phys("a", ma, 0.1, e_each, v=(v, 0, 0)), phys("b", mb, 0.1, e_each)], steps=40)
     traj, _ = simulate(b.scene(), plan, b.masks)
@@ -102,7 +102,8 @@ def test_sliding_decelerates_at_mu_g():
 
 def test_layers_isolate_and_the_same_layer_collides():
     def run(layer_b):
-        b = SceneBuilder(view="top").box("a", 100, 200, 140, 240, layer=0).box("b", 200, 200, 240, 240, depth=2.1, layer=layer_b)
+        b = (SceneBuilder(view="top").box("a", 100, 200, 140, 240, layer=0)
+             .box("b", 200, 200, 240, 240, depth=2.1, layer=layer_b).table())  # frictionless
         plan = control_plan(["a"], [phys("a", 1.0, 0.1, 0.5, v=(3.0, 0, 0)), phys("b", 1.0, 0.1, 0.5)], steps=40)
         return simulate(b.scene(), plan, b.masks)[0]
 
@@ -133,7 +134,7 @@ def test_removing_the_support_makes_the_object_fall():
 
 
 def test_impulse_force_spin_units():
-    b = SceneBuilder(view="top").box("a", 100, 200, 140, 240).box("b", 300, 300, 340, 340).box("c", 500, 100, 540, 140)
+    b = SceneBuilder(view="top").box("a", 100, 200, 140, 240).box("b", 300, 300, 340, 340).box("c", 500, 100, 540, 140).table()
     plan = control_plan(["a", "b", "c"], [phys("a", 0.5), phys("b", 2.0), phys("c", 1.0)], actions=[
         {"object_id": "a", "kind": "impulse", "vector": {"x": 2.0, "y": 0, "z": 0}},
         {"object_id": "b", "kind": "force", "vector": {"x": 0, "y": -4.0, "z": 0}, "duration_s": 0.5},
@@ -222,7 +223,7 @@ def test_overlapping_scene_masks_do_not_explode():
 
 
 def test_torque_gives_angular_acceleration_tau_over_i():
-    b = SceneBuilder(view="top").box("a", 100, 200, 180, 240)
+    b = SceneBuilder(view="top").box("a", 100, 200, 180, 240).table()  # frictionless
     plan = control_plan(["a"], [phys("a", 2.0)], actions=[
         {"object_id": "a", "kind": "torque", "amount": 0.05, "duration_s": 0.5}], steps=30)
     traj, _, diag, _ = simulate(b.scene(), plan, b.masks, return_diagnostics=True)

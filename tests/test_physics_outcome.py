@@ -141,7 +141,7 @@ def test_a_book_through_its_shelf_is_caught_and_a_ball_in_front_of_it_is_free():
 def test_a_push_that_leaves_at_once_is_too_fast_and_frame_times_do_not_matter():
     """Top view, no friction: the box coasts and leaves at t = (W - x_right) / v, whatever the
     frames sampled; a push may not leave within 0.3 s."""
-    b = SceneBuilder(W, H, view="top").box("box", 500, 200, 560, 260, label="wooden box")
+    b = SceneBuilder(W, H, view="top").box("box", 500, 200, 560, 260, label="wooden box").table()
     for frames in (None, 16):
         sim = {"frames": frames} if frames else {}
         traj, report = simulate(b.scene(), push("box", 4.0, "push the box to the right", **sim), b.masks)

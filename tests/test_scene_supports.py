@@ -333,3 +333,17 @@ def test_mcp_analyze_scene_takes_surfaces(tmp_path):
     assert not r.is_error, r.content[0].text
     out = r.structured_content
     assert "user_1 (shelf, user)" in out["supports"] and out["settle"] == "at rest"
+
+
+def test_top_view_a_cup_reaching_past_its_saucers_rim_still_lies_on_it():
+    """Seen at a slant, the cup's outline runs past the saucer's far rim, and a spoon lies on
+    the saucer beside the cup: most of each lies within the saucer's outer outline."""
+    h, w = 240, 240
+    yy, xx = np.mgrid[0:h, 0:w]
+    cup = (xx - 110) ** 2 + (yy - 70) ** 2 <= 50**2
+    spoon = (xx >= 170) & (xx <= 185) & (yy >= 100) & (yy <= 180)
+    saucer = ((xx - 120) ** 2 + (yy - 120) ** 2 <= 95**2) & ~cup & ~spoon
+    table_coin = (xx - 225) ** 2 + (yy - 225) ** 2 <= 10**2
+    g = support_graph({"cup": cup, "saucer": saucer, "spoon": spoon, "coin": table_coin & ~saucer}, [], "top")
+    assert g.held_by["cup"] == ["saucer"] and g.held_by["spoon"] == ["saucer"]
+    assert g.held_by["saucer"] == [] and g.held_by["coin"] == []

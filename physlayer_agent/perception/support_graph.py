@@ -177,21 +177,35 @@ class _UnionFind:
 
 
 def _top_view(masks: dict[str, np.ndarray], ids: list[str], tol: int) -> dict[str, list[str]]:
-    """Top view: A lies on B when most of A's outline ring belongs to B (and B is larger)."""
+    """Top view: A lies on B when B is larger and either most of A's outline ring belongs to
+    B, or most of A lies within B's convex outline (a saucer's mask has a gap where the cup
+    stands on it, open where a cup seen at a slant reaches past the rim)."""
     import cv2
 
     held: dict[str, list[str]] = {i: [] for i in ids}
     k = np.ones((2 * tol + 1, 2 * tol + 1), np.uint8)
-    area = {i: int(masks[i].sum()) for i in ids}
+    hull = {i: _hull(masks[i]) for i in ids}
+    area = {i: int(hull[i].sum()) for i in ids}
     for a in ids:
         ring = cv2.dilate(masks[a].astype(np.uint8), k).astype(bool) & ~masks[a]
-        n = int(ring.sum())
-        if n == 0:
-            continue
+        n, own = int(ring.sum()), int(masks[a].sum())
         for b in ids:
-            if b != a and area[b] > area[a] and (ring & masks[b]).sum() >= 0.4 * n:
+            if b == a or area[b] <= area[a]:
+                continue
+            if (n and (ring & masks[b]).sum() >= 0.4 * n) or (masks[a] & hull[b]).sum() >= 0.5 * own:
                 held[a].append(b)
     return held
+
+
+def _hull(mask: np.ndarray) -> np.ndarray:
+    """The convex outline of a mask, filled."""
+    import cv2
+
+    pts = cv2.findNonZero(mask.astype(np.uint8))
+    out = np.zeros(mask.shape, np.uint8)
+    if pts is not None:
+        cv2.fillConvexPoly(out, cv2.convexHull(pts), 1)
+    return out.astype(bool) | mask
 
 
 def _touching(masks: dict[str, np.ndarray], ids: list[str], bottoms: dict[str, int], held: dict[str, list[str]],

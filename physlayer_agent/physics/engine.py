@@ -159,6 +159,8 @@ def run_world(setup: Setup, progress=None, probe_every: int = PENETRATION_EVERY)
             world.space.step(h)
         if world.held:
             diag.released.extend((oid, step) for oid in world.release_held(start))
+        if world.planar is not None:
+            world.planar.step()
         probe = step % probe_every == 0 or step == sim.steps
         for sb in dynamic:
             if not sb.alive:
@@ -285,7 +287,7 @@ def _apply(sb: SimBody, action, once: bool, ppm: float, ppm2: float, fz: dict) -
         sb.depth_active = sb.depth_active or vec.z != 0.0
     elif kind == "torque":
         body.torque += action.amount * ppm2
-    elif kind == "spin" and once:
+    elif kind == "spin":  # once at start_s, or every sub-step while held (duration_s > 0)
         body.angular_velocity = action.amount
 
 

@@ -132,11 +132,11 @@ class Schedule:
         out = []
         for it in self.items:
             a = it.action
-            if a.kind in ("impulse", "spin"):
+            if a.kind == "impulse":
                 if not it.done and t + h > it.start + eps:
                     it.done = True
                     out.append((a, True))
-            elif a.kind == "velocity":
+            elif a.kind in ("velocity", "spin"):  # set at start_s, and held for duration_s
                 if not it.done and t + h > it.start + eps:
                     it.done = True
                     out.append((a, True))
@@ -149,10 +149,10 @@ class Schedule:
     def pending(self, t: float) -> bool:
         """Whether any action may still act at or after time ``t``."""
         for it in self.items:
-            if it.action.kind in ("impulse", "spin"):
+            if it.action.kind == "impulse":
                 if not it.done:
                     return True
-            elif t < it.end or not it.done and it.action.kind == "velocity":
+            elif t < it.end or not it.done and it.action.kind in ("velocity", "spin"):
                 return True
         return False
 

@@ -32,6 +32,8 @@ from ..schema.trajectory import CollisionEvent
 from .depth import DepthState
 from .inputs import BodySpec, Setup
 from .layers import layer_filter, layer_of, stack_groups, support_filter
+from .planar import TABLE_KINDS, Planar
+from .planar import applies as planar_applies
 from .shapes import Geometry
 
 __all__ = ["SimBody", "World"]
@@ -101,6 +103,7 @@ class World:
         if self.physgen:
             self._add_supports()
         self.space.on_collision(None, None, begin=self._begin, separate=self._separate)
+        self.planar: Planar | None = Planar(self) if planar_applies(self) else None
 
     # -- building ----------------------------------------------------------------------
     def _add_supports(self) -> None:
@@ -108,7 +111,10 @@ class World:
 
         sb = self.space.static_body
         bounds = self.setup.plan.simulation.bounds
+        top_table = planar_applies(self)
         for s in self.setup.scene.surfaces:
+            if top_table and str(s.kind) in TABLE_KINDS:
+                continue  # a top view's table lies under everything: it acts by friction (planar.py)
             if s.kind == "frame":
                 # The picture's border closes the world only when the plan asks for it
                 # (simulation.bounds), and then as the thick walls below, which nothing tunnels.
@@ -392,6 +398,8 @@ class World:
         sb.shapes = new
         sb.body.velocity, sb.body.angular_velocity = v, w
         sb.depth.shape_scale = s
+        if self.planar is not None:
+            self.planar.recentre(sb)
         if keep_bottom:
             for shp in new:
                 shp.cache_bb()
@@ -410,6 +418,8 @@ class World:
         cog = sb.body.center_of_gravity
         sb.origin = (float(cog.x), float(cog.y))
         sb.moment0 = float(sb.body.moment)
+        if self.planar is not None:
+            self.planar.recentre(sb)
 
     def set_layer(self, sb: SimBody, layer: int) -> None:
         sb.layer = layer
@@ -428,6 +438,8 @@ class World:
         """Take a body out of the simulation (non-finite state); it stays where it last was."""
         if sb.alive:
             sb.alive = False
+            if self.planar is not None:
+                self.planar.forget(sb.spec.id)
             self.space.remove(sb.body, *sb.shapes)
 
     # -- collision callbacks -------------------------------------------------------------

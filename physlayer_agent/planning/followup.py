@@ -316,8 +316,19 @@ _MIRROR = {"left": "right", "right": "left", "leftward": "rightward", "rightward
 def mirror_words(instruction: str) -> str:
     """The instruction with its direction words turned round, so what it says (and what the
     outcome checks read from it) matches the reversed motion."""
-    return re.sub(r"\b(" + "|".join(sorted(_MIRROR, key=len, reverse=True)) + r")\b",
-                  lambda m: _MIRROR[m.group(1).lower()], instruction, flags=re.I)
+    def swap(m: re.Match) -> str:
+        word = m.group(1)
+        before = instruction[:m.start()].split()[-1:]
+        after = re.findall(r"[a-z]+", instruction[m.end():].lower())[:1]
+        if before and before[0].lower() in _DETERMINERS and after and after[0] not in _PLACE_NOUNS:
+            return word  # "the left coin": which coin, not where it goes
+        return _MIRROR[word.lower()]
+
+    return re.sub(r"\b(" + "|".join(sorted(_MIRROR, key=len, reverse=True)) + r")\b", swap, instruction, flags=re.I)
+
+
+_DETERMINERS = {"the", "a", "an", "this", "that"}
+_PLACE_NOUNS = {"side", "edge", "end", "of", "and", "then", "corner", "hand", "again", "instead", "now"}
 
 
 def retarget_plan(plan: AnimationPlan, mapping: dict[str, str]) -> AnimationPlan:

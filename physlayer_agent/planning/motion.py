@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from .. import materials
 from ..schema.common import Vec3 as V3
 from ..schema.plan import (
     Action,
@@ -36,6 +37,11 @@ __all__ = ["build_control"]
 THROW_S = 0.2  # a throw is a push held for a fifth of a second
 LAUNCH_S = 2.0  # a launch burns for two seconds
 HOLD_S = 1.0  # a steady push when something is in the way
+SPIN_TURN = math.pi  # radians a plain spin turns on a table (seen from above)
+TWIST_RATE = 2 * math.pi  # rad/s a hand turns a thing lying on a table, at most
+TWIST_RISE_S = 0.3  # ... reached after this long
+TWIST_RISE_STEPS = 3
+CARRY_MARGIN = 0.6  # of the friction that can carry what lies on a turning thing
 Vec3 = tuple[float, float, float]
 _LEAVE_WORDS = (
     "out of the picture",
@@ -232,12 +238,15 @@ class Motion:
         return v
 
     def _slide(self, ux: float, uy: float, d_m: float, aim: Obj | None) -> tuple[float, float]:
-        """v = sqrt(2 mu g d): friction stops a slider (pymunk: mu_object * mu_support);
-        rolling things and top views get the table's resistance as a braking force."""
+        """v = sqrt(2 mu g d): friction stops a slider (pymunk: mu_object * mu_support; a top
+        view's table acts the same way, physics/planar.py); rolling things in a side view get
+        rolling resistance as a braking force."""
         o, k = self.o, self.pl.strength
-        braked = rolls(o) or not self.side
+        braked = rolls(o) and self.side
         if braked:
-            mu = S.ROLL_RESISTANCE if rolls(o) else S.TOP_VIEW_FRICTION
+            mu = S.ROLL_RESISTANCE
+        elif not self.side:
+            mu = self._loaded_mu(o)
         else:
             mu = self.p.friction * (self.sup.friction if self.sup is not None else 0.6)
         v = S.slide_speed(mu, d_m)
@@ -248,27 +257,54 @@ class Motion:
         v *= k
         vx, vy = v * ux, (v * uy if not self.side else 0.0)
         if braked and not self.leaves and not self.leave_asked:
-            until = None
-            if aim is not None:  # keep its speed for the contact: brake only until it gets there
-                until = _time_to(v, mu, self._gap(aim) / self.ppm)
-            force, dur = S.brake(self.p.mass_kg, mu, (vx, vy), until)
-            end = S.animation_s() - 3 * SimSettings().dt
-            rests = until is None and dur <= end
-            dur = min(dur, end)
-            if dur > 0:
-                self.actions.append(
-                    Action(
-                        object_id=o.id,
-                        kind=ActionKind.force,
-                        vector=V3(x=round(force[0], 4), y=round(force[1], 4), z=0.0),
-                        duration_s=round(dur, 4),
-                    )
-                )
-            if rests and dur > 0:
-                # at rest, static friction holds it: the brake, applied in whole sub-steps,
-                # would otherwise leave a creep backwards that nothing stops in a top view
-                self._rest_at(dur)
+            self._brake(o, v, mu, (vx, vy), aim)
         return vx, vy
+
+    def _top_mu(self, o: Obj, p: ObjectPhysics) -> float:
+        """Friction of a thing lying on the table seen from above, or on the objects the
+        support graph puts under it: what the physics applies (physics/planar.py)."""
+        from ..physics.planar import contact_friction, table_friction
+
+        scene = self.pl.sv.scene
+        under = [u for u in self.pl.sv.objects if scene is not None and o.id in scene.object_ids
+                 and u.id in scene.object(o.id).held_by]
+        mus = [self.pl.physics(u).friction for u in under] or [table_friction(scene)]
+        return contact_friction(p.friction, sum(mus) / len(mus), o.label)
+
+    def _loaded_mu(self, o: Obj) -> float:
+        """A push's deceleration over g, seen from above: the table's friction on the whole
+        load, and what lies on the object held back by its own friction until it catches
+        up (a saucer pushed out from under its cup): (mu m_total + sum mu_i m_i) / m."""
+        on = self._lying_on(o)
+        if not on:
+            return self._top_mu(o, self.p)
+        phys = [self.pl.physics(u) for u in on]
+        m = self.p.mass_kg
+        total = m + sum(q.mass_kg for q in phys)
+        drag = sum(self._top_mu(u, q) * q.mass_kg for u, q in zip(on, phys, strict=True))
+        return (self._top_mu(o, self.p) * total + drag) / m
+
+    def _brake(self, o: Obj, v: float, mu: float, vel: tuple[float, float], aim: Obj | None) -> None:
+        until = None
+        if aim is not None:  # keep its speed for the contact: brake only until it gets there
+            until = _time_to(v, mu, self._gap(aim) / self.ppm)
+        force, dur = S.brake(self.p.mass_kg, mu, vel, until)
+        end = S.animation_s() - 3 * SimSettings().dt
+        rests = until is None and dur <= end
+        dur = min(dur, end)
+        if dur > 0:
+            self.actions.append(
+                Action(
+                    object_id=o.id,
+                    kind=ActionKind.force,
+                    vector=V3(x=round(force[0], 4), y=round(force[1], 4), z=0.0),
+                    duration_s=round(dur, 4),
+                )
+            )
+        if rests and dur > 0:
+            # at rest, static friction holds it: the brake, applied in whole sub-steps,
+            # would otherwise leave a creep backwards
+            self._rest_at(dur)
 
     def _rest_at(self, t: float) -> None:
         """Velocity and spin set to zero two sub-steps after the brake ends (after its last
@@ -309,8 +345,6 @@ class Motion:
                 duration_s=HOLD_S,
             )
         )
-        if not self.side:
-            self._rest_at(HOLD_S)
         return 0.0, 0.0
 
     def _thrust(self, ux: float, uy: float, d_m: float, aim: Obj | None) -> Vec3:
@@ -336,7 +370,7 @@ class Motion:
             sx = 1.0 if ux >= 0 else -1.0
             dv = (sx * v / math.sqrt(2), -v / math.sqrt(2)) if abs(uy) < 0.9 else (0.0, -v)
         else:
-            v = S.slide_speed(S.TOP_VIEW_FRICTION, d_m) * k
+            v = S.slide_speed(self._top_mu(o, self.p), d_m) * k
             dv = (v * ux, v * uy)
         fx, fy = S.thrust(m, dv, THROW_S, g)
         self.actions.append(
@@ -349,6 +383,50 @@ class Motion:
         )
         self.leaves = self.sense.leaves_frame
         return (dv[0], dv[1], 0.0)
+
+    def _twist(self, sign: float, turn: float) -> None:
+        """Seen from above, a spin is a hand turning the object: its turn rate is held
+        (rising over TWIST_RISE_S) until it has turned ``turn`` radians, and the table's
+        friction stops it after. The rate is kept low enough that what lies on it is carried
+        round by friction (a cup on a turning saucer); let go, it coasts w^2 / (2 a_f) with
+        a_f = (4/3) mu g / R for a disc the object's size (physics/planar.py)."""
+        o = self.o
+        r_m = max(math.sqrt(max(o.w * o.h, 1.0)) / 2, 1.0) / self.ppm
+        arm = 0.1 if materials.rolls(o.label) else 1.0
+        a_f = 4 / 3 * self._top_mu(o, self.p) * S.G * arm / r_m
+        w = min(TWIST_RATE * self.f * self.pl.strength, self._carry_spin(self._lying_on(o)))
+        hold = max(0.0, turn - w * w / (2 * a_f)) / w + TWIST_RISE_S / 2  # the rise covers half its time at w
+        hold = min(max(hold, TWIST_RISE_S), S.animation_s() - 0.5)
+        rise = TWIST_RISE_S / TWIST_RISE_STEPS
+        for k in range(TWIST_RISE_STEPS):
+            rate = w * (k + 1) / (TWIST_RISE_STEPS + 1)
+            self.actions.append(Action(object_id=o.id, kind=ActionKind.spin, amount=round(sign * rate, 4),
+                                       start_s=round(k * rise, 4), duration_s=round(rise, 4)))
+        self.actions.append(Action(object_id=o.id, kind=ActionKind.spin, amount=round(sign * w, 4),
+                                   start_s=round(TWIST_RISE_S, 4), duration_s=round(hold - TWIST_RISE_S, 4)))
+
+    def _carry_spin(self, on: list[Obj]) -> float:
+        """The fastest turn (rad/s) at which friction still carries round what lies on the
+        object: w^2 r <= mu g at each one's distance r from the centre (with a margin)."""
+        out = math.inf
+        for u in on:
+            r = max(math.hypot(u.cx - self.o.cx, u.cy - self.o.cy), 0.1 * max(u.w, u.h)) / self.ppm
+            out = min(out, math.sqrt(CARRY_MARGIN * self._top_mu(u, self.pl.physics(u)) * S.G / r))
+        return out
+
+    def _lying_on(self, o: Obj) -> list[Obj]:
+        """What lies on ``o`` in the support graph, and on those, and so on."""
+        scene = self.pl.sv.scene
+        if scene is None:
+            return []
+        held = {x.id: set(x.held_by) for x in scene.objects}
+        out: list[Obj] = []
+        frontier = {o.id}
+        while frontier:
+            nxt = {u.id for u in self.pl.sv.objects if held.get(u.id, set()) & frontier and u not in out and u is not o}
+            out.extend(u for u in self.pl.sv.objects if u.id in nxt)
+            frontier = nxt
+        return out
 
     def _depth_speed(self, d: Vec3, aim: Obj | None, planar_v: float) -> float:
         o = self.o
@@ -364,7 +442,11 @@ class Motion:
     def _spin(self, v: Vec3) -> float:
         o, mode, f, k = self.o, self.mode, self.f, self.pl.strength
         if mode == "spin":
-            return (-1.0 if any(w in L.SPIN_CCW for w in self.pl.t) else 1.0) * 2 * math.pi * f * k
+            sign = -1.0 if any(w in L.SPIN_CCW for w in self.pl.t) else 1.0
+            if self.side:
+                return sign * 2 * math.pi * f * k
+            self._twist(sign, SPIN_TURN * f * k)
+            return 0.0
         if (mode == "roll" or rolls(o)) and self.side and v[0]:
             return v[0] * self.ppm / max(2.0, min(o.w, o.h) / 2)  # rolling without slipping
         if mode == "flip":

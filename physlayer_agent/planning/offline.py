@@ -245,7 +245,7 @@ class Planner:
     # -- properties --------------------------------------------------------------------
     def physics(self, o: Obj, mods: list[str] | None = None) -> ObjectPhysics:
         m = materials.material(o.material or materials.guess_material(o.label))
-        mass = m.typical_mass
+        mass = materials.typical_mass(o.label) or m.typical_mass
         elasticity = m.elasticity
         for w in mods or []:
             mass *= L.WEIGHT_ADJ.get(w, 1.0)
