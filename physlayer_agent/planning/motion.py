@@ -326,8 +326,8 @@ class Motion:
             for u in sv.objects
             if u is not o and u.layer == o.layer and u.movable and _in_path(o, u, ux, uy, d_m * self.ppm)
         ]
-        for u in ahead:  # the pile stops in the picture and on its support, not only the object
-            room_u = S.room_ahead(sv, u, ux, uy, S.support_of(sv, u) if self.side else None, stay_on=True)
+        for u in ahead:  # the pile stops in the picture (what is shoved off its shelf falls)
+            room_u = S.room_ahead(sv, u, ux, uy, None, stay_on=False)
             d_m = min(d_m, max(0.8 * room_u, 4.0) / self.ppm)
         loads = [(self.p.mass_kg, mu)]
         for u in ahead:

@@ -128,14 +128,20 @@ def _shortfall(v: Violation, strength: float) -> float | None:
     return strength * min(MAX_GROW, max(1.2, 1.2 * (want / got) ** 0.5))
 
 
+def _too_slow(v: Violation) -> bool:
+    """A verb's speed check that wants more speed ("too slow for a hard push")."""
+    return v.check == CheckName.verb_speed and (v.allowed or "").lstrip().startswith(">=")
+
+
 def _verdict(t: Tried, scene: Any) -> tuple[str | None, float | None]:
     """('over' | 'under' | None, the speed factor its numbers suggest) of one attempt."""
     height = scene.image.height
-    over = [v for v in t.violations if v.check in OVERSHOOT and not _falls_out_below(v, t.plan, height)]
+    over = [v for v in t.violations if v.check in OVERSHOOT and not _falls_out_below(v, t.plan, height)
+            and not _too_slow(v)]
     if over:
         ests = [e for v in over if (e := _overshoot(v, t, scene)) is not None]
         return "over", min(ests) if ests else None
-    under = [v for v in t.violations if v.check in SHORTFALL]
+    under = [v for v in t.violations if v.check in SHORTFALL or _too_slow(v)]
     if not under:
         return None, None
     ests = [e for v in under if (e := _shortfall(v, t.raw.strength)) is not None]
@@ -156,12 +162,19 @@ def _blocked(tried: list[Tried], scene: Any) -> bool:
             [
                 float(v.observed)
                 for v in t.violations
-                if v.check == CheckName.direction and isinstance(v.observed, (int, float))
+                if v.check in (CheckName.direction, CheckName.asked_motion) and isinstance(v.observed, (int, float))
             ]
             or [0.0]
         )
 
     return got(b) < 0.6 * max(got(a), 0.5) * (b.raw.strength / a.raw.strength) ** 2
+
+
+def _short_where_blocked(t: Tried) -> bool:
+    """A shortfall of an object the planner saw something touching on the side it pushes
+    towards: a shove cannot move the pile, a steady push can."""
+    short = {v.object_id for v in t.violations if v.check in SHORTFALL}
+    return bool(short & t.raw.blocked)
 
 
 def _next_strength(tried: list[Tried], scene: Any, cur: float) -> float:
@@ -176,7 +189,13 @@ def _next_strength(tried: list[Tried], scene: Any, cur: float) -> float:
         lo = None  # contradictory (a bystander overshot at a weaker push): trust the overshoot
     verdict, est = _verdict(tried[-1], scene)
     if est is not None and (lo is None or est > lo) and (hi is None or est < hi):
-        return est  # solved from the violation's numbers, inside the known bracket
+        # solved from the violation's numbers, inside the known bracket; the planner's own
+        # physics estimate (factor 1) is at least as good a guess when it lies that way
+        if verdict == "under" and cur < 1.0 and hi is None:
+            return max(est, 1.0)
+        if verdict == "over" and cur > 1.0 and lo is None:
+            return min(est, 1.0)
+        return est
     if verdict == "under" and hi is None and cur < 1.0:
         return max(1.0, cur * 1.8)  # it hardly moved: back to the physics estimate first
     if verdict == "over" and lo is None and cur > 1.0:
@@ -197,8 +216,9 @@ def repair(turn: Turn) -> Repair | None:
         nxt.allow_leave_frame = True
     if any(v.check == CheckName.penetration for v in last.violations):
         nxt.substeps = min(64, (cur.substeps or last.plan.simulation.substeps) * 2)
-    if _verdict(last, scene)[0] is not None:
-        if not cur.hold and _blocked(tried, scene):
+    verdict = _verdict(last, scene)[0]
+    if verdict is not None:
+        if not cur.hold and (_blocked(tried, scene) or (verdict == "under" and _short_where_blocked(last))):
             nxt.hold, nxt.strength = True, 1.0
         else:
             nxt.strength = _next_strength(tried, scene, cur.strength)
