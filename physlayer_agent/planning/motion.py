@@ -37,6 +37,8 @@ __all__ = ["build_control"]
 THROW_S = 0.2  # a throw is a push held for a fifth of a second
 LAUNCH_S = 2.0  # a launch burns for two seconds
 HOLD_S = 1.0  # a steady push when something is in the way
+HOLD_MARGIN = 1.05  # ... with a force this much over the pile's friction
+PACE_S = 0.1  # ... at a pace set again this often
 SPIN_TURN = math.pi  # radians a plain spin turns on a table (seen from above)
 TWIST_RATE = 2 * math.pi  # rad/s a hand turns a thing lying on a table, at most
 TWIST_RISE_S = 0.3  # ... reached after this long
@@ -317,9 +319,11 @@ class Motion:
             self.actions.append(Action(object_id=o.id, kind=ActionKind.spin, amount=0.0, start_s=t))
 
     def _held(self, ux: float, uy: float, d_m: float, mu: float) -> tuple[float, float]:
-        """Something is in the way: push steadily, as a hand would, with a force that moves
-        the object and what lies ahead of it d_m in HOLD_S (their friction plus the
-        acceleration), then let friction stop them."""
+        """Something is in the way: push steadily, as a hand would. A force as large as the
+        friction of the object and what lies ahead of it (a margin over it) is held for
+        HOLD_S, and the hand's pace d_m / HOLD_S is set again every PACE_S: a force alone,
+        near the pile's friction, either moves nothing or runs away, by how far the guessed
+        friction is off; the pace bounds both. Then friction stops them."""
         o, k, sv = self.o, self.pl.strength, self.pl.sv
         ahead = [
             u
@@ -329,13 +333,10 @@ class Motion:
         for u in ahead:  # the pile stops in the picture (what is shoved off its shelf falls)
             room_u = S.room_ahead(sv, u, ux, uy, None, stay_on=False)
             d_m = min(d_m, max(0.8 * room_u, 4.0) / self.ppm)
-        loads = [(self.p.mass_kg, mu)]
-        for u in ahead:
-            pu = self.pl.physics(u)
-            loads.append((pu.mass_kg, pu.friction * mu / max(self.p.friction, 1e-3)))
+        loads = [(self.p.mass_kg, mu)] + [(self.pl.physics(u).mass_kg, self._friction_of(u)) for u in ahead]
         self.pl.travel[o.id] = d_m * self.ppm  # what the checks should expect of the pile
-        total = sum(m for m, _ in loads)
-        f = (sum(m * mu_u * S.G for m, mu_u in loads) + total * d_m / HOLD_S**2) * k
+        f = HOLD_MARGIN * sum(m * mu_u * S.G for m, mu_u in loads)
+        v = k * d_m / HOLD_S
         fx, fy = f * ux, (f * uy if not self.side else 0.0)
         self.actions.append(
             Action(
@@ -345,7 +346,26 @@ class Motion:
                 duration_s=HOLD_S,
             )
         )
+        for i in range(round(HOLD_S / PACE_S)):
+            self.actions.append(
+                Action(
+                    object_id=o.id,
+                    kind=ActionKind.velocity,
+                    vector=V3(x=round(_clip(v * ux), 4), y=round(_clip(v * uy), 4) if not self.side else 0.0, z=0.0),
+                    start_s=round(i * PACE_S, 4),
+                )
+            )
         return 0.0, 0.0
+
+    def _friction_of(self, u: Obj) -> float:
+        """The friction coefficient that holds ``u`` where it lies (times g: its deceleration)."""
+        pu = self.pl.physics(u)
+        if not self.side:
+            return self._top_mu(u, pu)
+        if rolls(u):
+            return S.ROLL_RESISTANCE
+        sup = S.support_of(self.pl.sv, u)
+        return pu.friction * (sup.friction if sup is not None else 0.6)
 
     def _thrust(self, ux: float, uy: float, d_m: float, aim: Obj | None) -> Vec3:
         """A throw or a launch: a force held over time (not one kick)."""
