@@ -116,6 +116,28 @@ def _blocked(scene, target_id, sx):
     return type(scene).model_validate(data)
 
 
+def _room_for(scene, sx) -> bool:
+    """Whether the crate put in the way can be pushed the visible 5% of the image and stay in
+    the picture (a crate at the picture's edge makes a seed no push can pass)."""
+    from physlayer_agent.physics.outcome import MOTION_FRAC
+
+    box = scene.object("crate_block").box
+    room = scene.image.width - box.x1 if sx > 0 else box.x0
+    return room >= MOTION_FRAC * max(scene.image.width, scene.image.height) and _crate_stands(scene, box)
+
+
+def _crate_stands(scene, box) -> bool:
+    """Whether the crate stands on what the target stands on (a crate overhanging a book's
+    end falls at once, and knocks things about before anything is pushed)."""
+    if str(scene.view) == "top":
+        return True
+    cx, base = (box.x0 + box.x1) / 2, box.y1
+    spans = [(min(s.segment.a.x, s.segment.b.x), max(s.segment.a.x, s.segment.b.x)) for s in scene.surfaces
+             if str(s.kind) not in ("frame", "wall") and abs((s.segment.a.y + s.segment.b.y) / 2 - base) <= 4]
+    spans += [(o.box.x0, o.box.x1) for o in scene.objects if o.id != "crate_block" and abs(o.box.y0 - base) <= 4]
+    return not spans or any(x0 <= cx <= x1 for x0, x1 in spans)
+
+
 def repair_runs(c, verbose):
     from physlayer_agent.planning.providers.offline import OfflineProvider
 
@@ -124,6 +146,7 @@ def repair_runs(c, verbose):
     attempts = []
     per: dict[str, list[int]] = {}
     misses = []
+    no_room: list[str] = []
     for case in cases:
         scene = c.scenes[case["scene"]]
         runs = [
@@ -131,7 +154,11 @@ def repair_runs(c, verbose):
             ("too weak", scene, OfflineProvider(start_strength=0.1)),
         ]
         if abs(case["direction"][0]) > 0.5 and len(case["targets"]) == 1:
-            runs.append(("blocked", _blocked(scene, case["targets"][0], case["direction"][0]), OfflineProvider()))
+            blocked = _blocked(scene, case["targets"][0], case["direction"][0])
+            if _room_for(blocked, case["direction"][0]):
+                runs.append(("blocked", blocked, OfflineProvider()))
+            else:
+                no_room.append(case["id"])
         for kind, sc, prov in runs:
             seeded += 1
             out, _ = _run(sc, case["text"], provider=prov)
@@ -150,6 +177,9 @@ def repair_runs(c, verbose):
         f"3 attempts ({converged / max(1, failed_first):.1%}), mean {statistics.mean(attempts or [0]):.2f} attempts; "
         + ", ".join(f"{k} {a}/{b} ({a / max(1, b):.0%})" for k, (a, b) in per.items())
     )
+    if no_room:
+        print(f"   not seeded blocked ({len(no_room)}): the crate would stand less than the visible move (5% of the "
+              f"image) from the picture's edge, or off the target's support, so no push can pass: {', '.join(no_room)}")
     for m in misses if verbose else []:
         print("   still failing:", *m)
 
