@@ -254,8 +254,11 @@ class Motion:
         v = S.slide_speed(mu, d_m)
         if self.leave_asked:  # a kick sends it on its way: it should cross the picture in about a second
             v = max(v, d_m / 1.0)
-        if self.pl.hold and not self.leave_asked:
-            return self._held(ux, uy, d_m, mu)
+        if (self.pl.hold or self._carries()) and not self.leave_asked:
+            # pushed steadily, what lies on it moves with it: the table holds the whole stack
+            riders = sum(self.pl.physics(u).mass_kg for u in self._lying_on(o)) if not self.side else 0.0
+            return self._held(ux, uy, d_m, self._top_mu(o, self.p) * (1 + riders / self.p.mass_kg)
+                              if not self.side else mu)
         v *= k
         vx, vy = v * ux, (v * uy if not self.side else 0.0)
         if braked and not self.leaves and not self.leave_asked:
@@ -272,6 +275,11 @@ class Motion:
                  and u.id in scene.object(o.id).held_by]
         mus = [self.pl.physics(u).friction for u in under] or [table_friction(scene)]
         return contact_friction(p.friction, sum(mus) / len(mus), o.label)
+
+    def _carries(self) -> bool:
+        """Seen from above, something lies on the object (a cup on the saucer): it is pushed
+        steadily, so friction carries what lies on it along, not shoved out from under it."""
+        return not self.side and bool(self._lying_on(self.o))
 
     def _loaded_mu(self, o: Obj) -> float:
         """A push's deceleration over g, seen from above: the table's friction on the whole
@@ -325,10 +333,12 @@ class Motion:
         near the pile's friction, either moves nothing or runs away, by how far the guessed
         friction is off; the pace bounds both. Then friction stops them."""
         o, k, sv = self.o, self.pl.strength, self.pl.sv
+        riding = {u.id for u in self._lying_on(o)}
         ahead = [
             u
             for u in sv.objects
-            if u is not o and u.layer == o.layer and u.movable and _in_path(o, u, ux, uy, d_m * self.ppm)
+            if u is not o and u.id not in riding and u.layer == o.layer and u.movable
+            and _in_path(o, u, ux, uy, d_m * self.ppm)
         ]
         for u in ahead:  # the pile stops in the picture (what is shoved off its shelf falls)
             room_u = S.room_ahead(sv, u, ux, uy, None, stay_on=False)

@@ -218,6 +218,7 @@ class Resolver:
                     "missing",
                     f"{np_.word} {n}",
                 )
+        union, quals = self._labelled(union, quals)
         union = self._soft(np_, union, quals)
         picked = self._qualified(np_, union, quals, count)
         if picked is not None:
@@ -228,6 +229,16 @@ class Resolver:
         if len(best) > 1:
             raise Unsupported(self._ambiguous(np_, best), "ambiguous", np_.word, tuple(o.id for o in best))
         return best
+
+    @staticmethod
+    def _labelled(objs: list[Obj], quals: list[str]) -> tuple[list[Obj], list[str]]:
+        """A size or position word that is part of a label names that object ("the small
+        coin" is the one labelled so, not the smallest coin): full labels first."""
+        words = [q for q in quals if q in L.SIZES or q in L.POSITIONS or q in L.SUPERLATIVES]
+        hit = [o for o in objs if words and all(o.has_word(q) for q in words)]
+        if not hit:
+            return objs, quals
+        return hit, [q for q in quals if q not in words]
 
     def _soft(self, np_: NP, objs: list[Obj], quals: list[str]) -> list[Obj]:
         """Colour, shape, material and label words narrow the candidates when some match."""
