@@ -3,7 +3,8 @@
 # with known masks and supports (physlayer_agent/evaluation/built_scenes.py; their objects and
 # surfaces come from the builder). Boxes are x0,y0,x1,y1 in image px. Each case's verdict is a
 # person's, from looking at the run's contact sheet (right, or failure words); verdict_commit
-# is the commit it was judged at (re-run at 15:30 UTC on 25406f4, changed runs looked at
+# is the commit it was judged at (re-run at 15:30 UTC on 25406f4; the top views again at 17:35
+# on f2d6f38, after table friction came in; changed runs looked at
 # again). Outcome keys: label or id (slugified label), $new = inserted.
 version: 1
 scenes:
@@ -56,16 +57,25 @@ cases:
   # -- real photos ----------------------------------------------------------------------
   - {id: coffee-push-cup, scene: coffee, kind: outcome, text: push the cup to the left, task: control, targets: [cup],
      outcome: {cup: {moved: left, min_px: 30}},
-     verdict: right, appearance: [GHOST, SMEAR], verdict_note: "slides left on the saucer at constant speed; only the rim is in the mask, the body and handle stay behind", verdict_commit: 25406f4}
+     verdict: right, appearance: [GHOST, SMEAR], verdict_note: "slides left over the saucer and comes to rest (table friction); the saucer stays; only the rim is in the mask, the body and handle stay behind", verdict_commit: f2d6f38}
   - {id: coffee-spin-saucer, scene: coffee, kind: outcome, text: spin the saucer clockwise, task: control, targets: [saucer],
      outcome: {saucer: {tips: 45}},
-     verdict: [NONSENSE, LEFT-FRAME], verdict_note: "the saucer wanders instead of turning in place and flings the cup out of the picture", verdict_commit: 25406f4}
+     verdict: right, appearance: [SMEAR], verdict_note: "turns about half a turn in place; the cup and spoon are carried round on it by friction and stay on it; the cup-shaped hole in the saucer cut-out shows the filled-in table", verdict_commit: f2d6f38}
   - {id: coffee-remove-spoon, scene: coffee, kind: outcome, text: remove the spoon, task: remove, targets: [spoon],
      outcome: {spoon: removed, saucer: still},
      verdict: right, appearance: [GHOST, SMEAR], verdict_note: "nothing else moves; part of the handle stays, the hole is a dark blur", verdict_commit: 25406f4}
   - {id: coffee-slide-spoon, scene: coffee, kind: outcome, text: slide the spoon to the right, task: control, targets: [spoon],
      outcome: {spoon: {moved: right, min_px: 30}},
-     verdict: [NONSENSE], verdict_note: "the spoon slides right but pushes the saucer it lies on 78 px the other way", verdict_commit: 25406f4}
+     verdict: right, appearance: [GHOST, SMEAR], verdict_note: "slides right over the saucer rim onto the table and stops; the saucer and cup stay put; dark blocks where the spoon lay", verdict_commit: f2d6f38}
+  - {id: coffee-push-saucer, scene: coffee, kind: outcome, text: push the saucer to the right, task: control,
+     targets: [saucer], outcome: {saucer: {moved: right, min_px: 20}},
+     verdict: right, appearance: [SMEAR], verdict_note: "the saucer moves right at a steady push and the cup and spoon ride along on it; the filled-in table behind is blurred", verdict_commit: f2d6f38}
+  - {id: coffee-spin-cup, scene: coffee, kind: outcome, text: spin the cup counterclockwise, task: control, targets: [cup],
+     outcome: {cup: {tips: 45}, saucer: still},
+     verdict: right, appearance: [SMEAR], verdict_note: "the cup turns in place on the saucer, which stays; the photo is oblique, so the turned rim looks skewed", verdict_commit: f2d6f38}
+  - {id: coffee-push-spoon-down, scene: coffee, kind: outcome, text: push the spoon down, task: control, targets: [spoon],
+     outcome: {spoon: {moved: down, min_px: 20}, saucer: still},
+     verdict: right, appearance: [GHOST, SMEAR], verdict_note: "slides down over the saucer and stops on it; saucer and cup stay; dark blocks where the handle lay", verdict_commit: f2d6f38}
   - {id: moto-push-bottle-off, scene: motorcycle, kind: outcome, text: push the yellow bottle off the shelf, task: control,
      targets: [yellow_bottle], outcome: {yellow bottle: {falls: 40}, cardboard box: still},
      verdict: right, verdict_note: "slides past the shelf's left end and falls behind the motorcycle to the floor", verdict_commit: 25406f4}
@@ -92,16 +102,25 @@ cases:
      verdict: [NONSENSE, LEFT-FRAME], verdict_note: "a small ball knocks the rocket over, then rolls out of the picture", verdict_commit: 25406f4}
   - {id: coins-push-big, scene: coins, kind: outcome, text: push the biggest coin to the left, task: control, targets: [big_coin],
      outcome: {big coin: {moved: left, min_px: 20}, top coin: still},
-     verdict: right, verdict_note: "pushes the small coin, which nudges the round coin (a short chain); glides, no table friction", verdict_commit: 25406f4}
+     verdict: right, appearance: [GHOST], verdict_note: "slides left, nudges the small coin, both stop (table friction); a faint copy stays where it lay", verdict_commit: f2d6f38}
   - {id: coins-flick-row, scene: coins, kind: outcome, text: flick the leftmost coin to the right, task: control,
      targets: [left_coin], outcome: {left coin: {moved: right, min_px: 15}, top coin: still},
-     verdict: right, verdict_note: "a chain along the row, each coin nudging the next", verdict_commit: 25406f4}
+     verdict: right, appearance: [SMEAR], verdict_note: "a short chain along the row, each coin nudging the next, all stop", verdict_commit: f2d6f38}
   - {id: coins-remove-top, scene: coins, kind: outcome, text: remove the top coin, task: remove, targets: [top_coin],
      outcome: {top coin: removed, big coin: still},
      verdict: right, appearance: [SMEAR], verdict_note: "the coin goes, nothing else moves", verdict_commit: 25406f4}
   - {id: coins-spin-big, scene: coins, kind: outcome, text: spin the biggest coin counterclockwise, task: control,
      targets: [big_coin], outcome: {big coin: {tips: 45}, top coin: still},
-     verdict: right, verdict_note: "turns in place", verdict_commit: 25406f4}
+     verdict: right, verdict_note: "turns in place and slows to a stop", verdict_commit: f2d6f38}
+  - {id: coins-push-middle-left, scene: coins, kind: outcome, text: push the middle coin to the left, task: control,
+     targets: [middle_coin], outcome: {middle coin: {moved: left, min_px: 15}, top coin: still},
+     verdict: right, appearance: [GHOST], verdict_note: "slides left into the dark coin, which moves a little; both stop; a faint copy stays behind", verdict_commit: f2d6f38}
+  - {id: coins-spin-small, scene: coins, kind: outcome, text: spin the small coin clockwise, task: control,
+     targets: [small_coin], outcome: {small coin: {tips: 45}, top coin: still},
+     verdict: right, verdict_note: "turns in place and slows to a stop; the top coin stays", verdict_commit: f2d6f38}
+  - {id: coins-push-dark-down, scene: coins, kind: outcome, text: push the dark coin down, task: control,
+     targets: [dark_coin], outcome: {dark coin: {moved: down, min_px: 15}, top coin: still},
+     verdict: right, appearance: [SMEAR], verdict_note: "slides down between the rows and stops short of the round coin", verdict_commit: f2d6f38}
   - {id: astronaut-drop-ball, scene: astronaut, kind: outcome, text: drop a ball on the astronaut, task: insert,
      outcome: {$new: {lands_on: astronaut}},
      verdict: right, appearance: [BAD-MASK], verdict_note: "lands on her collar and stays; it passes her face because the mask misses the head", verdict_commit: 25406f4}
@@ -198,10 +217,16 @@ cases:
      verdict: right, verdict_note: "slides off the books to the left and falls onto the table", verdict_commit: 25406f4}
   - {id: tabletop-push-cup, scene: table_top, kind: outcome, text: push the cup to the right, task: control, targets: [cup],
      outcome: {cup: {moved: right, min_px: 30}, big coin: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "glides right at constant speed (no friction in top views)", verdict_commit: 25406f4}
+     verdict: right, appearance: [SMEAR], verdict_note: "slides right, slows and stops (table friction); the coins stay", verdict_commit: f2d6f38}
   - {id: tabletop-remove-coin, scene: table_top, kind: outcome, text: remove the smallest coin, task: remove, targets: [coin],
      outcome: {coin: removed, cup: still},
      verdict: right, verdict_note: "nothing else moves", verdict_commit: 25406f4}
   - {id: tabletop-spin-big-coin, scene: table_top, kind: outcome, text: spin the biggest coin clockwise, task: control,
      targets: [big_coin], outcome: {big coin: {tips: 45}, cup: still},
-     verdict: right, verdict_note: "turns in place", verdict_commit: 25406f4}
+     verdict: right, verdict_note: "turns in place and slows to a stop", verdict_commit: f2d6f38}
+  - {id: tabletop-push-big-coin, scene: table_top, kind: outcome, text: gently push the big coin to the left, task: control,
+     targets: [big_coin], outcome: {big coin: {moved: left, min_px: 20}, coin: still},
+     verdict: right, verdict_note: "gently slides left a short way and stops; the cup and small coin stay", verdict_commit: f2d6f38}
+  - {id: tabletop-spin-cup, scene: table_top, kind: outcome, text: spin the cup counterclockwise, task: control,
+     targets: [cup], outcome: {cup: {tips: 45}, big coin: still},
+     verdict: right, verdict_note: "turns in place and slows to a stop; the coins stay", verdict_commit: f2d6f38}
