@@ -3,6 +3,8 @@ wording of a message, and solves the next speed factor from them."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from test_planning_corpus import load_corpus
 
@@ -119,3 +121,34 @@ def test_the_provider_reads_the_scene_object(scene):
     assert '"task_type":"control"' in reply.text.replace(" ", "")
     with pytest.raises(Exception, match="Scene object"):
         prov.complete([], wire_schema("plan", "json"), None)
+
+
+# -- the repair benchmark (tools/bench_planning.py) ----------------------------------------------
+@pytest.fixture(scope="module")
+def seeded():
+    """The benchmark's seeded repair runs, once: every control case of the prompt corpus with
+    a direction, its first attempt too strong (x6), too weak (x0.1) or blocked by a heavy crate."""
+    import importlib.util
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("bench_planning", root / "tools" / "bench_planning.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    from physlayer_agent.planning.grading import load_corpus
+
+    return bench.seeded_repairs(load_corpus(bench.CORPUS))
+
+
+def test_the_repair_loop_converges_on_most_seeded_failures(seeded):
+    """>= 30 runs whose first attempt fails, every kind seeded; a converged run passed every
+    check, the outcome checks included (no plan can relax those). Measured 82% (86/105); the
+    floor is what is achieved, so a regression shows -- the issue's bar is the test below."""
+    assert seeded["failed_first"] >= 30
+    assert set(seeded["per"]) == {"too strong", "too weak", "blocked"}
+    assert seeded["converged"] / seeded["failed_first"] >= 0.80, seeded["misses"]
+
+
+@pytest.mark.xfail(strict=True, reason="issue 13 asks >= 95%; 82% is reached (balls rolling on shelves, "
+                   "tall books that tip, piles shoved off a shelf end still fail within 3 attempts)")
+def test_the_repair_loop_converges_within_three_attempts_at_the_issues_bar(seeded):
+    assert seeded["converged"] / seeded["failed_first"] >= 0.95

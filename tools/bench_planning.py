@@ -138,15 +138,15 @@ def _crate_stands(scene, box) -> bool:
     return not spans or any(x0 <= cx <= x1 for x0, x1 in spans)
 
 
-def repair_runs(c, verbose):
+def seeded_repairs(c) -> dict:
+    """The repair runs: for each control case with a direction, a first attempt seeded too
+    strong (x6), too weak (x0.1) and blocked (a heavy crate in the way); returns the counts
+    of the runs whose first attempt failed and of those that passed within 3 attempts."""
     from physlayer_agent.planning.providers.offline import OfflineProvider
 
     cases = [x for x in c.cases if x.get("outcome") and x["task"] == "control" and isinstance(x.get("direction"), list)]
-    seeded = failed_first = converged = 0
-    attempts = []
-    per: dict[str, list[int]] = {}
-    misses = []
-    no_room: list[str] = []
+    res: dict = {"seeded": 0, "failed_first": 0, "converged": 0, "attempts": [], "per": {}, "misses": [],
+                 "no_room": []}
     for case in cases:
         scene = c.scenes[case["scene"]]
         runs = [
@@ -158,29 +158,36 @@ def repair_runs(c, verbose):
             if _room_for(blocked, case["direction"][0]):
                 runs.append(("blocked", blocked, OfflineProvider()))
             else:
-                no_room.append(case["id"])
+                res["no_room"].append(case["id"])
         for kind, sc, prov in runs:
-            seeded += 1
+            res["seeded"] += 1
             out, _ = _run(sc, case["text"], provider=prov)
             if out.status == "unsupported" or not out.attempts or out.attempts[0].stage == "ok":
                 continue
-            failed_first += 1
-            attempts.append(len(out.attempts))
-            per.setdefault(kind, [0, 0])[1] += 1
+            res["failed_first"] += 1
+            res["attempts"].append(len(out.attempts))
+            res["per"].setdefault(kind, [0, 0])[1] += 1
             if out.status == "ok":
-                converged += 1
-                per[kind][0] += 1
+                res["converged"] += 1
+                res["per"][kind][0] += 1
             else:
-                misses.append((case["id"], kind, case["text"], sorted({p.get("check", "?") for p in out.problems})))
+                res["misses"].append((case["id"], kind, case["text"], sorted({p.get("check", "?") for p in out.problems})))
+    return res
+
+
+def repair_runs(c, verbose):
+    r = seeded_repairs(c)
+    n, ok = r["failed_first"], r["converged"]
     print(
-        f"repair: {seeded} seeded runs, {failed_first} failed their first attempt; {converged}/{failed_first} passed within "
-        f"3 attempts ({converged / max(1, failed_first):.1%}), mean {statistics.mean(attempts or [0]):.2f} attempts; "
-        + ", ".join(f"{k} {a}/{b} ({a / max(1, b):.0%})" for k, (a, b) in per.items())
+        f"repair: {r['seeded']} seeded runs, {n} failed their first attempt; {ok}/{n} passed within "
+        f"3 attempts ({ok / max(1, n):.1%}), mean {statistics.mean(r['attempts'] or [0]):.2f} attempts; "
+        + ", ".join(f"{k} {a}/{b} ({a / max(1, b):.0%})" for k, (a, b) in r["per"].items())
     )
-    if no_room:
-        print(f"   not seeded blocked ({len(no_room)}): the crate would stand less than the visible move (5% of the "
-              f"image) from the picture's edge, or off the target's support, so no push can pass: {', '.join(no_room)}")
-    for m in misses if verbose else []:
+    if r["no_room"]:
+        print(f"   not seeded blocked ({len(r['no_room'])}): the crate would stand less than the visible move (5% of "
+              f"the image) from the picture's edge, or off the target's support, so no push can pass: "
+              f"{', '.join(r['no_room'])}")
+    for m in r["misses"] if verbose else []:
         print("   still failing:", *m)
 
 

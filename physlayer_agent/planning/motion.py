@@ -37,6 +37,7 @@ __all__ = ["build_control"]
 THROW_S = 0.2  # a throw is a push held for a fifth of a second
 LAUNCH_S = 2.0  # a launch burns for two seconds
 HOLD_S = 1.0  # a steady push when something is in the way
+ROLLING_INERTIA = 1.5  # a rolling solid disc's inertia against a push at its centre, in masses
 HOLD_MARGIN = 1.05  # ... with a force this much over the pile's friction
 PACE_S = 0.1  # ... at a pace set again this often
 SPIN_TURN = math.pi  # radians a plain spin turns on a table (seen from above)
@@ -298,7 +299,9 @@ class Motion:
         until = None
         if aim is not None:  # keep its speed for the contact: brake only until it gets there
             until = _time_to(v, mu, self._gap(aim) / self.ppm)
-        force, dur = S.brake(self.p.mass_kg, mu, vel, until)
+        # a ball rolling on a shelf brakes its spin too: a solid disc (I = m r^2 / 2, pymunk's
+        # circle) rolling without slipping has the inertia of 3/2 m against a force at its centre
+        force, dur = S.brake(ROLLING_INERTIA * self.p.mass_kg, mu, vel, until)
         end = S.animation_s() - 3 * SimSettings().dt
         rests = until is None and dur <= end
         dur = min(dur, end)
