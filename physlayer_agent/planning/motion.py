@@ -203,7 +203,8 @@ class Motion:
     def _clear_ahead(self, ux: float, uy: float, reach: float) -> float | None:
         """Pixels to the nearest object of the same layer in the way, if any."""
         o = self.o
-        ahead = [u for u in self.pl.sv.objects if u is not o and u.layer == o.layer and _in_path(o, u, ux, uy, reach)]
+        ahead = [u for u in self.pl.sv.objects
+                 if u is not o and u.layer == o.layer and _in_path(o, u, ux, uy, reach) and _ahead_of(o, u, ux, uy)]
         return min((self._gap(u) for u in ahead), default=None)
 
     def _gap(self, aim: Obj) -> float:
@@ -341,7 +342,7 @@ class Motion:
             u
             for u in sv.objects
             if u is not o and u.id not in riding and u.layer == o.layer and u.movable
-            and _in_path(o, u, ux, uy, d_m * self.ppm)
+            and _in_path(o, u, ux, uy, d_m * self.ppm) and _ahead_of(o, u, ux, uy)
         ]
         for u in ahead:  # the pile stops in the picture (what is shoved off its shelf falls)
             room_u = S.room_ahead(sv, u, ux, uy, None, stay_on=False)
@@ -518,6 +519,16 @@ def _in_path(o: Obj, u: Obj, ux: float, uy: float, reach: float) -> bool:
     sx0, sx1 = min(x0, x0 + ux * reach), max(x1, x1 + ux * reach)
     sy0, sy1 = min(y0, y0 + uy * reach), max(y1, y1 + uy * reach)
     return u.box[0] < sx1 and u.box[2] > sx0 and u.box[1] < sy1 - 0.1 * o.h and u.box[3] > sy0 + 0.1 * o.h
+
+
+def _ahead_of(o: Obj, u: Obj, ux: float, uy: float, slack: float = 3.0) -> bool:
+    """Whether ``u`` starts beyond ``o``'s leading edge (within ``slack`` px) along the motion:
+    a box that overlaps it deeply lies beside or over it (an occlusion), not in its way."""
+    if abs(ux) >= abs(uy):
+        lead = u.box[0] - o.box[2] if ux > 0 else o.box[0] - u.box[2]
+    else:
+        lead = u.box[1] - o.box[3] if uy > 0 else o.box[1] - u.box[3]
+    return lead >= -slack
 
 
 def _time_to(v: float, mu: float, gap_m: float) -> float | None:
