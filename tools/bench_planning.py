@@ -27,7 +27,7 @@ CORPUS = ROOT / "tests" / "data" / "prompt_corpus.yaml"
 
 def corpus_rates(c, splits, verbose):
     from physlayer_agent.planning.grading import score_plan, summarize
-    from physlayer_agent.planning.offline import plan_instruction
+    from physlayer_agent.planning.rule_planner import plan_instruction
 
     for split in splits:
         t = time.perf_counter()
@@ -57,9 +57,9 @@ def _run(scene, text, provider=None, extra=None):
     last = {}
 
     def sim(plan):
-        traj, rep = simulate(scene, plan, masks)
-        last["t"] = traj
-        return traj, rep
+        result = simulate(scene, plan, masks)
+        last["t"] = result.trajectory
+        return result.report
 
     out, _, _ = plan_scene(scene, text, provider=provider or "offline", simulate=sim)
     return out, last.get("t")

@@ -29,9 +29,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..schema.trajectory import CollisionEvent
+from .collision_filters import layer_filter, layer_of, stack_groups, support_filter
 from .depth import DepthState
 from .inputs import BodySpec, Setup
-from .layers import layer_filter, layer_of, stack_groups, support_filter
 from .planar import TABLE_KINDS, Planar
 from .planar import applies as planar_applies
 from .shapes import Geometry
