@@ -39,8 +39,8 @@ def test_a_push_stops_after_v_squared_over_two_mu_g(table, mu_table):
     if table is not None:
         b.table(friction=table)  # the scene names its table: its friction counts
     mu_box, v0 = 0.4, 1.5
-    traj, _ = simulate(b.scene(), control_plan(["crate"], [phys("crate", 2.0, mu_box, 0.1, v=(v0, 0, 0))], steps=120),
-                       b.masks)
+    traj = simulate(b.scene(), control_plan(["crate"], [phys("crate", 2.0, mu_box, 0.1, v=(v0, 0, 0))], steps=120),
+                       b.masks).trajectory
     ppm, a = traj.px_per_m, mu_box * mu_table * G
     path = traj.path("crate")
     t_stop = v0 / a
@@ -55,8 +55,8 @@ def test_a_push_stops_after_v_squared_over_two_mu_g(table, mu_table):
 def test_a_spun_disc_turns_in_place_and_stops_after_w_squared_over_two_alpha():
     b = SceneBuilder(view="top").disk("coin", 300, 240, 40)
     mu_coin, w0 = 0.4, 10.0
-    traj, _ = simulate(b.scene(), control_plan(["coin"], [phys("coin", 1.0, mu_coin, 0.1, omega=w0)], steps=120),
-                       b.masks)
+    traj = simulate(b.scene(), control_plan(["coin"], [phys("coin", 1.0, mu_coin, 0.1, omega=w0)], steps=120),
+                       b.masks).trajectory
     path = traj.path("coin")
     r = path[0] and math.sqrt(next(o for o in b.objects if o["id"] == "coin")["area_px"] / math.pi)  # equal-area circle
     alpha = 4 * mu_coin * WOOD * G * traj.px_per_m / (3 * r)
@@ -76,8 +76,8 @@ def test_the_lever_arm_of_friction_is_the_footprints_mean_radius():
 def test_a_ball_rolls_against_rolling_resistance_not_sliding_friction():
     b = SceneBuilder(view="top").disk("ball", 100, 240, 15, label="rubber ball")
     v0 = 1.0
-    traj, _ = simulate(b.scene(), control_plan(["ball"], [phys("ball", 0.2, 0.9, 0.5, v=(v0, 0, 0))], steps=150),
-                       b.masks)
+    traj = simulate(b.scene(), control_plan(["ball"], [phys("ball", 0.2, 0.9, 0.5, v=(v0, 0, 0))], steps=150),
+                       b.masks).trajectory
     a = materials.ROLL_RESISTANCE * G
     path = traj.path("ball")
     assert (path[-1].x - path[0].x) / traj.px_per_m == pytest.approx(v0 * v0 / (2 * a), abs=v0 * _h(traj) + 1e-3)
@@ -94,7 +94,7 @@ def test_a_cup_slides_over_its_saucer_which_stays_then_onto_the_table():
     mu_cup, mu_saucer, v0 = 0.5, 0.4, 2.0
     plan = control_plan(["cup"], [phys("cup", 0.3, mu_cup, 0.2, v=(v0, 0, 0)), phys("saucer", 0.4, mu_saucer, 0.2)],
                         steps=120)
-    traj, _ = simulate(b.scene(), plan, b.masks)
+    traj = simulate(b.scene(), plan, b.masks).trajectory
     ppm = traj.px_per_m
     cup, saucer = traj.path("cup"), traj.path("saucer")
     # the saucer is held by the table (its load: both weights) more than the cup drags it
@@ -119,7 +119,8 @@ def test_a_spun_saucer_turns_in_place_and_the_cup_on_it_turns_with_it():
     w0, mu_cup, mu_saucer, m_cup, m_saucer = 6.0, 0.5, 0.4, 0.3, 0.4
     plan = control_plan(["saucer"], [phys("cup", m_cup, mu_cup, 0.2), phys("saucer", m_saucer, mu_saucer, 0.2)],
                         actions=[{"object_id": "saucer", "kind": "spin", "amount": w0}], steps=90)
-    traj, _, diag, _ = simulate(b.scene(), plan, b.masks, return_diagnostics=True)
+    res = simulate(b.scene(), plan, b.masks)
+    traj, diag = res.trajectory, res.diagnostics
     cup, saucer = traj.path("cup"), traj.path("saucer")
     # Spun at once, the saucer first drags the cup round by their friction torque tau_c (both
     # slip), then the two turn as one against the table's torque tau_t (load m_s + m_c).
@@ -141,6 +142,6 @@ def test_a_spun_saucer_turns_in_place_and_the_cup_on_it_turns_with_it():
 def test_a_body_at_rest_stays_at_rest_and_an_ideal_table_has_no_friction():
     b = SceneBuilder(view="top").box("a", 100, 200, 140, 240).box("b", 300, 200, 340, 240).table()
     plan = control_plan(["a"], [phys("a", 1.0, 0.5, 0.2, v=(1.0, 0, 0)), phys("b", 1.0, 0.5, 0.2)], steps=15)
-    traj, _ = simulate(b.scene(), plan, b.masks)
+    traj = simulate(b.scene(), plan, b.masks).trajectory
     assert all(s.vx / traj.px_per_m == pytest.approx(1.0) for s in traj.path("a"))
     assert all(s.x == traj.path("b")[0].x for s in traj.path("b"))
