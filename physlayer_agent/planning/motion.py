@@ -40,6 +40,7 @@ HOLD_S = 1.0  # a steady push when something is in the way
 ROLLING_INERTIA = 1.5  # a rolling solid disc's inertia against a push at its centre, in masses
 HOLD_MARGIN = 1.05  # ... with a force this much over the pile's friction
 PACE_S = 0.1  # ... at a pace set again this often
+HARD_PACE = 0.7  # image sizes per second: a hard push's pace (the checks want >= 0.6)
 SPIN_TURN = math.pi  # radians a plain spin turns on a table (seen from above)
 TWIST_RATE = 2 * math.pi  # rad/s a hand turns a thing lying on a table, at most
 TWIST_RISE_S = 0.3  # ... reached after this long
@@ -350,17 +351,21 @@ class Motion:
         loads = [(self.p.mass_kg, mu)] + [(self.pl.physics(u).mass_kg, self._friction_of(u)) for u in ahead]
         self.pl.travel[o.id] = d_m * self.ppm  # what the checks should expect of the pile
         f = HOLD_MARGIN * sum(m * mu_u * S.G for m, mu_u in loads)
-        v = k * d_m / HOLD_S
+        T = HOLD_S
+        v = k * d_m / T
+        if self.f > 1.01:  # "hard": a brisk shove (the verb's speed band), over in less time
+            v = max(v, HARD_PACE * max(sv.W, sv.H) / self.ppm)
+            T = max(PACE_S, min(HOLD_S, d_m / v))
         fx, fy = f * ux, (f * uy if not self.side else 0.0)
         self.actions.append(
             Action(
                 object_id=o.id,
                 kind=ActionKind.force,
                 vector=V3(x=round(_clip(fx, 1e4), 4), y=round(_clip(fy, 1e4), 4), z=0.0),
-                duration_s=HOLD_S,
+                duration_s=round(T, 4),
             )
         )
-        for i in range(round(HOLD_S / PACE_S)):
+        for i in range(max(1, round(T / PACE_S))):
             self.actions.append(
                 Action(
                     object_id=o.id,

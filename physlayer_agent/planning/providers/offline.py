@@ -122,6 +122,8 @@ def _shortfall(v: Violation, strength: float) -> float | None:
     """The speed factor for the missing distance of a direction shortfall (d ~ v^2), with a
     margin; None when it hardly moved (the numbers say nothing then)."""
     want, got = _wanted(v), v.observed
+    if _too_slow(v) and want is not None and isinstance(got, (int, float)) and got > 0.5:
+        return strength * min(MAX_GROW, max(1.1, 1.15 * want / got))  # speed goes as the factor
     shortfalls = (CheckName.direction, CheckName.asked_motion)
     if v.check not in shortfalls or want is None or not isinstance(got, (int, float)) or got <= 0.5:
         return None
@@ -156,6 +158,9 @@ def _blocked(tried: list[Tried], scene: Any) -> bool:
     (a, b), (va, _), (vb, _) = tried[-2:], _verdict(tried[-2], scene), _verdict(tried[-1], scene)
     if va != "under" or vb != "under" or b.raw.strength <= a.raw.strength:
         return False
+
+    if not any(v.check in (CheckName.direction, CheckName.asked_motion) for v in b.violations):
+        return False  # it went far enough; what is short is something else (a verb's speed)
 
     def got(t: Tried) -> float:
         return max(
