@@ -34,41 +34,51 @@ def _previous(run: RunDir):
 VISIBLE_FRAC = 0.06  # of the image size: what was asked must still be seen (the checks want 5%)
 
 
-def _visible_factor(run: RunDir, prev, scene, factor: float) -> float:
-    """'slower' scales speed, and under friction distance goes as speed squared: keep the
-    targets' travel visible, so a slower push is slower but still a push that shows."""
+def _travels(run: RunDir, prev) -> dict[str, float]:
+    """How far each target of the previous turn travelled, px (start to end)."""
     from .schema.trajectory import Trajectory
 
-    if factor >= 1.0 or not run.exists("trajectory.json"):
-        return factor
+    if not run.exists("trajectory.json"):
+        return {}
     traj = Trajectory.model_validate_json(run.file("trajectory.json").read_text())
-    need = VISIBLE_FRAC * max(scene.image.width, scene.image.height)
-    floors = []
+    out = {}
     for oid in prev.targets:
         path = traj.path(oid)
         if len(path) >= 2:
-            d = ((path[-1].x - path[0].x) ** 2 + (path[-1].y - path[0].y) ** 2) ** 0.5
-            if d > need:
-                floors.append((need / d) ** 0.5)
-    return max([factor, *floors])
+            out[oid] = ((path[-1].x - path[0].x) ** 2 + (path[-1].y - path[0].y) ** 2) ** 0.5
+    return out
 
 
-def _offline_seed(fu, prev, scene, run: RunDir) -> str | None:
+def _scaled(run: RunDir, prev, scene, fu):
+    """'slower' scales speed; a slowed shove that would no longer show is held longer
+    (``followup.hold_for_travel``), so the turn is slower and still a push that shows.
+    'not so far' asks for less travel: its slower shove is not held."""
+    from .planning import followup
+
+    factor = fu.factor
+    plan = followup.scale_plan(prev, factor)
+    if factor >= 1.0 or fu.measure == "distance":
+        return plan
+    need = VISIBLE_FRAC * max(scene.image.width, scene.image.height)
+    return followup.hold_for_travel(plan, _travels(run, prev), factor, need)
+
+
+def _offline_seed(fu, prev, scene, run: RunDir) -> tuple[str | None, Any]:
     """The revised plan for follow-ups read here, as the loop's first answer (None: plan
-    fu.text as it is). Planned in memory, so a follow-up that cannot apply is refused before
-    anything in the run folder changes."""
+    fu.text as it is), and its ``Keep`` (what a repair must not undo). Planned in memory, so
+    a follow-up that cannot apply is refused before anything in the run folder changes."""
     from .planning import followup, plan_scene
 
     if fu.kind == "scale":
-        return followup.scale_plan(prev, _visible_factor(run, prev, scene, fu.factor)).model_dump_json()
+        return _scaled(run, prev, scene, fu).model_dump_json(), followup.keep_for(fu, prev, fu.factor)
     if fu.kind == "reverse":
-        return followup.reverse_plan(prev).model_dump_json()
+        return followup.reverse_plan(prev).model_dump_json(), None
     out, _, _ = plan_scene(scene, fu.text)  # validated, not simulated
     if out.plan is None:
         raise UserError(f"follow-up read as {fu.text!r}: {out.unsupported or out.reason}")
     if fu.kind == "add":
-        return followup.merge_plans(prev, out.plan).model_dump_json()
-    return None
+        return followup.merge_plans(prev, out.plan).model_dump_json(), followup.keep_for(fu, prev)
+    return None, None
 
 
 def _held_to(result, fu, run: RunDir, text: str, kw: dict[str, Any]):
@@ -125,7 +135,7 @@ def refine(
     back = conv.undo_target() if fu.kind == "undo" else None
     if fu.kind == "undo" and back is None:
         raise UserError("undo: there is no earlier turn to go back to (the first turn is shown)")
-    seed = _offline_seed(fu, prev, scene, run) if provider == "offline" and fu.kind != "undo" else None
+    seed, keep = _offline_seed(fu, prev, scene, run) if provider == "offline" and fu.kind != "undo" else (None, None)
     if not conv.turns:  # the run's first video becomes turn 1
         conversation.archive_turn(run, conv, prev.instruction, read_as="first instruction",
                                   plan_info=turn_summary(prev))
@@ -138,7 +148,7 @@ def refine(
     t = time.perf_counter()
     if provider == "offline":
         planned = fu.text if seed is None and fu.text else text
-        result = planning.plan_run(run, planned, seed_reply=seed, **kw)
+        result = planning.plan_run(run, planned, seed_reply=seed, keep=keep, **kw)
         if seed is None:
             result = _held_to(result, fu, run, planned, kw)
     else:  # the model reads its previous plan as its own turn, then the follow-up

@@ -112,9 +112,11 @@ def test_scale_and_reverse_change_only_the_motion(run):
     assert [o.mass_kg for o in slow.objects] == [o.mass_kg for o in plan.objects]
     back = reverse_plan(plan)
     assert _push(back, "cup").x == pytest.approx(-v.x) and back.instruction == "push the cup hard to the right"
-    assert slow.instruction == "gently push the cup to the left"  # no longer a hard push
-    assert restrength_words("gently push the cup", 1.6) == "push the cup hard"
+    assert slow.instruction == "push the cup to the left"  # no longer a hard push, and not yet a gentle one
+    assert restrength_words("gently push the cup", 1.6) == "push the cup"
     assert mirror_words("spin it clockwise towards the camera") == "spin it counterclockwise away from the camera"
+    # a direction word inside a name stays: "the left coin" is still the left coin
+    assert mirror_words("push the left coin to the right", {"coin"}) == "push the left coin to the left"
 
 
 def test_merge_keeps_the_previous_push(run):

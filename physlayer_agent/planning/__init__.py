@@ -166,6 +166,7 @@ def plan_run(
     progress: Callable[[str, float, str], None] | None = None,
     sim_overrides: dict[str, Any] | None = None,
     seed_reply: str | None = None,
+    keep: Any = None,
     history: list[Any] | None = None,
 ) -> PlanResult:
     """Plan ``instruction`` for the scene in ``run``; see the module docstring.
@@ -174,7 +175,8 @@ def plan_run(
     the transcript, when not); False validates without simulating; a callable
     ``(run, plan) -> (Trajectory, CheckReport)`` replaces the physics step (tests).
     ``seed_reply``: the first attempt's answer is given (a follow-up's revised plan); repairs
-    go to the provider. ``history``: a conversation's earlier turns for the provider to read.
+    go to the provider, within ``keep`` (a follow-up's ``followup.Keep``: what a repair must not
+    undo). ``history``: a conversation's earlier turns for the provider to read.
     """
     run = run if isinstance(run, RunDir) else RunDir(run, create=False)
     scene = run.read_model("scene.json", Scene)
@@ -200,7 +202,7 @@ def plan_run(
     if seed_reply is not None:
         from .providers.seeded import SeededProvider
 
-        provider = SeededProvider(seed_reply, _provider(provider))
+        provider = SeededProvider(seed_reply, _provider(provider), keep)
     try:
         out, prov, settings = plan_scene(
             scene, text, provider, model, max_attempts, base_url=base_url, settings=settings, budget=budget,

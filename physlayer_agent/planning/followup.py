@@ -34,8 +34,8 @@ from ..errors import UserError
 from ..schema.plan import AnimationPlan, TaskType
 from ..schema.scene import Scene
 
-__all__ = ["FollowUp", "read_followup", "scale_plan", "reverse_plan", "merge_plans", "retarget_plan", "mirror_words",
-           "restrength_words"]
+__all__ = ["FollowUp", "Keep", "keep_for", "read_followup", "scale_plan", "hold_for_travel", "reverse_plan",
+           "merge_plans", "retarget_plan", "mirror_words", "restrength_words"]
 
 SLOWER, FASTER = 0.6, 1.6  # speed factors of one "slower" / "harder"
 FURTHER, SHORTER = 2.0, 0.5  # distance factors of one "further" / "not so far"
@@ -69,6 +69,7 @@ _FILLER = re.compile(r"^(?:(?:ok|okay|great|nice|cool|good|hmm|now|then|and|plea
 class FollowUp:
     kind: str  # scale | reverse | restate | add | undo
     factor: float | None = None  # scale: speed factor
+    measure: str = "speed"  # scale: what the words changed, "speed" (slower, harder) or "distance" (further)
     text: str | None = None  # restate / add: the instruction to plan on the scene
     targets: list[str] = field(default_factory=list)  # restate: the ids the words refer to (when resolved here)
     note: str = ""  # how it was read, for the transcript and the CLI
@@ -214,7 +215,8 @@ def read_followup(text: str, previous: str, prev_targets: list[str], scene: Scen
                               (_SHORTER, math.sqrt(SHORTER), "less far"), (_FURTHER, math.sqrt(FURTHER), "further")):
         if pat.search(t):
             f = round(_degree(t, factor), 2)
-            return FollowUp("scale", factor=f, note=f"{word}: speed x{f:g}")
+            measure = "distance" if word in ("less far", "further") else "speed"
+            return FollowUp("scale", factor=f, measure=measure, note=f"{word}: speed x{f:g}")
     m = _DO_IT_TO.match(t)
     resolved, targets = _pronouns(m.group(1) if m else t, prev_targets, scene)
     phrase = resolved
@@ -232,31 +234,75 @@ def read_followup(text: str, previous: str, prev_targets: list[str], scene: Scen
     return FollowUp("restate", text=resolved, targets=targets, note=f"new instruction: {resolved}")
 
 
+# -- what a repair must not undo ----------------------------------------------------------
+
+@dataclass(frozen=True)
+class Keep:
+    """What a repair of a follow-up's revised plan must not undo (the offline repair honours
+    it). A repair scales the revised plan's motion by a factor; for "slower" that factor stays
+    at most ``hi`` and for "harder" at least ``lo``, so the turn stays on the side the user
+    asked for (at least half the asked change, in log). For "also", the earlier turn's motion
+    -- the merged plan's first ``frozen_actions`` control actions and the initial velocities
+    of ``frozen_objects`` -- stays as it was: only what the follow-up added is repaired."""
+
+    lo: float | None = None
+    hi: float | None = None
+    frozen_actions: int = 0
+    frozen_objects: frozenset[str] = frozenset()
+
+    def clamp(self, strength: float) -> float:
+        if self.lo is not None:
+            strength = max(strength, self.lo)
+        if self.hi is not None:
+            strength = min(strength, self.hi)
+        return strength
+
+
+def keep_for(fu: FollowUp, previous: AnimationPlan, factor: float | None = None) -> Keep | None:
+    """The :class:`Keep` of a follow-up whose revised plan scales ``previous`` by ``factor``
+    (scale) or joins a new task to it (add); None when a repair may do anything."""
+    if fu.kind == "scale" and factor is not None and factor != 1.0:
+        bound = factor ** -0.5  # the repair may take back at most half the asked change
+        return Keep(lo=bound) if factor > 1.0 else Keep(hi=bound)
+    if fu.kind == "add":
+        n = len(previous.control.actions) if previous.control else 0
+        moving = {o.object_id for o in previous.objects if o.initial_velocity.norm() > 0 or o.angular_velocity}
+        return Keep(frozen_actions=n, frozen_objects=frozenset(moving))
+    return None
+
+
 # -- plan transforms ----------------------------------------------------------------------
 
 def _scaled(vec: dict[str, float], f: float, limit: float) -> dict[str, float]:
     return {k: round(max(-limit, min(limit, v * f)), 4) for k, v in vec.items()}
 
 
-def scale_plan(plan: AnimationPlan, factor: float) -> AnimationPlan:
-    """Every commanded motion (actions, initial velocities) times ``factor``."""
+def scale_plan(plan: AnimationPlan, factor: float, keep: Keep | None = None, *, words: bool = True) -> AnimationPlan:
+    """Every commanded motion (actions, initial velocities) times ``factor``, except what
+    ``keep`` freezes. ``words``: the instruction's adverbs follow ("hard" goes when it is
+    slowed); a repair's scaling leaves them, since the user's words did not change."""
     from ..schema.plan import MAX_SPEED, MAX_SPIN
 
+    keep = keep or Keep()
     d = plan.model_dump(mode="json")
     limits = {"velocity": MAX_SPEED, "impulse": 1000.0, "force": 10000.0}
-    for a in (d.get("control") or {}).get("actions") or []:
+    for a in ((d.get("control") or {}).get("actions") or [])[keep.frozen_actions:]:
         if a["kind"] in limits:
             a["vector"] = _scaled(a["vector"], factor, limits[a["kind"]])
         else:
             a["amount"] = round(max(-1000.0, min(1000.0, a["amount"] * factor)), 4)
     for o in d["objects"]:
+        if o["object_id"] in keep.frozen_objects:
+            continue
         o["initial_velocity"] = _scaled(o["initial_velocity"], factor, MAX_SPEED)
         o["angular_velocity"] = round(max(-MAX_SPIN, min(MAX_SPIN, o["angular_velocity"] * factor)), 4)
-    for e in d["expectations"]:
-        if e["kind"] == "moves":
-            e["min_distance_px"] = round(e["min_distance_px"] * min(1.0, factor * factor), 2)
+    if not keep.frozen_actions and not keep.frozen_objects:
+        for e in d["expectations"]:
+            if e["kind"] == "moves":
+                e["min_distance_px"] = round(e["min_distance_px"] * min(1.0, factor * factor), 2)
     d["rationale"] = (d.get("rationale", "") + f" [follow-up: speed x{factor:g}]")[:4000]
-    d["instruction"] = restrength_words(d.get("instruction", ""), factor)
+    if words:
+        d["instruction"] = restrength_words(d.get("instruction", ""), factor)
     return AnimationPlan.model_validate(d)
 
 
@@ -265,23 +311,46 @@ _SOFT = r"gently|softly|slowly|slightly|lightly|carefully"
 
 
 def restrength_words(instruction: str, factor: float) -> str:
-    """The instruction's adverbs made to fit the scaled motion ("push it hard" then "slower"
-    is no longer a hard push), so what it says -- and what the outcome checks read from it
-    -- matches what the plan now does."""
-    def drop(pattern: str, text: str) -> str:
-        return " ".join(re.sub(rf"\b(?:{pattern})\b", " ", text, flags=re.I).split())
+    """The instruction without the adverbs the scaled motion contradicts ("push it hard" then
+    "slower" is no longer a hard push), so what the outcome checks read from it matches what
+    the plan now does. Nothing is added: "harder" than a push is not yet a "hard" push."""
+    pattern = _STRONG if factor < 1.0 else _SOFT if factor > 1.0 else None
+    if pattern is None:
+        return instruction
+    return " ".join(re.sub(rf"\b(?:{pattern})\b", " ", instruction, flags=re.I).split())
 
-    if factor < 1.0:
-        text = drop(_STRONG, instruction)
-        if factor <= 0.75 and not re.search(rf"\b(?:{_SOFT})\b", text, re.I):
-            text = f"gently {text}"
-        return text
-    if factor > 1.0:
-        text = drop(_SOFT, instruction)
-        if factor >= 1.3 and not re.search(rf"\b(?:{_STRONG})\b", text, re.I):
-            text = f"{text} hard"
-        return text
-    return instruction
+
+def hold_for_travel(plan: AnimationPlan, travel_px: dict[str, float], factor: float, need_px: float) -> AnimationPlan:
+    """A slower shove that still shows. A slowed shove travels less: speed squared under the
+    friction pymunk applies (a side view), or speed times the braking time the plan's brake
+    force keeps (a top view, where the brake is scaled with the speed). Where that falls
+    short of ``need_px`` (and of 90% of ``travel_px``, how far it went before: slower does not
+    go further), the hand keeps pushing at the slower speed for the time the missing distance
+    takes, and the rest of that object's motion (the braking, coming to rest) starts that much
+    later."""
+    d = plan.model_dump(mode="json")
+    actions = (d.get("control") or {}).get("actions") or []
+    ppm = plan.simulation.px_per_m or 1.0
+    end = plan.simulation.steps * plan.simulation.dt - 3 * plan.simulation.dt
+    for oid, before in travel_px.items():
+        shove = next((a for a in actions if a["object_id"] == oid and a["kind"] == "velocity" and a["start_s"] == 0
+                      and a["duration_s"] == 0 and any(a["vector"].values())), None)
+        if shove is None:
+            continue
+        speed_px = math.hypot(shove["vector"]["x"], shove["vector"]["y"]) * ppm
+        later = [a for a in actions if a["object_id"] == oid and a is not shove]
+        brake = next((a["duration_s"] for a in later if a["kind"] == "force" and a["start_s"] == 0), None)
+        slowed = speed_px * brake / 2 if brake else before * factor * factor
+        missing = min(need_px, 0.9 * before) - slowed
+        last = max((a["start_s"] + a["duration_s"] for a in later), default=0.0)
+        hold = min(missing / max(speed_px, 1e-6), max(0.0, end - last))
+        if hold <= 0:
+            continue
+        shove["duration_s"] = round(hold, 4)
+        for a in later:
+            a["start_s"] = round(a["start_s"] + hold, 4)
+        d["rationale"] = (d.get("rationale", "") + f" [follow-up: {oid} held {hold:.2f} s to stay visible]")[:4000]
+    return AnimationPlan.model_validate(d)
 
 
 def reverse_plan(plan: AnimationPlan) -> AnimationPlan:
@@ -304,7 +373,8 @@ def reverse_plan(plan: AnimationPlan) -> AnimationPlan:
         if e.get("direction"):
             e["direction"] = flip(e["direction"])
     d["rationale"] = (d.get("rationale", "") + " [follow-up: the other way]")[:4000]
-    d["instruction"] = mirror_words(d.get("instruction", ""))
+    names = {w for o in plan.objects for w in re.split(r"[^a-z0-9]+", o.object_id.lower()) if w}
+    d["instruction"] = mirror_words(d.get("instruction", ""), frozenset(names - set(_MIRROR)))
     return AnimationPlan.model_validate(d)
 
 
@@ -313,11 +383,17 @@ _MIRROR = {"left": "right", "right": "left", "leftward": "rightward", "rightward
            "clockwise": "counterclockwise", "counterclockwise": "clockwise", "anticlockwise": "clockwise"}
 
 
-def mirror_words(instruction: str) -> str:
+def mirror_words(instruction: str, names: frozenset[str] | set[str] = frozenset()) -> str:
     """The instruction with its direction words turned round, so what it says (and what the
-    outcome checks read from it) matches the reversed motion."""
-    return re.sub(r"\b(" + "|".join(sorted(_MIRROR, key=len, reverse=True)) + r")\b",
-                  lambda m: _MIRROR[m.group(1).lower()], instruction, flags=re.I)
+    outcome checks read from it) matches the reversed motion. A direction word before one of
+    ``names`` (the words of the objects' ids) is part of a name -- "the left coin" -- and stays."""
+    pattern = re.compile(r"\b(" + "|".join(sorted(_MIRROR, key=len, reverse=True)) + r")\b(?=(\s+[a-z0-9]+)?)", re.I)
+
+    def turn(m: re.Match[str]) -> str:
+        following = (m.group(2) or "").strip().lower()
+        return m.group(1) if following in names else _MIRROR[m.group(1).lower()]
+
+    return pattern.sub(turn, instruction)
 
 
 def retarget_plan(plan: AnimationPlan, mapping: dict[str, str]) -> AnimationPlan:
@@ -332,12 +408,18 @@ def retarget_plan(plan: AnimationPlan, mapping: dict[str, str]) -> AnimationPlan
 
 def merge_plans(previous: AnimationPlan, added: AnimationPlan) -> AnimationPlan:
     """Both plans in one: the added task leads, the previous task's parts stay (a push keeps
-    pushing while the new ball drops). Same-kind tasks join (control actions, removed ids)."""
+    pushing while the new ball drops). Same-kind tasks join (control actions, removed ids);
+    the previous plan's control actions come first (what :class:`Keep` freezes), and an
+    object the previous plan set moving keeps its initial motion."""
     prev, new = previous.model_dump(mode="json"), added.model_dump(mode="json")
     out = dict(new)
     out["targets"] = list(dict.fromkeys([*new["targets"], *prev["targets"]]))
     phys = {o["object_id"]: o for o in prev["objects"]}
-    phys.update({o["object_id"]: o for o in new["objects"]})
+    for o in new["objects"]:
+        old = phys.get(o["object_id"])
+        if old is not None and (any(old["initial_velocity"].values()) or old["angular_velocity"]):
+            o = {**o, "initial_velocity": old["initial_velocity"], "angular_velocity": old["angular_velocity"]}
+        phys[o["object_id"]] = o
     out["objects"] = list(phys.values())
     for key in ("insert", "remove", "control"):
         a, b = prev.get(key), new.get(key)

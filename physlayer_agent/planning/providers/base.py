@@ -83,6 +83,7 @@ class Turn:
     instruction: str
     attempt: int
     history: list[Tried] = field(default_factory=list)
+    keep: Any = None  # a follow-up's planning.followup.Keep: what a repair must not undo
 
 
 class TransportError(PhysLayerError):

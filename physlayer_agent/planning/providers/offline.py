@@ -229,7 +229,8 @@ def _foreign_repair(turn: Turn) -> tuple[AnimationPlan, Repair] | None:
     """A plan this planner did not make (a follow-up's revision, a merge) that broke the
     checks is repaired in place -- its motion scaled by the factor the violations' numbers
     solve for, sub-steps and leaving the picture as for its own -- so the revision ("slower",
-    "the other way", "also drop a ball") survives every repair turn."""
+    "the other way", "also drop a ball") survives every repair turn. The turn's ``keep`` bounds
+    that factor and freezes the earlier turn's motion; the user's words stay as they were."""
     base = next((t.plan for t in turn.history if not isinstance(t.raw, Repair) and t.plan is not None), None)
     if base is None:
         return None
@@ -244,7 +245,9 @@ def _foreign_repair(turn: Turn) -> tuple[AnimationPlan, Repair] | None:
     how = repair(Turn(turn.scene, turn.instruction, turn.attempt, tried)) or Repair(
         last.strength, last.substeps, last.allow_leave_frame
     )
-    plan = scale_plan(base, how.strength) if how.strength != 1.0 else base
+    if turn.keep is not None:  # the follow-up's own change stays (slower stays slower, "also" keeps the old push)
+        how.strength = turn.keep.clamp(how.strength)
+    plan = scale_plan(base, how.strength, turn.keep, words=False) if how.strength != 1.0 else base
     return _apply(plan, how), how
 
 

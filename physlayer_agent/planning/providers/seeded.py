@@ -2,12 +2,15 @@
 
 The offline reading of "slower" or "the other way" already yields the revised plan; it still
 goes through the same loop (validation, physics, checks), and when the checks fail the repair
-turns go to the wrapped provider, which repairs the revised plan like any other.
+turns go to the wrapped provider, which repairs the revised plan like any other -- within the
+follow-up's :class:`~physlayer_agent.planning.followup.Keep` (a repair of "slower" stays
+slower, one of "also ..." leaves the earlier action alone).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any, ClassVar
 
 from ...schema.wire import WireSchema
@@ -23,9 +26,10 @@ class SeededProvider:
     default_model: ClassVar[str] = "offline-followup"
     vision: ClassVar[bool] = False  # the seed is the answer; the photo would change nothing
 
-    def __init__(self, first_reply: str, inner: Provider):
+    def __init__(self, first_reply: str, inner: Provider, keep: Any = None):
         self.first_reply = first_reply
         self.inner = inner
+        self.keep = keep
         self.reads_scene = getattr(inner, "reads_scene", False)  # the offline planner gets the Scene
 
     def complete(self, messages: Sequence[Message], wire: WireSchema, settings: Settings, turn: Any = None) -> Reply:
@@ -33,5 +37,5 @@ class SeededProvider:
             return Reply(self.first_reply, Usage(0, 0))
         if turn is not None:
             inner: Any = self.inner  # a provider that reads the Scene takes the turn too
-            return inner.complete(messages, wire, settings, turn=turn)
+            return inner.complete(messages, wire, settings, turn=replace(turn, keep=self.keep))
         return self.inner.complete(messages, wire, settings)
