@@ -121,7 +121,11 @@ class _Steps:
             # boxes and plan again on that scene; the grounding turn's transcript is kept.
             summary.grounded = [o.label for o in result.grounding.objects]
             run.write_text("transcript-grounding.jsonl", run.file("transcript.jsonl").read_text(), stage="plan")
-            self.analyze(run, grounded_options(self.analyze_options, result.grounding))
+            from .perception.grounded import with_grounding
+            from .schema.scene import Scene
+
+            size = run.read_model("scene.json", Scene).image
+            self.analyze(run, with_grounding(self.analyze_options, result.grounding, size.width, size.height))
             result = planning.plan_run(run, instruction, progress=_stage(self.progress, "plan"), **self.plan_kw)
         return self.settle(result) if self.settle is not None else result
 
@@ -174,20 +178,6 @@ def _animate_in(run: RunDir, instruction: str, steps: _Steps,
             f"physics checks still fail after {summary.attempts} attempt(s); best attempt written to {run.path}",
             report=summary)
     return summary, None
-
-
-def grounded_options(options: Any, grounding: Any) -> Any:
-    """Analyze options with the grounded objects as user hints (the user's own stay first)."""
-    from dataclasses import replace
-
-    from .perception.options import AnalyzeOptions, ObjectHint
-
-    base = options or AnalyzeOptions()
-    taken = {h.label for h in base.objects}
-    hints = [ObjectHint(label=o.label, box=(o.box.x0, o.box.y0, o.box.x1, o.box.y1) if o.box else None,
-                        point=(o.point.x, o.point.y) if o.point else None)
-             for o in grounding.objects if o.label not in taken]
-    return replace(base, objects=[*base.objects, *hints])
 
 
 def _outputs(rendered: Any) -> dict[str, str]:

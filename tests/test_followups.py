@@ -188,21 +188,23 @@ def test_refine_needs_a_run_with_a_plan(tmp_path, capsys):
 
 
 def test_the_followup_corpus(tmp_path):
-    """>= 40 two- and three-turn conversations on real photos, scored on the simulated motion.
+    """>= 40 two- to four-turn conversations on real photos, scored on the simulated motion by
+    the corpus runner ``physlayer eval`` uses (here without videos and sheets, for CI time):
+    >= 90% of the follow-up turns do what was asked."""
+    from physlayer_agent.evaluation.corpus import load_corpus
+    from physlayer_agent.evaluation.runner import run_corpus
+    from physlayer_agent.evaluation.scorecard import totals
 
-    The issue asks >= 90% of turns; this run measures 84% (48/57). The misses are known and
-    not the follow-up reading: on the motorcycle-shelf scene every first turn already fails
-    its outcome checks (perception), so the repair loop re-scales the push and undoes
-    "slower"/"harder"; an "also" turn whose merged plan fails a bystander check is repaired by
-    turning the old push down. The floor here is what is achieved, so a regression shows."""
-    from physlayer_agent.conversations_eval import load_corpus, run_case
-
-    data = load_corpus(CORPUS)
-    assert len(data["cases"]) >= 40
-    assert all(2 <= 1 + len(c["turns"]) <= 4 for c in data["cases"])
-    scores = [s for c in data["cases"] for s in run_case(c, data["scenes"], tmp_path)]
-    rate = sum(s.ok for s in scores) / len(scores)
-    misses = "\n".join(f"{s.case} turn {s.turn} {s.text!r}: {'; '.join(s.why)}" for s in scores if not s.ok)
-    n_ok = sum(s.ok for s in scores)
-    print(f"\nfollow-up corpus: {n_ok}/{len(scores)} turns did what was asked ({rate:.1%})\n{misses}")
-    assert rate >= 0.80, misses
+    corpus = load_corpus(CORPUS)
+    assert len(corpus.cases) >= 40 and {c.kind for c in corpus.cases} == {"conversation"}
+    assert all(2 <= 1 + len(c.turns) <= 4 for c in corpus.cases)
+    rows = run_corpus(corpus, CORPUS.parent, tmp_path, sheets=False)
+    t = totals(rows)["conversation"]
+    misses = "\n".join(f"{r['id']} turn {turn['turn']} {turn['text']!r}: {'; '.join(turn['why'])}"
+                       for r in rows for turn in r.get("turns", []) if not turn["ok"])
+    errors = [(r["id"], r.get("error")) for r in rows if r.get("status") != "ran"]
+    print(f"\nfollow-up corpus: {t['turns_ok']}/{t['turns']} turns did what was asked "
+          f"({t['did_what_was_asked']:.1%}), checks passed on {t['checks_passed']}\n{misses}")
+    assert not errors, errors
+    assert t["turns"] == sum(len(c.turns) for c in corpus.cases)
+    assert t["did_what_was_asked"] >= 0.90, misses

@@ -15,8 +15,10 @@ from pathlib import Path
 def register(sub) -> None:
     p = sub.add_parser("eval", help="run a corpus of instructions and write a scorecard",
                        description="Run every case of a corpus YAML (version 1; the old 'entries' form reads too): "
-                       "plan cases run the planner alone, outcome cases the whole animate loop on their photo. "
-                       "Writes OUT/scorecard.md, OUT/scorecard.json, OUT/sheets/<case>.png and OUT/runs/<case>/. "
+                       "plan cases run the planner alone, outcome cases the whole animate loop on their photo, "
+                       "conversation cases a first instruction and its follow-ups (physlayer refine), each turn "
+                       "judged against the one before. Writes OUT/scorecard.md, OUT/scorecard.json, "
+                       "OUT/sheets/<case>.jpg (conversations: <case>-<turn>.jpg) and OUT/runs/<case>/. "
                        "Exit 0 all passed, 1 some failed, 2 bad input.")
     p.add_argument("corpus", metavar="CORPUS.yaml")
     p.add_argument("--provider", default="offline", choices=["offline", "openai", "anthropic", "gemini", "replay"],
@@ -26,7 +28,7 @@ def register(sub) -> None:
     p.add_argument("--previous", metavar="OLD/scorecard.json", help="a previous scorecard to diff against")
     p.add_argument("--split", choices=["dev", "test"], help="only the cases of this split")
     p.add_argument("--case", dest="cases", action="append", default=[], metavar="ID", help="only this case (repeat)")
-    p.add_argument("--kind", choices=["plan", "outcome"], help="only plan or only outcome cases")
+    p.add_argument("--kind", choices=["plan", "outcome", "conversation"], help="only the cases of this kind")
     p.set_defaults(run=run)
 
 

@@ -4,8 +4,10 @@ real-photo outcome runs.
 A scene is either a *photo* (analysed as ``physlayer animate`` does: ``objects`` and
 ``surfaces`` in the ``--object``/``--surface`` syntax) or a *described* scene (a hand-written
 Scene for plan-only cases). A case names its scene, the sentence, the split, whether only the
-planner runs (``plan``) or the whole loop (``outcome``), and what is expected. The old
-``entries:`` form of ``tests/data/prompt_corpus.yaml`` still loads (as plan cases, split dev).
+planner runs (``plan``), the whole loop (``outcome``) or a chat (``conversation``: the
+sentence, then follow-up ``turns`` each with what it must do compared with the turn before),
+and what is expected. The old ``entries:`` form of ``tests/data/prompt_corpus.yaml`` still
+loads (as plan cases, split dev).
 """
 
 from __future__ import annotations
@@ -18,8 +20,8 @@ from pydantic import Field, ValidationError, model_validator
 from ..errors import InputFileError, UserError
 from ..schema.common import Model
 
-__all__ = ["PhotoScene", "DescribedScene", "Case", "Corpus", "load_corpus", "described_scene", "load_photo",
-           "FAILURE_WORDS", "scene_source"]
+__all__ = ["PhotoScene", "DescribedScene", "TurnExpect", "FollowUpTurn", "Case", "Corpus", "load_corpus",
+           "described_scene", "load_photo", "analyze_options", "FAILURE_WORDS", "scene_source"]
 
 FAILURE_WORDS = ("GHOST", "SMEAR", "BAD-MASK", "THROUGH", "FROZEN", "NONSENSE", "LEFT-FRAME", "REFUSED", "WRONG-ORDER")
 
@@ -46,12 +48,34 @@ class DescribedScene(Model):
 Verdict = Literal["right"] | list[str]
 
 
+class TurnExpect(Model):
+    """What a follow-up must do to the target's simulated motion, compared with the turn
+    shown before it (``physlayer_agent.evaluation.conversation`` judges it)."""
+
+    slower: bool = Field(default=False, description="its launch speed is <= 0.9x the turn before's")
+    faster: bool = Field(default=False, description="its launch speed is >= 1.1x")
+    shorter: bool = Field(default=False, description="it travels <= 0.9x as far")
+    further: bool = Field(default=False, description="it travels >= 1.1x as far")
+    reversed: bool = Field(default=False, description="its motion points the other way, visibly")
+    moved: Literal["left", "right", "up", "down"] | None = Field(default=None, description="it travels that way, "
+                                                                 "3% of the image size at least")
+    targets: list[str] | None = Field(default=None, description="the plan acts on exactly these ids")
+    undo_to: int | None = Field(default=None, ge=1, description="the motion is exactly turn N's")
+    inserted: bool = Field(default=False, description="the plan inserts a new object")
+    keeps: str | None = Field(default=None, description="this id still moves visibly (an 'also' kept it)")
+
+
+class FollowUpTurn(Model):
+    text: str = Field(min_length=1, max_length=2000)
+    expect: TurnExpect = Field(default_factory=TurnExpect)
+
+
 class Case(Model):
     id: str = Field(min_length=1, max_length=120)
     scene: str
     text: str | None = ""
     split: Literal["dev", "test"] = "dev"
-    kind: Literal["plan", "outcome"] = "plan"
+    kind: Literal["plan", "outcome", "conversation"] = "plan"
     task: Literal["insert", "remove", "control", "unsupported"] | None = None
     targets: list[str] = Field(default_factory=list)
     direction: list[float] | str | None = None
@@ -64,6 +88,8 @@ class Case(Model):
                                   "BAD-MASK): the next issue's; they do not count against the motion.")
     verdict_note: str = ""
     verdict_commit: str | None = Field(default=None, description="Commit the verdict was judged at.")
+    turns: list[FollowUpTurn] = Field(default_factory=list, max_length=3, description="conversation: the "
+                                      "follow-ups after ``text``, in order")
 
     @model_validator(mode="after")
     def _words(self) -> Case:
@@ -75,6 +101,8 @@ class Case(Model):
             raise ValueError(f"appearance {self.appearance}: allowed words {', '.join(FAILURE_WORDS)}")
         if isinstance(self.direction, str) and not self.direction.startswith(("toward:", "away_from:", "spin:")):
             raise ValueError(f"direction {self.direction!r}: allowed [x,y,z], toward:ID, away_from:ID, spin:cw|ccw")
+        if (self.kind == "conversation") != bool(self.turns):
+            raise ValueError("turns: a conversation case needs 1 to 3 follow-up turns, other kinds none")
         return self
 
 
@@ -104,8 +132,8 @@ class Corpus(Model):
             if c.scene not in self.scenes:
                 known = ", ".join(sorted(self.scenes))
                 raise ValueError(f"case {c.id!r}: scene {c.scene!r} is not in scenes ({known})")
-            if c.kind == "outcome" and not isinstance(self.scenes[c.scene], PhotoScene):
-                raise ValueError(f"case {c.id!r}: an outcome case needs a photo scene, {c.scene!r} is described")
+            if c.kind in ("outcome", "conversation") and not isinstance(self.scenes[c.scene], PhotoScene):
+                raise ValueError(f"case {c.id!r}: an {c.kind} case needs a photo scene, {c.scene!r} is described")
         if self.version != 1:
             raise ValueError(f"version {self.version}: this physlayer reads version 1")
         return self
@@ -152,7 +180,7 @@ def _load_photo(spec: PhotoScene, base: str | Path):
     if kind == "skimage" and name:
         import skimage.data as data
 
-        if name == "motorcycle_left":
+        if name in ("motorcycle_left", "stereo_motorcycle"):
             return data.stereo_motorcycle()[0]
         fn = getattr(data, name, None)
         if fn is None:
@@ -180,3 +208,22 @@ def described_scene(spec: DescribedScene):
                             "horizon_row": spec.horizon_row, "supports": spec.supports, "objects": spec.objects})
 
 
+
+
+def analyze_options(spec: PhotoScene):
+    """The AnalyzeOptions of a photo scene (its objects and surfaces as the CLI's hints; a
+    built scene's own when the corpus names none)."""
+    from ..perception import AnalyzeOptions, parse_object_hint
+    from ..perception.surfaces import parse_surface_hint
+
+    objects, surfaces = dict(spec.objects), dict(spec.surfaces)
+    if spec.photo.startswith("built:"):
+        from .built_scenes import build
+
+        built = build(spec.photo.split(":", 1)[1])
+        objects = objects or built.object_hints()
+        surfaces = surfaces or dict(built.surfaces)
+    hints = [parse_object_hint(f"{label}{'' if v.startswith('@') else '='}{v}") for label, v in objects.items()]
+    shints = [parse_surface_hint(f"{label}={v}") for label, v in surfaces.items()]
+    return AnalyzeOptions(objects=hints, surfaces=shints, view=spec.view, horizon_row=spec.horizon,
+                          focal_px=spec.focal_px)

@@ -4,7 +4,9 @@ process pool (batch runs) can call :func:`run_case` as it is.
 * ``plan`` cases: the planner alone, graded on task, targets, direction and property ranges;
 * ``outcome`` cases: the whole ``animate`` loop on the photo (perception, planning with the
   physics and outcome checks, rendering), graded on the expected outcome, the checks, and the
-  person's recorded verdict; the run's keyframe sheet is kept as its contact sheet.
+  person's recorded verdict; the run's keyframe sheet is kept as its contact sheet;
+* ``conversation`` cases: the first sentence, then each follow-up through ``refine``, every
+  turn judged against the one before (:mod:`.conversation`), a sheet per turn.
 """
 
 from __future__ import annotations
@@ -15,27 +17,30 @@ from pathlib import Path
 from typing import Any
 
 from ..planning.grading import direction_ok, speed_of
-from .corpus import Case, Corpus, DescribedScene, PhotoScene, described_scene, load_photo, scene_source
+from .corpus import Case, Corpus, DescribedScene, PhotoScene, analyze_options, described_scene, load_photo, scene_source
+from .scorecard import save_sheet
 
 __all__ = ["run_case", "run_corpus", "grade_plan"]
 
 
 def run_corpus(corpus: Corpus, base: str | Path, out: str | Path, provider: str = "offline", model: str | None = None,
-               split: str | None = None, only: list[str] | None = None, progress=None) -> list[dict[str, Any]]:
-    """Every case (of ``split``, or the ids in ``only``) in order; results as plain dicts."""
+               split: str | None = None, only: list[str] | None = None, progress=None,
+               sheets: bool = True) -> list[dict[str, Any]]:
+    """Every case (of ``split``, or the ids in ``only``) in order; results as plain dicts.
+    ``sheets=False``: conversations are planned and simulated only (no video, no sheets)."""
     cases = [c for c in corpus.cases if (split is None or c.split == split) and (not only or c.id in only)]
     results = []
     for i, c in enumerate(cases):
         spec = corpus.scenes[c.scene]
         results.append(run_case(str(base), c.scene, spec.model_dump(mode="json"), c.model_dump(mode="json"),
-                                str(out), provider, model))
+                                str(out), provider, model, sheets))
         if progress is not None:
             progress("eval", (i + 1) / len(cases), c.id)
     return results
 
 
 def run_case(base: str, scene_name: str, scene_spec: dict[str, Any], case: dict[str, Any], out: str,
-             provider: str = "offline", model: str | None = None) -> dict[str, Any]:
+             provider: str = "offline", model: str | None = None, sheets: bool = True) -> dict[str, Any]:
     """One case. ``scene_spec`` and ``case`` are the corpus's dicts; ``out`` the scorecard
     folder (runs go to ``out/runs/<id>``). Never raises for a case that fails: the failure is
     the result."""
@@ -45,11 +50,18 @@ def run_case(base: str, scene_name: str, scene_spec: dict[str, Any], case: dict[
     row: dict[str, Any] = {"id": c.id, "scene": scene_name, "source": scene_source(spec), "view": spec.view,
                            "kind": c.kind, "split": c.split, "text": c.text, "task_expected": c.task,
                            "verdict": c.verdict, "appearance": c.appearance, "verdict_commit": c.verdict_commit}
+    if c.kind == "conversation":
+        row["turns_n"] = len(c.turns)
     t0 = time.perf_counter()
     try:
         if c.kind == "outcome":
             assert isinstance(spec, PhotoScene)
             row.update(_outcome(base, spec, c, Path(out), provider, model))
+        elif c.kind == "conversation":
+            from .conversation import run_conversation
+
+            assert isinstance(spec, PhotoScene)
+            row.update(run_conversation(base, scene_name, spec, c, Path(out), provider, model, sheets))
         else:
             row.update(_plan_only(base, spec, c, Path(out), provider, model))
     except Exception as e:  # a case that crashes is a result, and the next case still runs
@@ -104,29 +116,12 @@ def grade_plan(scene, plan, c: Case) -> dict[str, Any]:
 
 
 # -- outcome cases ----------------------------------------------------------------------------
-def _options(spec: PhotoScene):
-    from ..perception import AnalyzeOptions, parse_object_hint
-    from ..perception.surfaces import parse_surface_hint
-
-    objects, surfaces = dict(spec.objects), dict(spec.surfaces)
-    if spec.photo.startswith("built:"):
-        from .built_scenes import build
-
-        built = build(spec.photo.split(":", 1)[1])
-        objects = objects or built.object_hints()
-        surfaces = surfaces or dict(built.surfaces)
-    hints = [parse_object_hint(f"{label}{'' if v.startswith('@') else '='}{v}") for label, v in objects.items()]
-    shints = [parse_surface_hint(f"{label}={v}") for label, v in surfaces.items()]
-    return AnalyzeOptions(objects=hints, surfaces=shints, view=spec.view, horizon_row=spec.horizon,
-                          focal_px=spec.focal_px)
-
-
 def _analyze(base: str, spec: PhotoScene, run_dir: Path):
     from ..perception import analyze
 
     if run_dir.exists():
         shutil.rmtree(run_dir)
-    return analyze(load_photo(spec, base), run_dir, _options(spec))
+    return analyze(load_photo(spec, base), run_dir, analyze_options(spec))
 
 
 def _mask_iou(name: str, run, scene) -> dict[str, float]:
@@ -160,7 +155,7 @@ def _outcome(base: str, spec: PhotoScene, c: Case, out: Path, provider: str, mod
         shutil.rmtree(run_dir)
     res: dict[str, Any] = {}
     try:
-        summary = animate(load_photo(spec, base), c.text or "", run_dir, analyze_options=_options(spec),
+        summary = animate(load_photo(spec, base), c.text or "", run_dir, analyze_options=analyze_options(spec),
                           provider=provider, model=model)
     except PhysicsCheckFailed as e:
         summary = e.report
@@ -178,13 +173,8 @@ def _outcome(base: str, spec: PhotoScene, c: Case, out: Path, provider: str, mod
     res["task_ok"] = c.task is None or summary.task_type == c.task
     if spec.photo.startswith("built:"):
         res["mask_iou"] = _mask_iou(spec.photo.split(":", 1)[1], run, scene)
-    sheet = run_dir / "sheet.png"
-    if sheet.is_file():  # the contact sheet, as a JPEG: a scorecard of 50 runs stays a few MB
-        from ..imageio import encode_image, read_image
-
-        dest = out / "sheets" / f"{c.id}.jpg"
-        dest.parent.mkdir(parents=True, exist_ok=True)
-        dest.write_bytes(encode_image(read_image(sheet), ".jpg"))
-        res["sheet"] = str(dest.relative_to(out))
+    sheet = save_sheet(run_dir / "sheet.png", out, c.id)
+    if sheet is not None:
+        res["sheet"] = sheet
     res["passed"] = bool(report.passed and not misses)
     return res

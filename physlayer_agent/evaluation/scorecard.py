@@ -1,7 +1,8 @@
 """The scorecard: totals, a per-case table, and the diff to a previous scorecard.
 
 Written as ``scorecard.json`` (the results, the totals, the diff) and ``scorecard.md``.
-Outcome runs are reported per source (real photos apart from built scenes). Against the
+Outcome runs are reported per source (real photos apart from built scenes); conversations
+by turn (the share of follow-ups that did what was asked, and how many passed the checks). Against the
 recorded verdicts: *right on motion* is the share of runs a person judged right; a *false
 pass* is a run whose checks passed although the verdict names a failure (the number the
 checks must keep at 0); *agreement* is how often "checks passed" equals "verdict right".
@@ -13,7 +14,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-__all__ = ["totals", "diff", "write_scorecard", "markdown"]
+__all__ = ["totals", "diff", "write_scorecard", "markdown", "save_sheet"]
 
 
 def _rate(num: int, den: int) -> float | None:
@@ -42,6 +43,15 @@ def _outcome_totals(rows: list[dict[str, Any]]) -> dict[str, Any]:
             "agreement": _rate(agree, len(judged)), "errors": sum(r.get("status") == "error" for r in rows)}
 
 
+def _conversation_totals(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    turns = [t for r in rows for t in r.get("turns") or []]
+    asked = sum(r.get("turns_n") or 0 for r in rows)  # a refused first sentence fails all its turns
+    ok = sum(bool(t.get("ok")) for t in turns)
+    return {"n": len(rows), "scenes": len({r["scene"] for r in rows}), "turns": asked, "turns_ok": ok,
+            "did_what_was_asked": _rate(ok, asked), "checks_passed": sum(bool(t.get("checks_passed")) for t in turns),
+            "errors": sum(r.get("status") == "error" for r in rows)}
+
+
 def totals(results: list[dict[str, Any]]) -> dict[str, Any]:
     out: dict[str, Any] = {"cases": len(results)}
     for split in ("dev", "test"):
@@ -55,6 +65,9 @@ def totals(results: list[dict[str, Any]]) -> dict[str, Any]:
     outcome = [r for r in results if r["kind"] == "outcome"]
     if outcome:
         out["outcome_all"] = _outcome_totals(outcome)
+    conversations = [r for r in results if r["kind"] == "conversation"]
+    if conversations:
+        out["conversation"] = _conversation_totals(conversations)
     return out
 
 
@@ -68,7 +81,7 @@ def diff(results: list[dict[str, Any]], previous: dict[str, Any]) -> dict[str, A
         o = old.get(cid)
         if o is None:
             continue
-        for key in ("passed", "checks_passed", "expected_ok"):
+        for key in ("passed", "checks_passed", "expected_ok", "turns_ok"):
             if o.get(key) != r.get(key):
                 changed.append({"id": cid, "field": key, "was": o.get(key), "now": r.get(key)})
     rates = {}
@@ -122,6 +135,7 @@ def markdown(card: dict[str, Any]) -> str:
                          f"{_cell(r.get('expected_misses') or r.get('expected_ok'))} | {_verdict(r)} | "
                          f"{sheet} |")
         lines.append("")
+    lines += _conversation_lines(card)
     plan = [r for r in card["results"] if r["kind"] == "plan"]
     if plan:
         lines += ["| case | split | instruction | task | targets | direction | props | passed |",
@@ -145,6 +159,26 @@ def markdown(card: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def _conversation_lines(card: dict[str, Any]) -> list[str]:
+    rows = [r for r in card["results"] if r["kind"] == "conversation"]
+    t = card["totals"].get("conversation")
+    if not rows or not t:
+        return []
+    lines = [f"**Conversations**: {t['n']} over {t['scenes']} scenes, {t['turns']} follow-up turns; did what was "
+             f"asked {t['turns_ok']} ({_pct(t['did_what_was_asked'])}), checks passed {t['checks_passed']}", "",
+             "| case | turn | instruction | read as | did what was asked | misses | checks | sheet |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        first = f"[sheet]({r['first_sheet']})" if r.get("first_sheet") else "-"
+        lines.append(f"| {r['id']} | 1 | {_cell(r['text'])} | first instruction | - | {_cell(r.get('reason'))} | - | "
+                     f"{first} |")
+        for turn in r.get("turns") or []:
+            sheet = f"[sheet]({turn['sheet']})" if turn.get("sheet") else "-"
+            lines.append(f"| {r['id']} | {turn['turn']} | {_cell(turn['text'])} | {_cell(turn['read_as'])} | "
+                         f"{_cell(turn['ok'])} | {_cell(turn['why'])} | {_cell(turn['checks_passed'])} | {sheet} |")
+    return [*lines, ""]
+
+
 def _verdict(r: dict[str, Any]) -> str:
     look = r.get("appearance") or []
     return _cell(r.get("verdict")) + (f" (looks: {', '.join(look)})" if look else "")
@@ -166,3 +200,16 @@ def write_scorecard(out: str | Path, corpus: str, provider: str, results: list[d
     (out / "scorecard.json").write_text(json.dumps(card, indent=1, default=str), encoding="utf-8")
     (out / "scorecard.md").write_text(markdown(card), encoding="utf-8")
     return card
+
+
+def save_sheet(sheet: Path, out: Path, name: str) -> str | None:
+    """A run's contact sheet kept as ``out/sheets/<name>.jpg`` (JPEG: a scorecard of 50 runs
+    stays a few MB); its path relative to ``out``, or None when the run made no sheet."""
+    if not sheet.is_file():
+        return None
+    from ..imageio import encode_image, read_image
+
+    dest = out / "sheets" / f"{name}.jpg"
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    dest.write_bytes(encode_image(read_image(sheet), ".jpg"))
+    return str(dest.relative_to(out))

@@ -73,7 +73,9 @@ def analyze_options(limits: Any, hints: Any, view: Any = None, horizon_row: Any 
     limits.check_count("objects", len(hints), limits.max_objects)
     objs = []
     for h in hints:
-        if h.mask is not None:
+        if isinstance(h, StageHint):  # grounded ones: already the stage's (perception.grounded)
+            objs.append(h)
+        elif h.mask is not None:
             objs.append(StageHint(label=h.label, mask=str(_roots(roots).resolve(h.mask, f"mask of {h.label!r}"))))
         elif h.box is not None:
             objs.append(StageHint(label=h.label, box=(h.box.x0, h.box.y0, h.box.x1, h.box.y1)))
@@ -108,7 +110,7 @@ def stage_surfaces(limits: Any, surfaces: list) -> list:
 
 def apply_movable(run: Any, scene: Any, hints: Any) -> Any:
     """Hints may mark an object as fixed (a table): record it in scene.json."""
-    fixed = {h.label: h.movable for h in hints or [] if h.movable is not None}
+    fixed = {h.label: h.movable for h in hints or [] if getattr(h, "movable", None) is not None}
     if not fixed:
         return scene
     data = scene.model_dump()
@@ -128,15 +130,17 @@ async def reanalyze(
     horizon_row: Any = None,
     depth_file: Any = None,
     span: Span | None = None,
+    surfaces: Any = None,
 ) -> Any:
-    """Run perception again on the run's own photo with new hints/depth: every artifact
-    (masks, depth, layers, supports, background) stays consistent with the others."""
+    """Run perception again on the run's own photo with new hints/depth (and surfaces): every
+    artifact (masks, depth, layers, supports, background) stays consistent with the others."""
     state = state_of(ctx)
     if horizon_row is None and scene.camera.horizon_source == "given":
         horizon_row = scene.camera.horizon_row
     if depth_file is None and scene.depth_source == "file":
         depth_file = run.file(scene.files.depth)
-    options = analyze_options(state.limits, hints, str(scene.view), horizon_row, depth_file, roots=state.roots)
+    options = analyze_options(state.limits, hints, str(scene.view), horizon_row, depth_file, surfaces=surfaces,
+                              roots=state.roots)
     analyze = stage_fn("perception", "analyze")
 
     def redo(*args: Any, progress: Any = None) -> Any:

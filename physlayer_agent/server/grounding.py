@@ -2,7 +2,8 @@
 come back in the planners' grounding schema (:class:`~physlayer_agent.schema.grounding.Grounding`).
 
 When the user names no objects and the client offers sampling, ``analyze_scene`` asks the
-client's model what is in the photo and segments the boxes it names, like boxes a user drew;
+client's model what is in the photo and segments the boxes it names, like boxes a user drew
+(read by :func:`physlayer_agent.perception.grounded.grounded_hints`, as the CLI reads them);
 ``animate``'s sampling planner gets the photo with its prompt and may ground the same way.
 The image is an MCP ``ImageContent`` part (every sampling client must accept one; whether
 its model sees it is up to the client -- see docs/mcp.md).
@@ -13,10 +14,8 @@ from __future__ import annotations
 from typing import Any
 
 from ..planning.vision import ImageLimits, ImagePart, encode_image
-from .models import ObjectHint
 
-__all__ = ["SAMPLING_IMAGE", "image_content", "grounding_request", "parse_grounding", "grounded_hints",
-           "grounded_surfaces"]
+__all__ = ["SAMPLING_IMAGE", "image_content", "grounding_request", "parse_grounding"]
 
 # No MCP limit on images exists; 1568 px is what Claude models take without rescaling, and a
 # few MB keeps one message under the transports' caps once base64 adds a third.
@@ -81,44 +80,3 @@ def parse_grounding(text: str) -> Any:
     except ValidationError:
         return None
     return None if grounding.empty() else grounding
-
-
-def grounded_hints(grounding: Any, width: int, height: int) -> list[ObjectHint]:
-    """The grounded objects as user hints, boxes clipped to the photo (a model's box may
-    overhang it); objects left with no area are dropped, labels kept unique."""
-    from ..schema.common import Box
-    from .models import Point
-
-    hints: list[ObjectHint] = []
-    seen: set[str] = set()
-    for o in grounding.objects:
-        if o.label in seen:
-            continue
-        if o.box is not None:
-            b = o.box
-            x0, x1 = sorted((min(max(b.x0, 0.0), float(width)), min(max(b.x1, 0.0), float(width))))
-            y0, y1 = sorted((min(max(b.y0, 0.0), float(height)), min(max(b.y1, 0.0), float(height))))
-            if x1 - x0 < 2 or y1 - y0 < 2:
-                continue
-            hints.append(ObjectHint(label=o.label, box=Box(x0=x0, y0=y0, x1=x1, y1=y1)))
-        elif o.point is not None and 0 <= o.point.x < width and 0 <= o.point.y < height:
-            hints.append(ObjectHint(label=o.label, point=Point(x=o.point.x, y=o.point.y)))
-        else:
-            continue
-        seen.add(o.label)
-    return hints
-
-
-def grounded_surfaces(grounding: Any, width: int, height: int) -> list:
-    """The grounded surfaces as perception's ``planner`` surfaces, boxes clipped to the photo."""
-    from ..perception.surfaces import SurfaceHint as StageSurface
-
-    out = []
-    for s in grounding.surfaces:
-        b = s.box
-        x0, x1 = min(max(b.x0, 0.0), float(width)), min(max(b.x1, 0.0), float(width))
-        y0, y1 = min(max(b.y0, 0.0), float(height)), min(max(b.y1, 0.0), float(height))
-        if x1 - x0 >= 2 and y1 - y0 >= 2:
-            label = s.label if str(s.kind) in s.label.lower() else f"{s.kind} ({s.label})"
-            out.append(StageSurface(label=label, box=(x0, y0, x1, y1), source="planner"))
-    return out

@@ -433,21 +433,24 @@ def video_parts(run: Any, result: AnimateResult) -> list:
 
 async def apply_grounding(ctx: Any, run: Any, scene: Any, sampled: Any) -> tuple[Any, Any, Any, list[str]]:
     """The client's first reply named the objects (no objects were given): segment its boxes
-    like user boxes; the plan is then asked for again on that scene. -> (run, scene, the
+    like user boxes (its surfaces as ``planner`` surfaces); the plan is then asked for again
+    on that scene. -> (run, scene, the
     sampled reply still to use as a plan or None, the grounded labels)."""
+    from ..perception.grounded import GroundedHints, grounded_hints
     from ..planning.loop import needs_grounding
     from .analysis import reanalyze
-    from .grounding import grounded_hints, parse_grounding
+    from .grounding import parse_grounding
 
     if sampled is None or not needs_grounding(scene):
         return run, scene, sampled, []
     grounding = parse_grounding(sample_text(sampled))
-    hints = grounded_hints(grounding, scene.image.width, scene.image.height) if grounding is not None else []
-    if not hints:
+    found = grounded_hints(grounding, scene.image.width, scene.image.height) if grounding else GroundedHints()
+    if not found.objects:
         return run, scene, sampled, []
-    await report(ctx, 0.3, f"analyze: segmenting what your model named ({', '.join(h.label for h in hints)})")
-    scene = await reanalyze(ctx, run, scene, hints, span=Span(0.3, 0.4))
-    return run, scene, None, [h.label for h in hints]
+    labels = [h.label for h in found.objects]
+    await report(ctx, 0.3, f"analyze: segmenting what your model named ({', '.join(labels)})")
+    scene = await reanalyze(ctx, run, scene, found.objects, span=Span(0.3, 0.4), surfaces=found.surfaces)
+    return run, scene, None, labels
 
 
 @guard

@@ -77,16 +77,19 @@ async def ground_objects(ctx: Ctx, image: str | None = None, image_base64: str |
 
 def grounded_objects(ctx: Any, reply: Any, image: str | None, image_base64: str | None) -> tuple[list, list]:
     """The objects and surfaces the client's model named, as hints (none when its reply holds
-    no grounding); its surfaces are ``planner`` surfaces, below any the user gave."""
+    no grounding; read by perception's ``grounded_hints``, as the CLI reads them); its surfaces
+    are ``planner`` surfaces, below any the user gave."""
+    from ..perception.grounded import grounded_hints
     from .analysis import image_input
-    from .grounding import grounded_hints, grounded_surfaces, parse_grounding
+    from .grounding import parse_grounding
     from .tools_animate import sample_text
 
     grounding = parse_grounding(sample_text(reply)) if reply is not None else None
     if grounding is None:
         return [], []
     _, img = image_input(state_of(ctx), image, image_base64)
-    return grounded_hints(grounding, img.width, img.height), grounded_surfaces(grounding, img.width, img.height)
+    found = grounded_hints(grounding, img.width, img.height)
+    return found.objects, found.surfaces
 
 
 @guard
@@ -102,7 +105,7 @@ async def analyze_scene(
     await report(ctx, 0.0, "analyze: starting")
     hints, named = (list(objects), []) if objects else grounded_objects(ctx, grounded, image, image_base64)
     run, scene = await analyze_photo(ctx, image, image_base64, hints, view, Span(0.0, 1.0), horizon_row,
-                                     surfaces=list(surfaces or []) or named)
+                                     surfaces=[*(surfaces or []), *named])
     summary = scene_summary(run, scene, "next: get_plan_schema, then validate_plan with a plan for this run")
     if not objects:
         summary.grounded = [h.label for h in hints]
