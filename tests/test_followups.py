@@ -31,7 +31,7 @@ from physlayer_agent.schema.plan import AnimationPlan
 from physlayer_agent.schema.scene import Scene
 
 CORPUS = Path(__file__).parent / "data" / "followup_corpus.yaml"
-BOXES = ["cup=175,35,445,300", "saucer=95,15,535,390", "spoon=60,250,300,335"]
+BOXES = ["cup=170,15,415,305", "saucer=75,90,485,392", "spoon=320,62,428,328"]  # as in real_scenes.yaml
 
 
 @pytest.fixture(scope="module")
@@ -117,6 +117,30 @@ def test_scale_and_reverse_change_only_the_motion(run):
     assert mirror_words("spin it clockwise towards the camera") == "spin it counterclockwise away from the camera"
     # a direction word inside a name stays: "the left coin" is still the left coin
     assert mirror_words("push the left coin to the right", {"coin"}) == "push the left coin to the left"
+
+
+def test_an_also_turn_is_judged_clause_by_clause(run):
+    """'push the spoon to the right; also push the cup to the left': the cup is asked to go
+    left (its own clause), not right (the first clause's direction), and the spoon moving by
+    its own push is no bystander of the cup's clause."""
+    from physlayer_agent.physics import simulate_run
+    from physlayer_agent.physics.outcome import clauses
+    from physlayer_agent.planning import plan_scene
+
+    assert clauses("push the spoon to the right; also push the cup to the left") == [
+        "push the spoon to the right", "push the cup to the left"]
+    assert clauses("push the cup, and also drop a ball") == ["push the cup", "drop a ball"]
+    scene = _scene(run)
+    spoon, _, _ = plan_scene(scene, "push the spoon to the right")
+    cup, _, _ = plan_scene(scene, "push the cup to the left")
+    merged = merge_plans(spoon.plan, cup.plan)
+    assert merged.instruction == "push the spoon to the right; also push the cup to the left"
+    from physlayer_agent.rundir import RunDir
+
+    _, report = simulate_run(RunDir(run, create=False), merged)
+    wrong = [v for v in report.violations if v.object_id == "cup" and "(1.00, 0.00" in (v.allowed or "")]
+    assert not wrong, wrong
+    assert not [v for v in report.violations if v.check == "bystander" and v.object_id in ("cup", "spoon")]
 
 
 def test_merge_keeps_the_previous_push(run):

@@ -42,7 +42,7 @@ from ..schema.plan import MAX_SPIN, AnimationPlan
 from ..schema.scene import Scene
 from ..schema.trajectory import Trajectory
 from .depth import S_MAX, S_MIN
-from .outcome import CHECKS, intent_for, outcome_checks
+from .outcome import CHECKS, compound_checks, outcome_checks
 
 __all__ = ["check", "SPEED_CAP", "INSERT_TOL_PX"]
 
@@ -188,11 +188,12 @@ def check(scene: Scene, plan: AnimationPlan, trajectory: Trajectory, diagnostics
                                     f"{d.insert_lift_px:.0f} px: move insert.position (above it) or make insert.size_px smaller"))
 
     v += _expectations(traj, plan, d, paths, removed, run, units_per_m)
-    if intent is None and plan.instruction.strip():
-        intent = intent_for(scene, plan.instruction, plan)
     if intent is not None:
         run += CHECKS
         v += outcome_checks(scene, intent, traj, d)
+    elif plan.instruction.strip():  # a compound instruction ("...; also ...") is judged clause by clause
+        run += CHECKS
+        v += compound_checks(scene, plan.instruction, plan, traj, d)
     seen: list[CheckName] = []
     for c in run:
         if c not in seen:

@@ -39,7 +39,8 @@ from ..schema.intent import Intent
 from ..schema.scene import Scene
 from ..schema.trajectory import ObjectState, Trajectory
 
-__all__ = ["outcome_checks", "intent_for", "CHECKS", "BYSTANDER_FRAC", "MOTION_FRAC", "VISIBLE_S", "PUSH_LEAVE_S"]
+__all__ = ["outcome_checks", "compound_checks", "clauses", "intent_for", "CHECKS", "BYSTANDER_FRAC", "MOTION_FRAC",
+           "VISIBLE_S", "PUSH_LEAVE_S"]
 
 BYSTANDER_FRAC = 0.005  # of the image size
 MOTION_FRAC = 0.05
@@ -107,6 +108,41 @@ def outcome_checks(scene: Scene, intent: Intent, traj: Trajectory, diagnostics=N
     elif intent.task == "insert":
         _insert(c)
     return c.out
+
+
+_CLAUSE = re.compile(r"\s*;\s*(?:and\s+)?(?:also\s+)?|\s*,?\s+and\s+also\s+", re.I)
+# what an object may do only when no clause's action explains it
+_UNEXPLAINED = (CheckName.bystander, CheckName.stays_visible)
+
+
+def clauses(instruction: str) -> list[str]:
+    """The parts of a compound instruction ("push the spoon to the right; also push the cup
+    to the left", as a follow-up's "also" joins them), each with its own targets and direction."""
+    return [part for part in _CLAUSE.split(instruction) if part.strip()] or [instruction]
+
+
+def compound_checks(scene: Scene, instruction: str, plan, traj: Trajectory, diagnostics=None) -> list[Violation]:
+    """The outcome checks of every clause, each judged on its own words (one direction per
+    clause, not the first clause's for all). What a clause asks is checked in its own run;
+    a bystander that one clause's motion explains is no bystander, so those violations count
+    only when every clause reports them."""
+    parts = clauses(instruction)
+    if len(parts) == 1:
+        return outcome_checks(scene, intent_for(scene, instruction, plan), traj, diagnostics)
+    runs = [outcome_checks(scene, intent_for(scene, part, plan), traj, diagnostics) for part in parts]
+    out: list[Violation] = []
+    for run in runs:
+        for v in run:
+            if v.check in _UNEXPLAINED and not all(any(_same(v, w) for w in r) for r in runs):
+                continue
+            if v in out or (v.check in _UNEXPLAINED and any(_same(v, w) for w in out)):
+                continue  # reported by an earlier clause already
+            out.append(v)
+    return out
+
+
+def _same(a: Violation, b: Violation) -> bool:
+    return a.check == b.check and a.object_id == b.object_id
 
 
 # -- the support graph -------------------------------------------------------------------
