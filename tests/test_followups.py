@@ -20,6 +20,8 @@ import pytest
 from physlayer_agent.planning.followup import (
     FASTER,
     SLOWER,
+    FollowUp,
+    keep_for,
     merge_plans,
     mirror_words,
     read_followup,
@@ -117,6 +119,77 @@ def test_scale_and_reverse_change_only_the_motion(run):
     assert mirror_words("spin it clockwise towards the camera") == "spin it counterclockwise away from the camera"
     # a direction word inside a name stays: "the left coin" is still the left coin
     assert mirror_words("push the left coin to the right", {"coin"}) == "push the left coin to the left"
+
+
+def _repaired(run: Path, seed: AnimationPlan, violation, keep) -> AnimationPlan:
+    """The offline planner's repair of a follow-up's revised plan after one failed attempt."""
+    from physlayer_agent.planning.providers.base import Settings, Tried, Turn
+    from physlayer_agent.planning.providers.offline import OfflineProvider
+    from physlayer_agent.schema.wire import wire_schema
+
+    turn = Turn(_scene(run), seed.instruction, 2, [Tried(seed, [violation], [], None)], keep=keep)
+    reply = OfflineProvider().complete([], wire_schema("plan", "json"), Settings(), turn=turn)
+    return AnimationPlan.model_validate_json(reply.text)
+
+
+def test_a_repair_does_not_undo_slower(run):
+    """A slowed push that falls short: the repair may push harder again, but not past half
+    the asked change (in log) -- the turn stays slower than the one before."""
+    from physlayer_agent.schema.checks import Violation
+
+    prev = _plan(run)
+    v0 = abs(_push(prev, "cup").x)
+    slow = scale_plan(prev, SLOWER)
+    short = Violation(check="asked_motion", object_id="cup", frame=20, observed=4.0,
+                      allowed=">= 30 px (5% of the image) along (-1.00, 0.00, 0.00), ending on that side")
+    free = abs(_push(_repaired(run, slow, short, None), "cup").x)
+    kept = abs(_push(_repaired(run, slow, short, keep_for(FollowUp("scale", factor=SLOWER), prev, SLOWER)), "cup").x)
+    assert free > v0  # unbounded, the shortfall's numbers ask for more than the turn before had
+    assert kept == pytest.approx(v0 * SLOWER**0.5, rel=0.01) and kept < 0.8 * v0
+    fast = scale_plan(prev, FASTER)
+    over = Violation(check="left_frame", object_id="cup", frame=30, observed="(-5.0, 150.0) px", allowed="0..600 px")
+    kept = abs(_push(_repaired(run, fast, over, keep_for(FollowUp("scale", factor=FASTER), prev, FASTER)), "cup").x)
+    assert kept == pytest.approx(v0 * FASTER**0.5, rel=0.01)  # harder stays harder
+
+
+def test_a_repair_of_also_leaves_the_earlier_push(run):
+    from physlayer_agent.planning import plan_scene
+    from physlayer_agent.schema.checks import Violation
+
+    prev = _plan(run)
+    out, _, _ = plan_scene(_scene(run), "push the spoon to the right")
+    merged = merge_plans(prev, out.plan)
+    over = Violation(check="pass_through", object_id="spoon", frame=12, observed=9.0, allowed="<= 2 px")
+    fixed = _repaired(run, merged, over, keep_for(FollowUp("add"), prev))
+    assert _push(fixed, "cup") == _push(prev, "cup")  # the earlier turn's push, exactly
+    assert abs(_push(fixed, "spoon").x) < abs(_push(merged, "spoon").x)  # the added push was turned down
+    loose = _repaired(run, merged, over, None)
+    assert abs(_push(loose, "cup").x) < abs(_push(prev, "cup").x)  # what an unbounded repair did before
+
+
+def test_a_slower_push_that_would_vanish_is_held_longer(run):
+    """'much slower' (speed x0.36) twice on a hard push: the second time a shove would travel
+    a third as far again, hardly visible; the hand keeps pushing at the slower speed instead,
+    so the cup still travels a visible distance -- launched at about a third of the speed,
+    never further than before."""
+    from physlayer_agent.evaluation.conversation import launch_speed
+    from physlayer_agent.refine import refine
+    from physlayer_agent.schema.trajectory import Trajectory
+
+    def motion(folder: Path) -> tuple[float, float]:
+        traj = Trajectory.model_validate_json((folder / "trajectory.json").read_text())
+        path = [(f.time_s, s) for f in traj.frames for s in f.objects if s.id == "cup"]
+        return abs(path[-1][1].x - path[0][1].x), launch_speed(path, side=False) or 0.0
+
+    refine(run, "much slower", make_video=False)
+    d0, v0 = motion(run)
+    assert not [a for a in _plan(run).control.actions if a.duration_s and a.kind == "velocity"]  # still shows
+    refine(run, "much slower", make_video=False)
+    d1, v1 = motion(run)
+    held = [a for a in _plan(run).control.actions if a.object_id == "cup" and a.kind == "velocity" and a.duration_s]
+    assert held, "the slower push is held"
+    assert v1 < 0.5 * v0
+    assert 0.05 * 600 <= d1 <= d0  # visible (the checks' 5%), not further than before
 
 
 def test_an_also_turn_is_judged_clause_by_clause(run):
