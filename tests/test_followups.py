@@ -216,6 +216,22 @@ def test_an_also_turn_is_judged_clause_by_clause(run):
     assert not [v for v in report.violations if v.check == "bystander" and v.object_id in ("cup", "spoon")]
 
 
+def test_a_ball_dropped_on_the_saucer_seen_from_above_lies_beside_the_cup(run):
+    """Seen from above a thing is placed on what it is dropped on: on the saucer's free rim,
+    not into the cup standing in its middle, and it stays there (no bounce out of an overlap)."""
+    from physlayer_agent.planning import plan_run
+    from physlayer_agent.schema.trajectory import Trajectory
+
+    res = plan_run(run, "drop a ball on the saucer")
+    assert res.ok, [v.feedback() for v in res.report.violations]
+    scene, pos, half = _scene(run), res.plan.insert.position, res.plan.insert.size_px / 2
+    cup, saucer = scene.object("cup").box, scene.object("saucer").box
+    assert saucer.x0 < pos.x < saucer.x1 and saucer.y0 < pos.y < saucer.y1
+    assert not (cup.x0 - half < pos.x < cup.x1 + half and cup.y0 - half < pos.y < cup.y1 + half)
+    path = Trajectory.model_validate_json((run / "trajectory.json").read_text()).path(res.plan.insert.object_id)
+    assert math.hypot(path[-1].x - path[0].x, path[-1].y - path[0].y) < 2.0
+
+
 def test_merge_keeps_the_previous_push(run):
     from physlayer_agent.planning import plan_scene
 

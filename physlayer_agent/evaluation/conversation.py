@@ -2,7 +2,7 @@
 
 A case is a photo scene, a first sentence and follow-up ``turns``, each with what it must do
 compared with the turn shown before it (:class:`.corpus.TurnExpect`). The scene is analysed
-once per corpus run (``OUT/scenes/<scene>/``) and copied into the case's run folder; the first
+once per corpus run (``OUT/scenes/<scene>-<hash of its spec>/``) and copied into the case's run folder; the first
 sentence is planned and simulated, every follow-up goes through
 :func:`physlayer_agent.refine.refine`, and the target's motion in each turn's trajectory is
 compared with the turn before. With ``sheets`` every turn is rendered and its keyframe sheet
@@ -11,6 +11,7 @@ kept as ``OUT/sheets/<case>-<turn>.jpg``.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 import os
@@ -29,10 +30,12 @@ RATIO = 0.9  # slower/shorter: at most 0.9x the turn before (faster/further: at 
 
 
 def _analysed(base: str, name: str, spec: PhotoScene, out: Path) -> Path:
-    """The scene analysed once per corpus run; a half-written folder is never used."""
+    """The scene analysed once per corpus run (per scene spec); a half-written folder is never
+    used."""
     from ..perception import analyze
 
-    folder = out / "scenes" / name
+    key = hashlib.sha256(spec.model_dump_json().encode()).hexdigest()[:12]  # a changed box is a new scene
+    folder = out / "scenes" / f"{name}-{key}"
     if not (folder / "scene.json").is_file():
         folder.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{name}-", dir=folder.parent))

@@ -290,8 +290,12 @@ def _apply(sb: SimBody, action, once: bool, ppm: float, ppm2: float, fz: dict) -
 
 
 def _place_insert(world: World, sb: SimBody, diag: Diagnostics) -> None:
-    """Lift the inserted body clear of whatever it overlaps at t0 (within its layer)."""
+    """Lift the inserted body clear of whatever it overlaps at t0 (within its layer). Seen
+    from above there is no up to lift it to: what it overlaps is what it lies on."""
     if sb.spec.static:
+        return
+    if not world.setup.gravity_on:
+        world.ghost_overlaps_of(sb)
         return
     height = 2 * sb.geometry.radius
 

@@ -573,7 +573,9 @@ def _insert(c: _Ctx) -> None:
         if not path:
             continue
         target = c.intent.lands_on
-        if target:
+        if target and c.scene.view == "top":
+            _lies_on(c, oid, path, target)
+        elif target:
             firsts = sorted((e.step, e.b if e.a == oid else e.a) for e in c.traj.events if oid in (e.a, e.b))
             first = firsts[0][1] if firsts else None
             if first != target:
@@ -593,6 +595,20 @@ def _insert(c: _Ctx) -> None:
                       "comes to rest in the picture (the instruction does not say off/out/away)",
                       f"{oid!r} bounces or rolls out of the picture: lower its speed, its elasticity, or drop it "
                       "lower", round(left[1], 3), "s")
+
+
+def _lies_on(c: _Ctx, oid: str, path: Path, target: str) -> None:
+    """Seen from above nothing falls onto anything: a thing placed on the target lies on it,
+    so its centre stays inside the target's outline (its box) to the end."""
+    tb = next((o.box for o in c.scene.objects if o.id == target), None)
+    end = path[-1][2]
+    if tb is None or (tb.x0 <= end.x <= tb.x1 and tb.y0 <= end.y <= tb.y1):
+        return
+    dx, dy = tb.center.x - end.x, tb.center.y - end.y
+    c.add(CheckName.lands_on, oid, (path[-1][0], path[-1][1]), f"ends at ({end.x:.0f}, {end.y:.0f}) px",
+          f"lies on {target!r} (inside its box {tb.x0:.0f},{tb.y0:.0f},{tb.x1:.0f},{tb.y1:.0f})",
+          f"place {oid!r} on {target!r}: move insert.position by ({dx:+.0f}, {dy:+.0f}) px",
+          round(math.hypot(dx, dy), 1), "px")
 
 
 def _at_rest_in_view(c: _Ctx, oid: str, path: Path) -> None:

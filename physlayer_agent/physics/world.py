@@ -273,6 +273,15 @@ class World:
                     if self.bodies[other].spec.source == "scene" and deep > GHOST_MIN_PX:
                         self.ghost.add(frozenset((shp, info.shape)))
 
+    def ghost_overlaps_of(self, sb: SimBody) -> None:
+        """Ghost the pieces of ``sb`` that overlap any body at t0 (seen from above, a thing
+        placed on the saucer lies on top of it: the picture shows it on the saucer, not in it)."""
+        for shp in sb.shapes:
+            for info in self.space.shape_query(shp):
+                other = self.owner.get(info.shape)
+                if other is not None and other != sb.spec.id:
+                    self.ghost.add(frozenset((shp, info.shape)))
+
     # -- queries -----------------------------------------------------------------------
     def penetration(self, sb: SimBody, ignore_ghosts: bool = True,
                     skip: set[str] | None = None) -> tuple[float, str | None]:

@@ -63,6 +63,14 @@ def ray_box(x: float, y: float, ux: float, uy: float, box) -> float:
     return t0 if t0 <= t1 else math.inf
 
 
+def _lies_on(o: Obj, anchor: Obj) -> bool:
+    """Seen from above, whether ``o`` (overlapping ``anchor`` in the picture) lies on it:
+    nearer the camera, or at the same depth and smaller (a cup on its saucer)."""
+    if abs(o.depth - anchor.depth) > 1e-3:
+        return o.depth < anchor.depth
+    return o.w * o.h < anchor.w * anchor.h
+
+
 def _hex(rgb: tuple[int, int, int]) -> str:
     return "#{:02x}{:02x}{:02x}".format(*rgb)
 
@@ -211,9 +219,12 @@ class Insertion:
 
     def _dropped_on(self, anchor: Obj) -> tuple[tuple[float, float], str]:
         sv, size = self.sv, self.size
+        if not sv.side:  # seen from above: a free spot of the target, not what lies on it
+            x, y = self._clear_spot(anchor, size)
+            return (x, y), f"placed on {anchor.id}"
         x = self._clear_column(anchor, size)
         # side view: a visible drop -- at least 1.5 sizes, or 40% of the room above the target
-        y = (anchor.box[1] - max(1.5 * size, 0.4 * anchor.box[1])) if sv.side else anchor.cy
+        y = anchor.box[1] - max(1.5 * size, 0.4 * anchor.box[1])
         if sv.side and y < size / 2:
             # no room above the target inside the picture: it drops in from above the frame,
             # and a bounce may carry it out again the same way
@@ -369,6 +380,27 @@ class Insertion:
         if free:
             return min(free, key=lambda x: abs(x - anchor.cx))
         return max(cands, key=clearance)
+
+    def _clear_spot(self, anchor: Obj, size: float) -> tuple[float, float]:
+        """Seen from above, a point of ``anchor`` that nothing lying on it covers (a ball
+        dropped 'on the saucer' lands on the saucer's rim, not on the cup standing in its
+        middle): inside the ellipse the box bounds, the thing's half size in from its edge,
+        clear of the boxes of what lies on it; the nearest such point to its centre."""
+        half = size / 2
+        rx, ry = anchor.w / 2 - half, anchor.h / 2 - half
+        others = [o.box for o in self.sv.objects if o is not anchor and _lies_on(o, anchor)
+                  and o.box[0] < anchor.box[2] and o.box[2] > anchor.box[0] and o.box[1] < anchor.box[3]
+                  and o.box[3] > anchor.box[1]]
+        if rx <= 0 or ry <= 0 or not others:
+            return anchor.cx, anchor.cy
+        n = 12
+        spots = [(anchor.cx + rx * i / n, anchor.cy + ry * j / n) for i in range(-n, n + 1) for j in range(-n, n + 1)
+                 if (i * i + j * j) <= n * n]
+        free = [(x, y) for x, y in spots
+                if not any(b[0] - half < x < b[2] + half and b[1] - half < y < b[3] + half for b in others)]
+        if not free:
+            return anchor.cx, anchor.cy
+        return min(free, key=lambda p: (p[0] - anchor.cx) ** 2 + (p[1] - anchor.cy) ** 2)
 
     def _free_start(self, anchor: Obj, y: float, size: float) -> tuple[float, float]:
         """Where to throw from: the far side of the picture from ``anchor``, moved inward
