@@ -24,7 +24,7 @@ if str(ROOT) not in sys.path:
 
 OBJECTS = ["cup=170,15,415,305", "saucer=75,90,485,392"]  # the boxes of tests/data/real_scenes.yaml
 FIRST = "push the cup to the left"
-FOLLOW_UPS = ["slower", "the other way", "not the cup, the saucer", "undo", "also drop a ball on the saucer"]
+FOLLOW_UPS = ["slower", "the other way", "a bit further", "undo", "also drop a tennis ball on the saucer"]
 TIMES = (0.0, 0.1, 0.2, 0.35, 0.5, 1.0)  # s: where a push happens
 TILE_W = 220
 GIF_TURNS = (1, 2, 3, 6)  # the turns the GIF plays side by side
@@ -119,7 +119,7 @@ def _gif_frames(clips: dict, turns: list[dict]) -> list:
             frames, fps = clips[n]
             f = frames[min(len(frames) - 1, round(i / GIF_FPS * fps))]
             f = cv2.resize(f, (w, round(f.shape[0] * w / f.shape[1])), interpolation=cv2.INTER_AREA)
-            tiles.append(_label(f, f"{n}: {said[n]}"[:34], 0.38))
+            tiles.append(_label(f, f"{n}: {said[n]}"[:40], 0.33))
         out.append(np.hstack(tiles))
     return out
 
