@@ -41,6 +41,8 @@ def _label(img, text: str, scale: float = 0.45):
     import cv2
 
     out = img.copy()
+    width = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, scale, 1)[0][0]
+    scale = min(scale, scale * (out.shape[1] - 8) / max(width, 1))  # the whole label, smaller if need be
     cv2.rectangle(out, (0, 0), (out.shape[1], 18), (20, 20, 20), -1)
     cv2.putText(out, text, (4, 13), cv2.FONT_HERSHEY_SIMPLEX, scale, (255, 255, 255), 1, cv2.LINE_AA)
     return out
@@ -110,7 +112,7 @@ def _gif_frames(clips: dict, turns: list[dict]) -> list:
     import cv2
     import numpy as np
 
-    w = 240
+    w = 200
     said = {t["number"]: t["instruction"] for t in turns}
     out = []
     for i in range(round(GIF_S * GIF_FPS)):
@@ -119,7 +121,7 @@ def _gif_frames(clips: dict, turns: list[dict]) -> list:
             frames, fps = clips[n]
             f = frames[min(len(frames) - 1, round(i / GIF_FPS * fps))]
             f = cv2.resize(f, (w, round(f.shape[0] * w / f.shape[1])), interpolation=cv2.INTER_AREA)
-            tiles.append(_label(f, f"{n}: {said[n]}"[:40], 0.33))
+            tiles.append(_label(f, f"{n}: {said[n]}", 0.33))
         out.append(np.hstack(tiles))
     return out
 
