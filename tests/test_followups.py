@@ -210,7 +210,7 @@ def test_an_also_turn_is_judged_clause_by_clause(run):
     assert merged.instruction == "push the spoon to the right; also push the cup to the left"
     from physlayer_agent.rundir import RunDir
 
-    _, report = simulate_run(RunDir(run, create=False), merged)
+    report = simulate_run(RunDir(run, create=False), merged).report
     wrong = [v for v in report.violations if v.object_id == "cup" and "(1.00, 0.00" in (v.allowed or "")]
     assert not wrong, wrong
     assert not [v for v in report.violations if v.check == "bystander" and v.object_id in ("cup", "spoon")]

@@ -146,7 +146,7 @@ def _first_turn(run: Path, text: str, provider: str, model: str | None, render_o
     if first.plan is None:
         return str(first.unsupported or first.reason)
     if render_options is not None:
-        from ..render import render_run
+        from ..synthesis import render_run
 
         render_run(run, render_options)
     return None
@@ -157,7 +157,7 @@ def run_conversation(base: str, scene_name: str, spec: PhotoScene, c: Case, out:
     """One conversation case; a row with one entry per turn (the first included)."""
     from ..errors import PhysicsCheckFailed, UserError
     from ..refine import refine
-    from ..render import RenderOptions
+    from ..synthesis import RenderOptions
 
     run = out / "runs" / c.id
     shutil.rmtree(run, ignore_errors=True)
