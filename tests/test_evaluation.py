@@ -59,6 +59,11 @@ def test_every_outcome_run_carries_a_verdict_judged_at_a_commit():
     ({"version": 1, "scenes": {"s": {"photo": "skimage:coffee"}},
       "cases": [{"id": "a", "scene": "s", "kind": "outcome", "verdict": ["WOBBLY"]}]}, "allowed 'right' or a list of"),
     ({"version": 2, "scenes": {}, "cases": []}, "version 2"),
+    ({"version": 1, "scenes": {"s": {"photo": "skimage:coffee"}},
+      "cases": [{"id": "a", "scene": "s", "kind": "conversation", "text": "push the cup"}]}, "1 to 3 follow-up turns"),
+    ({"version": 1, "scenes": {"s": {"photo": "skimage:coffee"}},
+      "cases": [{"id": "a", "scene": "s", "kind": "conversation", "text": "push the cup",
+                 "turns": [{"text": "slower", "expect": {"quicker": True}}]}]}, "quicker"),
 ])
 def test_a_bad_corpus_names_the_field(tmp_path, bad, words):
     import yaml

@@ -321,3 +321,20 @@ def test_the_followup_corpus(tmp_path):
     assert not errors, errors
     assert t["turns"] == sum(len(c.turns) for c in corpus.cases)
     assert t["did_what_was_asked"] >= 0.90, misses
+
+
+def test_physlayer_eval_writes_a_row_and_a_sheet_per_turn(tmp_path, capsys):
+    """`physlayer eval` on the follow-up corpus (one case here, for CI time): the scorecard's
+    table has the first instruction and each follow-up, and every turn has its keyframe sheet."""
+    from physlayer_agent.cli import main
+
+    out = tmp_path / "card"
+    assert main(["eval", str(CORPUS), "-o", str(out), "--case", "coffee-slower-reverse"]) == 0
+    assert "did_what_was_asked 1.0" in capsys.readouterr().out
+    md = (out / "scorecard.md").read_text()
+    assert "| coffee-slower-reverse | 2 | slower | slower: speed x0.6 | yes |" in md
+    assert "| coffee-slower-reverse | 3 | the other way | reverse every push | yes |" in md
+    card = json.loads((out / "scorecard.json").read_text())
+    assert card["totals"]["conversation"]["turns"] == 2
+    for n in (1, 2, 3):
+        assert (out / "sheets" / f"coffee-slower-reverse-{n}.jpg").stat().st_size > 10_000
