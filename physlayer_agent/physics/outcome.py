@@ -39,7 +39,8 @@ from ..schema.intent import Intent
 from ..schema.scene import Scene
 from ..schema.trajectory import ObjectState, Trajectory
 
-__all__ = ["outcome_checks", "intent_for", "CHECKS", "BYSTANDER_FRAC", "MOTION_FRAC", "VISIBLE_S", "PUSH_LEAVE_S"]
+__all__ = ["outcome_checks", "compound_checks", "clauses", "intent_for", "CHECKS", "BYSTANDER_FRAC", "MOTION_FRAC",
+           "VISIBLE_S", "PUSH_LEAVE_S"]
 
 BYSTANDER_FRAC = 0.005  # of the image size
 MOTION_FRAC = 0.05
@@ -107,6 +108,41 @@ def outcome_checks(scene: Scene, intent: Intent, traj: Trajectory, diagnostics=N
     elif intent.task == "insert":
         _insert(c)
     return c.out
+
+
+_CLAUSE = re.compile(r"\s*;\s*(?:and\s+)?(?:also\s+)?|\s*,?\s+and\s+also\s+", re.I)
+# what an object may do only when no clause's action explains it
+_UNEXPLAINED = (CheckName.bystander, CheckName.stays_visible)
+
+
+def clauses(instruction: str) -> list[str]:
+    """The parts of a compound instruction ("push the spoon to the right; also push the cup
+    to the left", as a follow-up's "also" joins them), each with its own targets and direction."""
+    return [part for part in _CLAUSE.split(instruction) if part.strip()] or [instruction]
+
+
+def compound_checks(scene: Scene, instruction: str, plan, traj: Trajectory, diagnostics=None) -> list[Violation]:
+    """The outcome checks of every clause, each judged on its own words (one direction per
+    clause, not the first clause's for all). What a clause asks is checked in its own run;
+    a bystander that one clause's motion explains is no bystander, so those violations count
+    only when every clause reports them."""
+    parts = clauses(instruction)
+    if len(parts) == 1:
+        return outcome_checks(scene, intent_for(scene, instruction, plan), traj, diagnostics)
+    runs = [outcome_checks(scene, intent_for(scene, part, plan), traj, diagnostics) for part in parts]
+    out: list[Violation] = []
+    for run in runs:
+        for v in run:
+            if v.check in _UNEXPLAINED and not all(any(_same(v, w) for w in r) for r in runs):
+                continue
+            if v in out or (v.check in _UNEXPLAINED and any(_same(v, w) for w in out)):
+                continue  # reported by an earlier clause already
+            out.append(v)
+    return out
+
+
+def _same(a: Violation, b: Violation) -> bool:
+    return a.check == b.check and a.object_id == b.object_id
 
 
 # -- the support graph -------------------------------------------------------------------
@@ -537,7 +573,9 @@ def _insert(c: _Ctx) -> None:
         if not path:
             continue
         target = c.intent.lands_on
-        if target:
+        if target and c.scene.view == "top":
+            _lies_on(c, oid, path, target)
+        elif target:
             firsts = sorted((e.step, e.b if e.a == oid else e.a) for e in c.traj.events if oid in (e.a, e.b))
             first = firsts[0][1] if firsts else None
             if first != target:
@@ -557,6 +595,20 @@ def _insert(c: _Ctx) -> None:
                       "comes to rest in the picture (the instruction does not say off/out/away)",
                       f"{oid!r} bounces or rolls out of the picture: lower its speed, its elasticity, or drop it "
                       "lower", round(left[1], 3), "s")
+
+
+def _lies_on(c: _Ctx, oid: str, path: Path, target: str) -> None:
+    """Seen from above nothing falls onto anything: a thing placed on the target lies on it,
+    so its centre stays inside the target's outline (its box) to the end."""
+    tb = next((o.box for o in c.scene.objects if o.id == target), None)
+    end = path[-1][2]
+    if tb is None or (tb.x0 <= end.x <= tb.x1 and tb.y0 <= end.y <= tb.y1):
+        return
+    dx, dy = tb.center.x - end.x, tb.center.y - end.y
+    c.add(CheckName.lands_on, oid, (path[-1][0], path[-1][1]), f"ends at ({end.x:.0f}, {end.y:.0f}) px",
+          f"lies on {target!r} (inside its box {tb.x0:.0f},{tb.y0:.0f},{tb.x1:.0f},{tb.y1:.0f})",
+          f"place {oid!r} on {target!r}: move insert.position by ({dx:+.0f}, {dy:+.0f}) px",
+          round(math.hypot(dx, dy), 1), "px")
 
 
 def _at_rest_in_view(c: _Ctx, oid: str, path: Path) -> None:
