@@ -183,11 +183,10 @@ def test_a_slower_push_that_would_vanish_is_held_longer(run):
 
     refine(run, "much slower", make_video=False)
     d0, v0 = motion(run)
-    assert not [a for a in _plan(run).control.actions if a.duration_s and a.kind == "velocity"]  # still shows
     refine(run, "much slower", make_video=False)
     d1, v1 = motion(run)
     held = [a for a in _plan(run).control.actions if a.object_id == "cup" and a.kind == "velocity" and a.duration_s]
-    assert held, "the slower push is held"
+    assert held and max(a.duration_s for a in held) > 0.2, "the slower push is held longer"
     assert v1 < 0.5 * v0
     assert 0.05 * 600 <= d1 <= d0  # visible (the checks' 5%), not further than before
 

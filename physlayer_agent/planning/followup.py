@@ -334,19 +334,21 @@ def hold_for_travel(plan: AnimationPlan, travel_px: dict[str, float], factor: fl
     end = plan.simulation.steps * plan.simulation.dt - 3 * plan.simulation.dt
     for oid, before in travel_px.items():
         shove = next((a for a in actions if a["object_id"] == oid and a["kind"] == "velocity" and a["start_s"] == 0
-                      and a["duration_s"] == 0 and any(a["vector"].values())), None)
+                      and any(a["vector"].values())), None)
         if shove is None:
             continue
         speed_px = math.hypot(shove["vector"]["x"], shove["vector"]["y"]) * ppm
+        held = shove["duration_s"]  # an earlier follow-up may already hold it: the held part scales with speed
         later = [a for a in actions if a["object_id"] == oid and a is not shove]
         brake = next((a["duration_s"] for a in later if a["kind"] == "force" and a["start_s"] == 0), None)
-        slowed = speed_px * brake / 2 if brake else before * factor * factor
+        glide_before = max(0.0, before - speed_px / max(factor, 1e-6) * held)
+        slowed = speed_px * held + (speed_px * brake / 2 if brake else glide_before * factor * factor)
         missing = min(need_px, 0.9 * before) - slowed
         last = max((a["start_s"] + a["duration_s"] for a in later), default=0.0)
         hold = min(missing / max(speed_px, 1e-6), max(0.0, end - last))
         if hold <= 0:
             continue
-        shove["duration_s"] = round(hold, 4)
+        shove["duration_s"] = round(held + hold, 4)
         for a in later:
             a["start_s"] = round(a["start_s"] + hold, 4)
         d["rationale"] = (d.get("rationale", "") + f" [follow-up: {oid} held {hold:.2f} s to stay visible]")[:4000]
