@@ -21,6 +21,10 @@ __all__ = [
     "fallback_thing",
     "OBJECT_MATERIAL",
     "TYPICAL_HEIGHT_M",
+    "LANDMARK_HEIGHT_M",
+    "ROLLING_RESISTANCE",
+    "rolling_resistance",
+    "size_height",
     "guess_material",
     "material",
     "clamp_mass",
@@ -58,6 +62,7 @@ MATERIALS: dict[str, Material] = {
         Material("felt", 400, 0.6, 0.75, 0.06),  # a tennis ball: felt over pressurised rubber
         Material("sugar", 1600, 0.6, 0.1, 0.1),
         Material("clay", 1900, 0.6, 0.15, 2.3),  # fired brick
+        Material("plant", 400, 0.7, 0.2, 0.05),  # petals and leaves: soft, they soak up a bounce
     ]
 }
 
@@ -226,6 +231,9 @@ OBJECT_MATERIAL: dict[str, str] = {
     "pear": "fruit",
     "egg": "fruit",
     "cat": "fabric",
+    "flower": "plant",
+    "dahlia": "plant",
+    "rose": "plant",
     "dog": "fabric",
     "sponge": "foam",
     "cube": "plastic",
@@ -270,6 +278,63 @@ TYPICAL_HEIGHT_M: dict[str, float] = {
     "teapot": 0.15,
     "pot": 0.15,
 }
+
+
+# Rough heights of big things a photo shows whole. Too variable to set the camera's scale
+# (perception/scale.py), close enough to size what is dropped on one: a ball on a temple is
+# not a tenth of the temple.
+LANDMARK_HEIGHT_M: dict[str, float] = {
+    "temple": 20.0,
+    "pagoda": 25.0,
+    "church": 20.0,
+    "building": 20.0,
+    "house": 8.0,
+    "tower": 30.0,
+    "rocket": 40.0,
+    "tree": 10.0,
+    "bus": 3.0,
+    "truck": 3.5,
+}
+
+# Rolling-resistance coefficients (rolling force / normal force) by material: what the body
+# and what it rolls on lose to deformation. A hard ball on wood ~0.005, rubber ~0.01,
+# soft fabric, foam or petals 0.1+; a rock is no sphere: it tumbles and stops.
+ROLLING_RESISTANCE: dict[str, float] = {
+    "rubber": 0.008,
+    "plastic": 0.005,
+    "wood": 0.005,
+    "metal": 0.003,
+    "steel": 0.003,
+    "glass": 0.003,
+    "ceramic": 0.005,
+    "paper": 0.02,
+    "cardboard": 0.02,
+    "fabric": 0.12,
+    "stone": 0.25,
+    "foam": 0.15,
+    "fruit": 0.03,
+    "leather": 0.02,
+    "ice": 0.003,
+    "felt": 0.02,
+    "sugar": 0.1,
+    "clay": 0.05,
+    "plant": 0.15,
+}
+ROLLING_DEFAULT = 0.008
+
+
+def rolling_resistance(material_name: str | None) -> float:
+    """The rolling-resistance coefficient of a material (unknown: that of rubber)."""
+    return ROLLING_RESISTANCE.get(material_name or "", ROLLING_DEFAULT)
+
+
+def size_height(text: str | None) -> float | None:
+    """Height (m) to size things by next to the object ``text`` names: its typical height, or a
+    landmark's rough one."""
+    found = typical_height(text)
+    if found is not None or not text:
+        return found
+    return next((LANDMARK_HEIGHT_M[w] for w in _object_words(text) if w in LANDMARK_HEIGHT_M), None)
 
 
 def _object_words(text: str) -> list[str]:

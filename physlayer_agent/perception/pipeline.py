@@ -243,6 +243,7 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     from .scale import camera_height_from_sizes
     from .segment import propose_objects
     from .sheet import scene_sheet
+    from .support_graph import top_profile
     from .supports import finish_surfaces, wall_surfaces
 
     options = options or AnalyzeOptions()
@@ -454,6 +455,8 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
 
         scene.settle = settle_scene(scene, masks)
         timer.done("settle", 0.83, "at rest" if scene.settle.passed else "still moving after repairs")
+    for so in scene.objects:  # after the settle, which may separate outlines
+        so.top_profile = top_profile(masks[so.id], (so.box.x0, so.box.y0, so.box.x1, so.box.y1))
     sheet = scene_sheet(rgb, scene, masks, depth_map, background) if options.sheet else None
     timer.done("sheet", 0.85)
 

@@ -20,6 +20,7 @@ on one surface -- a layer boundary never splits one.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -76,6 +77,23 @@ def base_profile(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     h = mask.shape[0]
     low = h - 1 - np.argmax(mask[::-1, cols], axis=0)
     return cols, low
+
+
+def top_profile(mask: np.ndarray, box: tuple[float, float, float, float], n: int = 24) -> list[float]:
+    """The highest object row in each of ``n`` equal column bands across ``box`` (-1 where a
+    band is empty): the upper surface a dropped thing lands on."""
+    x0, x1 = max(0, int(box[0])), min(mask.shape[1], int(math.ceil(box[2])))
+    if x1 <= x0 or not mask.any():
+        return []
+    cols = mask[:, x0:x1].any(axis=0)
+    top = np.where(cols, np.argmax(mask[:, x0:x1], axis=0), -1)
+    edges = np.linspace(0, x1 - x0, n + 1).round().astype(int)
+    out = []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        band = top[a:max(b, a + 1)]
+        band = band[band >= 0]
+        out.append(float(band.min()) if band.size else -1.0)
+    return out
 
 
 def _labels(masks: dict[str, np.ndarray], ids: list[str]) -> np.ndarray:

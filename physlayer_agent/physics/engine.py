@@ -123,6 +123,9 @@ def run_world(setup: Setup, progress=None, probe_every: int = PENETRATION_EVERY)
     v0 = scene.camera.horizon_row
     order = list(world.bodies.values())
     dynamic = [sb for sb in order if not sb.spec.static]
+    # round bodies under gravity roll: they get rolling resistance (PhysGen's semantics have none)
+    rolling = [] if world.physgen or world.setup.gravity_px_s2 <= 0 else \
+        [sb for sb in dynamic if sb.geometry.kind == "circle" and sb.spec.rolling > 0]
     ppm, ppm2 = setup.px_per_m, setup.px_per_m**2
     g_m = diag.gravity_m_s2
 
@@ -159,6 +162,9 @@ def run_world(setup: Setup, progress=None, probe_every: int = PENETRATION_EVERY)
             world.space.step(h)
         if world.held:
             diag.released.extend((oid, step) for oid in world.release_held(start))
+        for sb in rolling:
+            if sb.alive:
+                world.roll_resist(sb, world.setup.gravity_px_s2, dt)
         probe = step % probe_every == 0 or step == sim.steps
         for sb in dynamic:
             if not sb.alive:

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidPlan, Problem, UserError
-from ..materials import clamp_mass, guess_material, material
+from ..materials import clamp_mass, guess_material, material, rolling_resistance
 from ..schema.plan import AnimationPlan
 from ..schema.scene import Scene
 from .shapes import Geometry, primitive_geometry, shape_from_mask
@@ -58,6 +58,7 @@ class BodySpec:
     contact0: float = 0.0  # lowest row at t0 (horizon slide reference)
     held: bool = False  # held still (the t=0 settle) until touched or what holds it changes
     held_by: tuple[str, ...] = ()
+    rolling: float = 0.0  # rolling-resistance coefficient of its material (materials.ROLLING_RESISTANCE)
 
 
 @dataclass
@@ -220,8 +221,9 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
             vel = (g.initial_velocity.x, g.initial_velocity.y, g.initial_velocity.z)
         # A plan that acts on a held object, or removes what holds it, lets it go at once.
         held = o.held_static and not static and o.id not in acted and not set(o.held_by) & set(removed)
+        roll = rolling_resistance((po.material if po is not None else None) or o.material or guess_material(o.label))
         bodies.append(BodySpec(o.id, "scene", geo, o.depth, o.layer, mass, fr, el, static, vel, om, geo.bottom,
-                               held=held, held_by=tuple(o.held_by)))
+                               held=held, held_by=tuple(o.held_by), rolling=roll))
 
     setup_inserted = None
     under = sprite = origin = None
@@ -244,7 +246,9 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
         else:
             mat = material(guess_material(spec.label))
             mass, fr, el, vel, om, static = mat.typical_mass, mat.friction, mat.elasticity, (0.0, 0.0, 0.0), 0.0, False
-        bodies.append(BodySpec(spec.object_id, "inserted", geo, z0, layer, mass, fr, el, static, vel, om, geo.bottom))
+        roll = rolling_resistance((po.material if po is not None else None) or guess_material(spec.label))
+        bodies.append(BodySpec(spec.object_id, "inserted", geo, z0, layer, mass, fr, el, static, vel, om, geo.bottom,
+                               rolling=roll))
         setup_inserted = spec.object_id
 
     sim = plan.simulation

@@ -39,6 +39,10 @@ __all__ = ["SimBody", "World"]
 GHOST_MIN_PX = 0.5  # touching (or a sliver of overlap) is a contact, not an occlusion
 FLOOR_HALF_THICKNESS_PX = 8.0
 HELD_WAKE_PX_S = 20.0  # a held body is let go when something faster than this touches it
+# ... and at least this heavy relative to it: what holds it unseen (a stem, a stand, a pad)
+# still holds it against a light thing bouncing off (a small ball does not topple a rocket)
+HELD_WAKE_MASS_RATIO = 0.5
+ROLL_SURFACE = 0.004  # rolling resistance of a hard floor, table or shelf top
 
 
 def settle_limit(geo: Geometry) -> float:
@@ -328,6 +332,27 @@ class World:
         sb.body.each_arbiter(visit)
         return out[0]
 
+    def roll_resist(self, sb: SimBody, g_px_s2: float, dt: float) -> None:
+        """Rolling resistance on a round body resting on something: it slows by ``c g`` per
+        second, with ``c`` the body's and its support's coefficients together, so a ball that
+        lands on a flat top comes to rest instead of rolling forever (pymunk has none)."""
+        me, c = sb.body, [0.0]
+
+        def visit(arb) -> None:
+            first = arb.shapes[0].body is me
+            if (arb.normal.y if first else -arb.normal.y) > 0.5:
+                other = self.bodies.get(self.owner.get(arb.shapes[1] if first else arb.shapes[0], ""))
+                c[0] = max(c[0], sb.spec.rolling + (other.spec.rolling if other is not None else ROLL_SURFACE))
+
+        me.each_arbiter(visit)
+        if c[0] <= 0.0:
+            return
+        dv = c[0] * g_px_s2 * dt
+        v, w, r = me.velocity, me.angular_velocity, max(sb.shapes[0].radius, 1e-6)
+        speed = v.length
+        me.velocity = v * max(0.0, 1.0 - dv / speed) if speed > 0 else v
+        me.angular_velocity = w * max(0.0, 1.0 - dv / (abs(w) * r)) if w else w
+
     def release_held(self, start: dict[str, tuple[float, float]], speed_px_s: float = HELD_WAKE_PX_S) -> list[str]:
         """Let go of held bodies that a moving body touches or whose support moved or went.
 
@@ -338,9 +363,9 @@ class World:
             sb = self.bodies[oid]
             hit = [False]
 
-            def visit(arb, me=sb.body, flag=hit) -> None:
+            def visit(arb, me=sb.body, flag=hit, heavy=HELD_WAKE_MASS_RATIO * sb.spec.mass) -> None:
                 other = arb.shapes[1].body if arb.shapes[0].body is me else arb.shapes[0].body
-                if other.body_type == other.DYNAMIC and other.velocity.length > speed_px_s:
+                if other.body_type == other.DYNAMIC and other.velocity.length > speed_px_s and other.mass >= heavy:
                     flag[0] = True
 
             sb.body.each_arbiter(visit)
@@ -356,7 +381,8 @@ class World:
     def _note_held_touch(self, a: str, ba, b: str, bb) -> None:
         """A held body hit by a moving one is let go after this step."""
         for held, other in ((a, bb), (b, ba)):
-            if held in self.held and other.body_type == other.DYNAMIC and other.velocity.length > HELD_WAKE_PX_S:
+            if held in self.held and other.body_type == other.DYNAMIC and other.velocity.length > HELD_WAKE_PX_S \
+                    and other.mass >= HELD_WAKE_MASS_RATIO * self.bodies[held].spec.mass:
                 self.woken.add(held)
 
     def release(self, sb: SimBody) -> None:

@@ -88,7 +88,6 @@ class Insertion:
         self.new_id = self._new_id(self.thing.name.split()[-1] if self.cutout is None else np_.noun)
         self.exps: list[Expectation] = []
         self.vel = (0.0, 0.0, 0.0)
-        self.from_above = False
 
     # -- what --------------------------------------------------------------------------
     def _thing(self) -> materials.Thing:
@@ -145,7 +144,17 @@ class Insertion:
             return self.cutout.w
         size_f = math.prod(L.SIZES.get(m, 1.0) for m in self.np.mods)
         short = min(self.sv.W, self.sv.H)
-        return max(6.0, min(0.6 * short, self.thing.width_m * self.ppm * size_f))
+        return max(6.0, min(0.6 * short, self.thing.width_m * self._size_ppm() * size_f))
+
+    def _size_ppm(self) -> float:
+        """Pixels per metre at the anchor to size the new thing by: the anchor's own height
+        when it is a thing of a known size (a cat is ~0.3 m, a temple ~20 m), which a guessed
+        camera or depth can be far from; else the scene's scale there."""
+        a = self.anchor
+        true_h = materials.size_height(a.label) if a is not None else None
+        if a is None or true_h is None or a.h < 4:
+            return self.ppm
+        return a.h / true_h
 
     # -- where -------------------------------------------------------------------------
     def plan(self) -> OfflineResult:
@@ -211,16 +220,15 @@ class Insertion:
 
     def _dropped_on(self, anchor: Obj) -> tuple[tuple[float, float], str]:
         sv, size = self.sv, self.size
-        x = self._clear_column(anchor, size)
-        # side view: a visible drop -- at least 1.5 sizes, or 40% of the room above the target
-        y = (anchor.box[1] - max(1.5 * size, 0.4 * anchor.box[1])) if sv.side else anchor.cy
-        if sv.side and y < size / 2:
-            # no room above the target inside the picture: it drops in from above the frame,
-            # and a bounce may carry it out again the same way
-            y = max(y, -sv.H + size)
-            self.from_above = True
+        x, top = self._drop_column(anchor, size)
+        # side view: a visible drop -- at least 1.5 sizes, or 40% of the room above the target,
+        # starting inside the picture (from its top edge when there is less room)
+        y = max(size / 2 + 1, top - size / 2 - max(1.5 * size, 0.4 * top)) if sv.side else anchor.cy
+        if sv.side and top < size:
+            # the target's top is at the frame's edge everywhere: the landing is out of sight
+            self.pl.notes.append(f"{anchor.id}'s top is at the picture's edge: what lands on it is hardly seen")
         if sv.side:
-            drop = anchor.box[1] - (y + size / 2)
+            drop = top - (y + size / 2)
             if drop >= 4:
                 self.exps.append(
                     Expectation(
@@ -231,6 +239,55 @@ class Insertion:
                 )
             self.exps.append(Expectation(kind=ExpectKind.collides, object_id=self.new_id, other_id=anchor.id))
         return (x, y), (f"dropped onto {anchor.id}" if sv.side else f"placed on {anchor.id}")
+
+    def _drop_column(self, anchor: Obj, size: float) -> tuple[float, float]:
+        """Where over ``anchor`` to drop: the column of its visible upper surface (the mask's
+        top, not its box) that is flat across the dropped thing's width, has room above it
+        inside the picture, and is near the middle; and the row it lands on there. Columns
+        with another object on top are left out (a ball dropped 'on the book' lands on the
+        book, not on the block lying on it)."""
+        x_clear = self._clear_column(anchor, size)
+        prof = self._profile(anchor)
+        if not prof or not self.sv.side:
+            return x_clear, anchor.box[1]
+        n, (x0, _, x1, _) = len(prof), anchor.box
+        band = (x1 - x0) / n
+        half = max(1, round(size / 2 / band))  # bands under the dropped thing
+        blocked = self._blocked(anchor, size)
+        best: tuple[float, float, float] | None = None
+        for i in range(n):
+            under = [prof[j] for j in range(max(0, i - half), min(n, i + half + 1)) if prof[j] >= 0]
+            x = x0 + (i + 0.5) * band
+            if len(under) <= half or prof[i] < 0 or any(lo < x < hi for lo, hi in blocked):
+                continue
+            top, bumps = min(under), max(under) - min(under)  # it lands on the highest point
+            fall = min(top - size, 0.5 * size)  # half a size of fall in the picture is seen; more is no better
+            cost = bumps / size + abs(x - (x0 + x1) / 2) / max(x1 - x0, 1.0) - fall / size
+            if best is None or cost < best[0]:
+                best = (cost, x, top)
+        if best is None:
+            return x_clear, anchor.box[1]
+        return best[1], best[2]
+
+    def _profile(self, anchor: Obj) -> list[float]:
+        scene = self.sv.scene
+        if scene is None:
+            return []
+        o = next((o for o in scene.objects if o.id == anchor.id), None)
+        return list(o.top_profile) if o is not None else []
+
+    def _blocked(self, anchor: Obj, size: float) -> list[tuple[float, float]]:
+        """x ranges over ``anchor`` where another object lies on top of it."""
+        half = size / 2
+        return [
+            (o.box[0] - half, o.box[2] + half)
+            for o in self.sv.objects
+            if o is not anchor
+            and o.cy < anchor.cy
+            and o.box[3] <= anchor.box[1] + 0.3 * anchor.h
+            and o.box[2] > anchor.box[0]
+            and o.box[0] < anchor.box[2]
+        ]
 
     def _beside(self, anchor: Obj) -> tuple[tuple[float, float], float, str]:
         sv, size = self.sv, self.size
@@ -324,7 +381,7 @@ class Insertion:
             material=m.name,
             initial_velocity=Vec3(x=self.vel[0], y=self.vel[1], z=self.vel[2]),
         )
-        leave = (self.sense.leaves_frame and self.anchor is None) or self.from_above
+        leave = self.sense.leaves_frame and self.anchor is None
         return AnimationPlan(
             instruction=pl.text,
             task_type=TaskType.insert,
@@ -339,33 +396,20 @@ class Insertion:
 
     # -- placement helpers -------------------------------------------------------------
     def _clear_column(self, anchor: Obj, size: float) -> float:
-        """An x over ``anchor`` with nothing else on top of it there (a ball dropped 'on the
-        book' should land on the book, not on the block lying on it)."""
-        above = [
-            o
-            for o in self.sv.objects
-            if o is not anchor
-            and o.cy < anchor.cy
-            and o.box[3] <= anchor.box[1] + 0.3 * anchor.h
-            and o.box[2] > anchor.box[0]
-            and o.box[0] < anchor.box[2]
-        ]
-        if not above:
+        """An x over ``anchor`` with nothing else on top of it there, by boxes alone."""
+        blocked = self._blocked(anchor, size)
+        if not blocked:
             return anchor.cx
-        half = size / 2
         cands = (
-            [anchor.cx] + [anchor.box[0] + half + k * (anchor.w - size) / 8 for k in range(9)]
+            [anchor.cx] + [anchor.box[0] + size / 2 + k * (anchor.w - size) / 8 for k in range(9)]
             if anchor.w > size
             else [anchor.cx]
         )
 
         def clearance(x: float) -> float:
-            return min(
-                min(abs(x - o.box[0]), abs(x - o.box[2])) if o.box[0] - half < x < o.box[2] + half else 1e9
-                for o in above
-            )
+            return min(min(abs(x - lo), abs(x - hi)) if lo < x < hi else 1e9 for lo, hi in blocked)
 
-        free = [x for x in cands if all(not (o.box[0] - half < x < o.box[2] + half) for o in above)]
+        free = [x for x in cands if not any(lo < x < hi for lo, hi in blocked)]
         if free:
             return min(free, key=lambda x: abs(x - anchor.cx))
         return max(cands, key=clearance)

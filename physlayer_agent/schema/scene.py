@@ -98,6 +98,9 @@ class SceneObject(Model):
                                "base (mask contact); [] = airborne (it falls once the plan lets it).")
     held_static: bool = Field(default=False, description="Held still by the t=0 settle (perception could not explain "
                               "its rest) until something touches it or what holds it changes.")
+    top_profile: list[float] = Field(default_factory=list, description="The mask's top row (px) in evenly spaced "
+                                     "columns across the box (column i at x0 + (i + 0.5) * width / n; -1 = empty): "
+                                     "where something dropped on it lands.")
     layer: int = Field(default=0, ge=0, le=7)
     movable: bool = True
     material: str | None = Field(default=None, description="Material guess, e.g. 'ceramic', 'wood', 'rubber'.")
