@@ -20,7 +20,8 @@ differ between ``--frames 16`` and the smooth default).
 * ``removed_support`` -- a removed object is absent from every frame, and what only it held
   falls at least min(5 % of S, half the removed holder's height);
 * ``lands_on`` -- an inserted object's first contact is the named target, and it ends in the
-  picture (its centre), at rest (<= 2 % of S per second), unless asked to leave;
+  picture (its centre), at rest (<= 2 % of S per second), unless asked to leave; a target
+  more than twice as heavy as what is dropped on it moves <= 1 % of S and turns <= 10 deg;
 * ``verb_speed`` -- a push does not leave the picture within 0.3 s; its launch speed stays at
   or under 3 S/s, "gently" at or under 0.6 S/s, and "hard" reaches at least 0.6 S/s (so a
   gentle push is always slower than a hard one).
@@ -53,6 +54,10 @@ SPIN_MIN = math.pi / 2
 REST_FRAC = 0.02  # image sizes per second: at rest
 SPIN_DRIFT_FRAC = 0.1  # a spun object's centre stays within 10 % of the image size
 MOVE_VERBS = {"push", "pull", "roll", "throw", "lift", "flip", "bounce"}
+THROW_VERBS = {"throw", "push", "roll", "bounce"}  # an insert that is thrown may knock its target
+KNOCK_MASS_RATIO = 0.5  # an insert lighter than half its target does not move it visibly
+KEPT_FRAC = 0.01  # of the image size: how far a dropped-on target may give
+KEPT_TURN_DEG = 10.0
 PUSH_VERBS = {"push", "roll"}
 CHECKS = [CheckName.bystander, CheckName.pass_through, CheckName.asked_motion, CheckName.stays_visible,
           CheckName.removed_support, CheckName.lands_on, CheckName.verb_speed]
@@ -548,6 +553,8 @@ def _insert(c: _Ctx) -> None:
                       f"lands on {target!r} first",
                       f"drop {oid!r} over {target!r}: move insert.position.x by {dx:+.0f} px",
                       round(dx, 1), "px", Vec3(x=1.0 if dx >= 0 else -1.0, y=0.0, z=0.0))
+        if target:
+            _target_kept(c, oid, target)
         if not c.intent.leave_ok:
             left = _leave_time(c, path)
             if left is None:
@@ -557,6 +564,26 @@ def _insert(c: _Ctx) -> None:
                       "comes to rest in the picture (the instruction does not say off/out/away)",
                       f"{oid!r} bounces or rolls out of the picture: lower its speed, its elasticity, or drop it "
                       "lower", round(left[1], 3), "s")
+
+
+def _target_kept(c: _Ctx, oid: str, target: str) -> None:
+    """What a much lighter thing is dropped on stays put: a small ball does not shove a flower
+    aside or topple a rocket on its pad (it bounces off what holds the target unseen)."""
+    tpath, mass = c.paths.get(target), {t.id: t.mass_kg for t in c.traj.tracks}
+    if not tpath or target in c.static or c.intent.verb in THROW_VERBS:
+        return
+    if mass.get(oid, 0.0) >= KNOCK_MASS_RATIO * mass.get(target, 0.0):
+        return  # a brick on a box may well push it over
+    d, at = _displacement(tpath)
+    k = max(range(len(tpath)), key=lambda j: abs(tpath[j][2].angle - tpath[0][2].angle))
+    turn = math.degrees(abs(tpath[k][2].angle - tpath[0][2].angle))
+    limit = KEPT_FRAC * c.S
+    if d > limit or turn > KEPT_TURN_DEG:
+        c.add(CheckName.lands_on, target, at if d > limit else tpath[k][:2],
+              f"moved {d:.1f} px, turned {turn:.0f} deg", f"<= {limit:.3g} px (1% of the image) and <= "
+              f"{KEPT_TURN_DEG:g} deg for a target {mass.get(oid, 0.0):g} kg against its {mass.get(target, 0.0):g} kg",
+              f"{target!r} is shoved or knocked over by the much lighter {oid!r}: it stands on something (its pad, "
+              f"its stem): make {target!r} static or heavier, or drop {oid!r} onto its flat top", limit, "px")
 
 
 def _at_rest_in_view(c: _Ctx, oid: str, path: Path) -> None:

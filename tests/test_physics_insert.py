@@ -1,0 +1,138 @@
+"""Inserted objects on photographed things: where they drop, how they roll, what they may move.
+
+Given a target's outline (its mask's top profile), when the offline planner drops a thing on
+it, then the thing starts inside the picture over the target's visible upper surface. Given a
+ball rolling on a floor, then rolling resistance stops it after v^2 / (2 c g). Given a target
+held still by the t=0 settle (its support is unseen), then a much lighter ball bounces off it
+and a heavy one lets it go. And the outcome check catches a light drop that shoves or topples
+its target.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from _physics_scenes import SceneBuilder, phys
+
+from physlayer_agent.materials import rolling_resistance
+from physlayer_agent.perception.support_graph import top_profile
+from physlayer_agent.physics import simulate
+from physlayer_agent.physics.world import ROLL_SURFACE
+from physlayer_agent.planning.offline import plan_instruction
+from physlayer_agent.schema.plan import AnimationPlan
+
+W, H = 640, 480
+
+
+def _obj(b, oid):
+    return next(o for o in b.objects if o["id"] == oid)
+
+
+def _with_profiles(b):
+    for o in b.objects:
+        bx = o["box"]
+        o["top_profile"] = top_profile(b.masks[o["id"]] > 0, (bx["x0"], bx["y0"], bx["x1"], bx["y1"]))
+    return b
+
+
+def drop_plan(target, x, y, mass=0.1, size=20.0, *, target_mass=2.0, omega=0.0, label="ball"):
+    plan = AnimationPlan.model_validate({
+        "task_type": "insert", "targets": ["new_ball", target],
+        "objects": [phys("new_ball", mass, 0.6, 0.3), phys(target, target_mass, 0.5, 0.2, omega=omega)],
+        "insert": {"object_id": "new_ball", "label": label, "size_px": size, "position": {"x": x, "y": y}}})
+    plan.instruction = f"drop a {label} on the {target}"
+    return plan
+
+
+def test_top_profile_follows_the_mask_not_the_box():
+    b = SceneBuilder(W, H).box("step", 100, 200, 340, 400)
+    m = b.masks["step"] > 0
+    m[200:300, 220:340] = False  # an L: the right half is 100 px lower
+    prof = top_profile(m, (100, 200, 340, 400), n=12)
+    assert prof[:6] == [200.0] * 6 and prof[6:] == [300.0] * 6
+    assert top_profile(m[:, :50], (0, 0, 50, 480)) == []
+
+
+def test_a_drop_starts_in_the_picture_over_the_targets_visible_top():
+    """A cat-like outline whose head runs into the frame's top on the left: the ball is dropped
+    where its top is seen, from inside the picture, with room to fall."""
+    b = SceneBuilder(W, H)
+    m = (b.box("cat", 100, 0, 500, 480).masks["cat"] > 0)
+    m[0:200, 320:500] = False  # the right part (its back) is lower: its top at row 200
+    b.masks["cat"] = m.astype("uint8") * 255
+    b.ground("floor", y=479.5, kind="floor")
+    _with_profiles(b)
+    p = plan_instruction(b.scene(), "drop a ball on the cat").plan
+    assert p is not None and p.insert is not None
+    r = p.insert.size_px / 2
+    assert 320 + r <= p.insert.position.x <= 500 - r  # over the seen top, the ball's width on it
+    assert r <= p.insert.position.y <= 200 - 2 * r  # inside the picture, above the top
+    # where no top is seen at all, it says so instead of pretending
+    b2 = _with_profiles(SceneBuilder(W, H).box("cat", 100, 0, 500, 480).ground("floor", y=479.5, kind="floor"))
+    res = plan_instruction(b2.scene(), "drop a ball on the cat")
+    assert any("picture's edge" in n for n in res.notes)
+
+
+def test_the_new_thing_is_sized_by_a_target_of_known_height():
+    """A 20 m temple 400 px tall is 20 px/m at the target, whatever a guessed depth says: a
+    10 cm rock is the 6 px minimum, not a boulder."""
+    b = SceneBuilder(W, H, focal=500.0).box("temple", 100, 80, 500, 480, label="temple", depth=0.5)
+    b.ground("floor", y=479.5, kind="floor")
+    p = plan_instruction(_with_profiles(b).scene(), "drop a rock on the temple").plan
+    assert p.insert.size_px == pytest.approx(6.0)
+    cat = SceneBuilder(W, H).box("cat", 100, 180, 400, 480, label="cat", depth=0.5).ground("f", y=479.5, kind="floor")
+    p = plan_instruction(_with_profiles(cat).scene(), "drop a tennis ball on the cat").plan
+    assert p.insert.size_px == pytest.approx(0.067 * 300 / 0.3, rel=0.02)  # a cat is ~0.3 m tall
+
+
+def test_rolling_resistance_stops_a_ball_after_v2_over_2cg():
+    b = SceneBuilder(W, H).disk("ball", 100, 380, 20, label="rubber ball")
+    b.ground("floor", y=400.5, kind="floor")
+    _obj(b, "ball")["held_by"] = ["floor"]
+    ppm = 200.0
+    v = 0.8  # m/s, rolling (omega = v / r, clockwise on screen for a roll to the right)
+    plan = AnimationPlan.model_validate({
+        "task_type": "control", "targets": ["ball"], "control": {"actions": []},
+        "objects": [phys("ball", 0.2, 0.9, 0.1, v=(v, 0.0, 0.0), omega=v * ppm / 20.0)],
+        "simulation": {"px_per_m": ppm, "steps": 240}})
+    plan.instruction = "roll the ball to the right"
+    traj, _ = simulate(b.scene(), plan, b.masks)
+    xs = [s.x for f in traj.frames for s in f.objects if s.id == "ball"]
+    c = rolling_resistance("rubber") + ROLL_SURFACE
+    expected = (v * ppm) ** 2 / (2 * c * 9.81 * ppm)
+    assert xs[-1] - xs[0] == pytest.approx(expected, rel=0.15)
+    assert abs(xs[-1] - xs[-10]) < 0.5  # at rest, not creeping
+
+
+def _post_scene():
+    """A tall post held still by the settle: the pad under it is not seen (airborne)."""
+    b = SceneBuilder(W, H).box("post", 300, 150, 340, 420, label="post")
+    b.ground("floor", y=479.5, kind="floor")
+    _obj(b, "post")["held_static"] = True
+    return _with_profiles(b)
+
+
+@pytest.mark.parametrize("mass, stays", [(0.1, True), (5.0, False)])
+def test_a_held_target_is_let_go_only_by_something_of_comparable_mass(mass, stays):
+    b = _post_scene()
+    traj, report = simulate(b.scene(), drop_plan("post", 326, 100, mass=mass), b.masks)
+    post = [s for f in traj.frames for s in f.objects if s.id == "post"]
+    moved = math.hypot(post[-1].x - post[0].x, post[-1].y - post[0].y)
+    assert (moved < 0.5) == stays
+    if stays:
+        assert [v for v in report.violations if v.check == "lands_on"] == []
+
+
+def test_a_light_drop_that_topples_its_target_is_caught():
+    """The violation built: the post turns (a spin the plan gives it) as the ball lands."""
+    b = _post_scene()
+    _obj(b, "post")["held_static"] = False
+    _obj(b, "post")["held_by"] = ["floor"]
+    b.supports[0]["segment"]["a"]["y"] = b.supports[0]["segment"]["b"]["y"] = 420.5
+    _, report = simulate(b.scene(), drop_plan("post", 326, 100, omega=1.5), b.masks)
+    v = next(v for v in report.violations if v.check == "lands_on" and v.object_id == "post")
+    assert "turned" in str(v.observed) and float(v.limit) == pytest.approx(0.01 * W)
+    # a heavy thing dropped on it may move it: no such violation
+    _, heavy = simulate(b.scene(), drop_plan("post", 326, 100, mass=5.0, omega=1.5), b.masks)
+    assert not [v for v in heavy.violations if v.check == "lands_on" and v.object_id == "post"]
