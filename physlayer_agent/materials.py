@@ -232,6 +232,8 @@ OBJECT_MATERIAL: dict[str, str] = {
     "egg": "fruit",
     "cat": "fabric",
     "flower": "plant",
+    "astronaut": "fabric",  # a person's suit and hair: soft
+    "person": "fabric",
     "dahlia": "plant",
     "rose": "plant",
     "dog": "fabric",

@@ -299,6 +299,15 @@ def _place_insert(world: World, sb: SimBody, diag: Diagnostics) -> None:
     """Lift the inserted body clear of whatever it overlaps at t0 (within its layer)."""
     if sb.spec.static:
         return
+    if world.setup.scene.view == "top":
+        # Seen from above, what is put on a thing lies on it: it rides over what it overlaps
+        # (ghosted until they part), it is not shoved aside in the image plane.
+        for shp in sb.shapes:
+            for info in world.space.shape_query(shp):
+                if world.owner.get(info.shape) not in (None, sb.spec.id):
+                    world.ghost.add(frozenset((shp, info.shape)))
+        diag.insert_lift_px, diag.insert_overlap_px, diag.insert_overlap_with = 0.0, 0.0, None
+        return
     height = 2 * sb.geometry.radius
 
     def overlap(dy: float) -> float:

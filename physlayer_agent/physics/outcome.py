@@ -19,7 +19,8 @@ differ between ``--frames 16`` and the smooth default).
   to leave (off, out, away, kick, throw...); nothing else is flung out within 1 s either;
 * ``removed_support`` -- a removed object is absent from every frame, and what only it held
   falls at least min(5 % of S, half the removed holder's height);
-* ``lands_on`` -- an inserted object's first contact is the named target, and it ends in the
+* ``lands_on`` -- an inserted object's first contact is the named target (seen from above: it
+  ends inside the target's outline), and it ends in the
   picture (its centre), at rest (<= 2 % of S per second), unless asked to leave; a target
   more than twice as heavy as what is dropped on it moves <= 1 % of S and turns <= 10 deg;
 * ``verb_speed`` -- a push does not leave the picture within 0.3 s; its launch speed stays at
@@ -542,7 +543,9 @@ def _insert(c: _Ctx) -> None:
         if not path:
             continue
         target = c.intent.lands_on
-        if target:
+        if target and c.scene.view == "top":
+            _lies_on(c, oid, path, target)
+        elif target:
             firsts = sorted((e.step, e.b if e.a == oid else e.a) for e in c.traj.events if oid in (e.a, e.b))
             first = firsts[0][1] if firsts else None
             if first != target:
@@ -564,6 +567,23 @@ def _insert(c: _Ctx) -> None:
                       "comes to rest in the picture (the instruction does not say off/out/away)",
                       f"{oid!r} bounces or rolls out of the picture: lower its speed, its elasticity, or drop it "
                       "lower", round(left[1], 3), "s")
+
+
+def _lies_on(c: _Ctx, oid: str, path: Path, target: str) -> None:
+    """Seen from above, what is put on a thing lies inside its outline (its box, carried
+    along) at the end: nothing collides with what it rests on."""
+    tb = next((o.box for o in c.scene.objects if o.id == target), None)
+    tpath = c.paths.get(target)
+    if tb is None:
+        return
+    dx, dy = (tpath[-1][2].x - tpath[0][2].x, tpath[-1][2].y - tpath[0][2].y) if tpath else (0.0, 0.0)
+    i, t, last = path[-1]
+    if not (tb.x0 + dx <= last.x <= tb.x1 + dx and tb.y0 + dy <= last.y <= tb.y1 + dy):
+        cx, cy = tb.center.x + dx, tb.center.y + dy
+        c.add(CheckName.lands_on, oid, (i, t), f"ends at ({last.x:.0f}, {last.y:.0f}) px, off {target!r}",
+              f"lies on {target!r}: inside {tb.x0 + dx:.0f}..{tb.x1 + dx:.0f} x {tb.y0 + dy:.0f}..{tb.y1 + dy:.0f} px",
+              f"put {oid!r} on {target!r}: move insert.position by ({cx - last.x:+.0f}, {cy - last.y:+.0f}) px",
+              round(math.hypot(cx - last.x, cy - last.y), 1), "px")
 
 
 def _target_kept(c: _Ctx, oid: str, target: str) -> None:

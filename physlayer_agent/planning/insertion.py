@@ -220,25 +220,54 @@ class Insertion:
 
     def _dropped_on(self, anchor: Obj) -> tuple[tuple[float, float], str]:
         sv, size = self.sv, self.size
+        if not sv.side:
+            return self._top_spot(anchor, size), f"placed on {anchor.id}"
         x, top = self._drop_column(anchor, size)
-        # side view: a visible drop -- at least 1.5 sizes, or 40% of the room above the target,
-        # starting inside the picture (from its top edge when there is less room)
-        y = max(size / 2 + 1, top - size / 2 - max(1.5 * size, 0.4 * top)) if sv.side else anchor.cy
-        if sv.side and top < size:
-            # the target's top is at the frame's edge everywhere: the landing is out of sight
+        # a visible drop -- at least 1.5 sizes, or 40% of the room above the target -- starting
+        # inside the picture and under whatever is above the target there (the shelf over it)
+        ceiling = self._ceiling(anchor, x, size, top)
+        y = max(ceiling + size / 2 + 1, top - size / 2 - max(1.5 * size, 0.4 * (top - ceiling)))
+        if top - ceiling < size:
+            # the target's top is at the frame's edge (or right under something) everywhere
             self.pl.notes.append(f"{anchor.id}'s top is at the picture's edge: what lands on it is hardly seen")
-        if sv.side:
-            drop = top - (y + size / 2)
-            if drop >= 4:
-                self.exps.append(
-                    Expectation(
-                        kind=ExpectKind.falls,
-                        object_id=self.new_id,
-                        min_distance_px=round(min(0.5 * size, 0.5 * drop), 1),
-                    )
+        drop = top - (y + size / 2)
+        if drop >= 4:
+            self.exps.append(
+                Expectation(
+                    kind=ExpectKind.falls,
+                    object_id=self.new_id,
+                    min_distance_px=round(min(0.5 * size, 0.5 * drop), 1),
                 )
-            self.exps.append(Expectation(kind=ExpectKind.collides, object_id=self.new_id, other_id=anchor.id))
-        return (x, y), (f"dropped onto {anchor.id}" if sv.side else f"placed on {anchor.id}")
+            )
+        self.exps.append(Expectation(kind=ExpectKind.collides, object_id=self.new_id, other_id=anchor.id))
+        return (x, y), f"dropped onto {anchor.id}"
+
+    def _ceiling(self, anchor: Obj, x: float, size: float, top: float) -> float:
+        """The lowest row above ``top`` in the dropped thing's column that holds things: a
+        shelf or table edge, or the base of an object there (0: the picture's top)."""
+        half, rows = size / 2, [0.0]
+        for s in self.sv.scene.surfaces if self.sv.scene is not None else []:
+            a, b = s.segment.a, s.segment.b
+            if s.kind not in ("wall", "frame") and min(a.x, b.x) - half <= x <= max(a.x, b.x) + half:
+                rows.append(max(a.y, b.y) + s.segment.radius)
+        rows += [o.box[3] for o in self.sv.objects if o is not anchor and o.box[0] - half < x < o.box[2] + half]
+        return max((r for r in rows if r < top - 2), default=0.0)
+
+    def _top_spot(self, anchor: Obj, size: float) -> tuple[float, float]:
+        """Seen from above: the point of ``anchor`` nearest its middle (inside the ellipse its
+        box holds) that nothing else lies on (a sugar cube on the saucer, not in the cup)."""
+        others = [o for o in self.sv.objects if o is not anchor]
+        r = size / 2
+        best = (anchor.cx, anchor.cy)
+        for k in range(6):  # rings outwards from the middle
+            f = k / 6
+            pts = [(anchor.cx + f * 0.4 * anchor.w * math.cos(t), anchor.cy + f * 0.4 * anchor.h * math.sin(t))
+                   for t in (j * math.pi / 8 for j in range(16 if k else 1))]
+            free = [p for p in pts if not any(o.box[0] - r < p[0] < o.box[2] + r and o.box[1] - r < p[1] < o.box[3] + r
+                                               for o in others)]
+            if free:
+                return free[0]
+        return best
 
     def _drop_column(self, anchor: Obj, size: float) -> tuple[float, float]:
         """Where over ``anchor`` to drop: the column of its visible upper surface (the mask's
@@ -262,7 +291,8 @@ class Insertion:
                 continue
             top, bumps = min(under), max(under) - min(under)  # it lands on the highest point
             fall = min(top - size, 0.5 * size)  # half a size of fall in the picture is seen; more is no better
-            cost = bumps / size + abs(x - (x0 + x1) / 2) / max(x1 - x0, 1.0) - fall / size
+            # a landing at the frame's edge is out of sight: any seen one is better
+            cost = bumps / size + abs(x - (x0 + x1) / 2) / max(x1 - x0, 1.0) - fall / size + (10.0 if fall < 0 else 0.0)
             if best is None or cost < best[0]:
                 best = (cost, x, top)
         if best is None:
