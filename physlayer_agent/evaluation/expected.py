@@ -2,7 +2,8 @@
 
 ``still`` (moves <= 0.5 % of the image size), ``removed``, ``{moved: left|right|up|down|closer|
 away|toward:ID, min_px}``, ``{falls: px}``, ``{max_drop: px}``, ``{tips: deg}``,
-``{lands_on: ID}`` (the inserted object's first contact). Keys are object ids, labels
+``{lands_on: ID}`` (the inserted object's first contact; seen from above, it ends on the
+ID's box). Keys are object ids, labels
 (slugified like perception names objects) or ``$new`` (the inserted object).
 """
 
@@ -83,6 +84,11 @@ def _one(kind: str, arg, path, scene, traj, oid: str, S: float) -> str | None:
         return None if turn >= float(arg) else f"turned {turn:.0f} deg, expected >= {arg}"
     if kind == "lands_on":
         target = resolve_key(str(arg), scene, traj) or str(arg)
+        if scene.view == "top":  # seen from above it lies on the target: ends inside its box
+            box = next((o.box for o in scene.objects if o.id == target), None)
+            end = path[-1]
+            inside = box is not None and box.x0 <= end.x <= box.x1 and box.y0 <= end.y <= box.y1
+            return None if inside else f"ends at ({end.x:.0f}, {end.y:.0f}), off {target!r}"
         first = sorted((e.step, e.b if e.a == oid else e.a) for e in traj.events if oid in (e.a, e.b))
         got = first[0][1] if first else None
         return None if got == target else f"first touched {got!r}, expected {target!r}"

@@ -363,8 +363,12 @@ class World:
             sb = self.bodies[oid]
             hit = [False]
 
-            def visit(arb, me=sb.body, flag=hit, heavy=HELD_WAKE_MASS_RATIO * sb.spec.mass) -> None:
-                other = arb.shapes[1].body if arb.shapes[0].body is me else arb.shapes[0].body
+            def visit(arb, me=sb.body, flag=hit, heavy=HELD_WAKE_MASS_RATIO * sb.spec.mass, spec=sb.spec) -> None:
+                first = arb.shapes[0].body is me
+                other = arb.shapes[1].body if first else arb.shapes[0].body
+                # what holds it lets it go by moving (below), not by a jolt under it
+                if self.owner.get(arb.shapes[1] if first else arb.shapes[0]) in spec.held_by:
+                    return
                 if other.body_type == other.DYNAMIC and other.velocity.length > speed_px_s and other.mass >= heavy:
                     flag[0] = True
 
@@ -380,9 +384,10 @@ class World:
 
     def _note_held_touch(self, a: str, ba, b: str, bb) -> None:
         """A held body hit by a moving one is let go after this step."""
-        for held, other in ((a, bb), (b, ba)):
+        for held, oid, other in ((a, b, bb), (b, a, ba)):
             if held in self.held and other.body_type == other.DYNAMIC and other.velocity.length > HELD_WAKE_PX_S \
-                    and other.mass >= HELD_WAKE_MASS_RATIO * self.bodies[held].spec.mass:
+                    and other.mass >= HELD_WAKE_MASS_RATIO * self.bodies[held].spec.mass \
+                    and oid not in self.bodies[held].spec.held_by:
                 self.woken.add(held)
 
     def release(self, sb: SimBody) -> None:

@@ -285,6 +285,9 @@ class Insertion:
         blocked = self._blocked(anchor, size)
         best: tuple[float, float, float] | None = None
         for i in range(n):
+            # its whole width over the target, where the target is the wider
+            if (i - half < 0 or i + half >= n) and n > 2 * half + 1:
+                continue
             under = [prof[j] for j in range(max(0, i - half), min(n, i + half + 1)) if prof[j] >= 0]
             x = x0 + (i + 0.5) * band
             if len(under) <= half or prof[i] < 0 or any(lo < x < hi for lo, hi in blocked):
@@ -307,8 +310,9 @@ class Insertion:
         return list(o.top_profile) if o is not None else []
 
     def _blocked(self, anchor: Obj, size: float) -> list[tuple[float, float]]:
-        """x ranges over ``anchor`` where another object lies on top of it."""
-        half = size / 2
+        """x ranges over ``anchor`` where another object lies on top of it (with a margin: a
+        thing dropped right by another's edge clips it and tips it)."""
+        half = size / 2 + 1.0
         return [
             (o.box[0] - half, o.box[2] + half)
             for o in self.sv.objects
@@ -371,10 +375,14 @@ class Insertion:
             how = f"thrown {dh}"
         return how
 
+    def _primitive(self) -> str:
+        # seen from above, a coin or a can is a disc
+        return "sphere" if self.thing.primitive == "cylinder" and not self.sv.side else self.thing.primitive
+
     def _aspect(self) -> float:
         if self.cutout is not None:
             return self.cutout.h / self.cutout.w
-        return 1.0 if self.thing.primitive == "sphere" else self.thing.aspect
+        return 1.0 if self._primitive() == "sphere" else self.thing.aspect
 
     def _assemble(self, x: float, y: float, depth: float | None, targets: list[str], how: str) -> AnimationPlan:
         sv, th, pl = self.sv, self.thing, self.pl
@@ -395,7 +403,7 @@ class Insertion:
             object_id=self.new_id,
             label=label,
             sprite=SpriteKind.cutout if cut else SpriteKind.primitive,
-            primitive=None if cut else Primitive(th.primitive),
+            primitive=None if cut else Primitive(self._primitive()),
             color=None if cut else _hex(th.color),
             size_px=round(self.size, 1),
             aspect=round(self._aspect(), 3),
