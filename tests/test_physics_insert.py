@@ -136,3 +136,27 @@ def test_a_light_drop_that_topples_its_target_is_caught():
     # a heavy thing dropped on it may move it: no such violation
     _, heavy = simulate(b.scene(), drop_plan("post", 326, 100, mass=5.0, omega=1.5), b.masks)
     assert not [v for v in heavy.violations if v.check == "lands_on" and v.object_id == "post"]
+
+
+def test_a_jolt_under_a_held_body_does_not_let_it_go_but_a_lasting_move_does():
+    """A cup held still by the settle stands on a plank: a heavy rock landing on the plank's
+    end bounces it (a jolt: the cup stays held); the plank pushed away lets the cup go."""
+    b = SceneBuilder(W, H).box("plank", 200, 380, 440, 400, label="plank").box("cup", 300, 340, 330, 380, label="cup")
+    b.ground("floor", y=400.5, kind="floor")
+    _obj(b, "plank")["held_by"] = ["floor"]
+    cup = _obj(b, "cup")
+    cup["held_by"], cup["held_static"] = ["plank"], True
+    _with_profiles(b)
+    traj, _ = simulate(b.scene(), drop_plan("plank", 428, 100, mass=10.0, size=20.0, target_mass=0.1), b.masks)
+    plank = [s for f in traj.frames for s in f.objects if s.id == "plank"]
+    assert max(abs(s.y - plank[0].y) for s in plank) > 2.0  # the plank did jolt
+    cups = [s for f in traj.frames for s in f.objects if s.id == "cup"]
+    assert max(math.hypot(s.x - cups[0].x, s.y - cups[0].y) for s in cups) < 0.5
+    push = AnimationPlan.model_validate({
+        "task_type": "control", "targets": ["plank"], "objects": [phys("plank", 0.5, 0.5, 0.2, v=(1.5, 0.0, 0.0))],
+        "control": {"actions": []}})
+    push.instruction = "push the plank to the right"
+    b.supports[0]["friction"] = 0.1  # it slides far: the cup, let go, rides along or falls off
+    traj, _ = simulate(b.scene(), push, b.masks)
+    cups = [s for f in traj.frames for s in f.objects if s.id == "cup"]
+    assert max(math.hypot(s.x - cups[0].x, s.y - cups[0].y) for s in cups) > 5.0

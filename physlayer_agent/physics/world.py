@@ -42,6 +42,7 @@ HELD_WAKE_PX_S = 20.0  # a held body is let go when something faster than this t
 # ... and at least this heavy relative to it: what holds it unseen (a stem, a stand, a pad)
 # still holds it against a light thing bouncing off (a small ball does not topple a rocket)
 HELD_WAKE_MASS_RATIO = 0.5
+SUPPORT_CHANGE_S = 0.2  # a held body's support off its place this long has changed (shorter: a jolt)
 ROLL_SURFACE = 0.004  # rolling resistance of a hard floor, table or shelf top
 
 
@@ -88,6 +89,7 @@ class World:
         self.static_ids: set[str] = set()
         self.held: set[str] = set()  # held still by the t=0 settle, not yet let go
         self.woken: set[str] = set()  # held bodies a moving body hit during this step
+        self.support_moved: dict[str, int] = {}  # held id -> steps its support has been off its place
         self.bodies: dict[str, SimBody] = {}
         self.ghost: set = set()  # frozenset({shape, shape}) ignored until they separate
         self.offset: dict[str, float] = {}  # id -> px a body was lifted at t0 (added back on output)
@@ -373,8 +375,14 @@ class World:
                     flag[0] = True
 
             sb.body.each_arbiter(visit)
-            gone = any(h in self.bodies and (not self.bodies[h].alive or _moved(self.com(self.bodies[h]), start.get(h)))
-                       for h in sb.spec.held_by)
+            now = {h: self.com(self.bodies[h]) for h in sb.spec.held_by if h in self.bodies}
+            moved = any(_moved(p, start.get(h)) for h, p in now.items())
+            slid = any(h in start and abs(p[0] - start[h][0]) > 2.0 for h, p in now.items())
+            # a support that slid away, or that stays off its place, has changed; one that a
+            # landing bounced (up and back) has not
+            self.support_moved[oid] = self.support_moved.get(oid, 0) + 1 if moved else 0
+            gone = slid or any(not self.bodies[h].alive for h in now) or \
+                self.support_moved[oid] * self.dt >= SUPPORT_CHANGE_S
             removed = any(h not in self.bodies and h in self.setup.removed for h in sb.spec.held_by)
             if hit[0] or gone or removed or oid in self.woken:
                 self.release(sb)
