@@ -19,10 +19,15 @@ from physlayer_agent.materials import rolling_resistance
 from physlayer_agent.perception.support_graph import top_profile
 from physlayer_agent.physics import simulate
 from physlayer_agent.physics.world import ROLL_SURFACE
-from physlayer_agent.planning.offline import plan_instruction
+from physlayer_agent.planning.rule_planner import plan_instruction
 from physlayer_agent.schema.plan import AnimationPlan
 
 W, H = 640, 480
+
+
+def _sim(scene, plan, masks):
+    r = simulate(scene, plan, masks)
+    return r.trajectory, r.report
 
 
 def _obj(b, oid):
@@ -97,7 +102,7 @@ def test_rolling_resistance_stops_a_ball_after_v2_over_2cg():
         "objects": [phys("ball", 0.2, 0.9, 0.1, v=(v, 0.0, 0.0), omega=v * ppm / 20.0)],
         "simulation": {"px_per_m": ppm, "steps": 240}})
     plan.instruction = "roll the ball to the right"
-    traj, _ = simulate(b.scene(), plan, b.masks)
+    traj, _ = _sim(b.scene(), plan, b.masks)
     xs = [s.x for f in traj.frames for s in f.objects if s.id == "ball"]
     c = rolling_resistance("rubber") + ROLL_SURFACE
     expected = (v * ppm) ** 2 / (2 * c * 9.81 * ppm)
@@ -116,7 +121,7 @@ def _post_scene():
 @pytest.mark.parametrize("mass, stays", [(0.1, True), (5.0, False)])
 def test_a_held_target_is_let_go_only_by_something_of_comparable_mass(mass, stays):
     b = _post_scene()
-    traj, report = simulate(b.scene(), drop_plan("post", 326, 100, mass=mass), b.masks)
+    traj, report = _sim(b.scene(), drop_plan("post", 326, 100, mass=mass), b.masks)
     post = [s for f in traj.frames for s in f.objects if s.id == "post"]
     moved = math.hypot(post[-1].x - post[0].x, post[-1].y - post[0].y)
     assert (moved < 0.5) == stays
@@ -130,11 +135,11 @@ def test_a_light_drop_that_topples_its_target_is_caught():
     _obj(b, "post")["held_static"] = False
     _obj(b, "post")["held_by"] = ["floor"]
     b.supports[0]["segment"]["a"]["y"] = b.supports[0]["segment"]["b"]["y"] = 420.5
-    _, report = simulate(b.scene(), drop_plan("post", 326, 100, omega=1.5), b.masks)
+    _, report = _sim(b.scene(), drop_plan("post", 326, 100, omega=1.5), b.masks)
     v = next(v for v in report.violations if v.check == "lands_on" and v.object_id == "post")
     assert "turned" in str(v.observed) and float(v.limit) == pytest.approx(0.01 * W)
     # a heavy thing dropped on it may move it: no such violation
-    _, heavy = simulate(b.scene(), drop_plan("post", 326, 100, mass=5.0, omega=1.5), b.masks)
+    _, heavy = _sim(b.scene(), drop_plan("post", 326, 100, mass=5.0, omega=1.5), b.masks)
     assert not [v for v in heavy.violations if v.check == "lands_on" and v.object_id == "post"]
 
 
@@ -147,7 +152,7 @@ def test_a_jolt_under_a_held_body_does_not_let_it_go_but_a_lasting_move_does():
     cup = _obj(b, "cup")
     cup["held_by"], cup["held_static"] = ["plank"], True
     _with_profiles(b)
-    traj, _ = simulate(b.scene(), drop_plan("plank", 428, 100, mass=10.0, size=20.0, target_mass=0.1), b.masks)
+    traj, _ = _sim(b.scene(), drop_plan("plank", 428, 100, mass=10.0, size=20.0, target_mass=0.1), b.masks)
     plank = [s for f in traj.frames for s in f.objects if s.id == "plank"]
     assert max(abs(s.y - plank[0].y) for s in plank) > 2.0  # the plank did jolt
     cups = [s for f in traj.frames for s in f.objects if s.id == "cup"]
@@ -157,6 +162,6 @@ def test_a_jolt_under_a_held_body_does_not_let_it_go_but_a_lasting_move_does():
         "control": {"actions": []}})
     push.instruction = "push the plank to the right"
     b.supports[0]["friction"] = 0.1  # it slides far: the cup, let go, rides along or falls off
-    traj, _ = simulate(b.scene(), push, b.masks)
+    traj, _ = _sim(b.scene(), push, b.masks)
     cups = [s for f in traj.frames for s in f.objects if s.id == "cup"]
     assert max(math.hypot(s.x - cups[0].x, s.y - cups[0].y) for s in cups) > 5.0
