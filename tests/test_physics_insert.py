@@ -165,3 +165,18 @@ def test_a_jolt_under_a_held_body_does_not_let_it_go_but_a_lasting_move_does():
     traj, _ = _sim(b.scene(), push, b.masks)
     cups = [s for f in traj.frames for s in f.objects if s.id == "cup"]
     assert max(math.hypot(s.x - cups[0].x, s.y - cups[0].y) for s in cups) > 5.0
+
+
+def test_only_what_the_action_sets_moving_lets_a_held_body_go():
+    """A box the photo shows in mid-air drops by itself onto the held post: the post stays;
+    the same box thrown by the plan knocks it loose."""
+    b = _post_scene().box("box", 300, 60, 340, 100, label="box").box("stone", 500, 440, 520, 460, label="stone")
+    _obj(b, "stone")["held_by"] = ["floor"]
+    scene = b.scene()
+    plan = {"task_type": "control", "targets": ["stone"], "objects": [phys("box", 5.0), phys("post", 2.0)],
+            "control": {"actions": []}, "simulation": {"steps": 60}}
+    post = simulate(scene, plan, b.masks).trajectory.path("post")
+    assert max(abs(s.y - post[0].y) + abs(s.x - post[0].x) for s in post) < 0.5
+    thrown = {**plan, "objects": [phys("box", 5.0, v=(0.0, 1.0, 0.0)), phys("post", 2.0)]}
+    post = simulate(scene, thrown, b.masks).trajectory.path("post")
+    assert max(abs(s.y - post[0].y) + abs(s.x - post[0].x) for s in post) > 2.0

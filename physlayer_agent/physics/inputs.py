@@ -37,7 +37,7 @@ from ..schema.plan import AnimationPlan
 from ..schema.scene import Scene
 from .shapes import Geometry, primitive_geometry, shape_from_mask
 
-__all__ = ["BodySpec", "Setup", "prepare", "load_plan", "MAX_SUBSTEPS_TOTAL"]
+__all__ = ["BodySpec", "Setup", "prepare", "load_plan", "acted_on", "MAX_SUBSTEPS_TOTAL"]
 
 MAX_SUBSTEPS_TOTAL = 400_000  # steps * substeps: beyond this a run takes minutes
 
@@ -165,7 +165,7 @@ def _cached_shape(cache: dict[str, Geometry] | None, oid: str, mask: np.ndarray)
     return geo
 
 
-def _acted_on(plan: AnimationPlan, targets: bool = True) -> set[str]:
+def acted_on(plan: AnimationPlan, targets: bool = True) -> set[str]:
     """Objects the plan sets in motion (an action, or an initial velocity or spin), and the
     targets of a control plan ("drop the ball": the instruction is about them)."""
     out = {a.object_id for a in plan.control.actions} if plan.control else set()
@@ -196,7 +196,7 @@ def prepare(scene: Scene, plan: AnimationPlan | Mapping | str | Path, masks: Map
     H, W = scene.image.height, scene.image.width
     removed = list(plan.remove.object_ids) if plan.remove else []
     full = {o.id: _mask(masks, o.id, (H, W)) for o in scene.objects}
-    acted = _acted_on(plan, release_targets)
+    acted = acted_on(plan, release_targets)
     given = {g.object_id: g for g in plan.source_physics}
     bodies: list[BodySpec] = []
     for o in scene.objects:

@@ -90,6 +90,13 @@ class World:
         self.held: set[str] = set()  # held still by the t=0 settle, not yet let go
         self.woken: set[str] = set()  # held bodies a moving body hit during this step
         self.support_moved: dict[str, int] = {}  # held id -> steps its support has been off its place
+        # what the action sets moving, and what that touches: only these let a held body go (a
+        # neighbour that drifts out of a t0 overlap by itself does not)
+        from .inputs import acted_on
+
+        removed = set(setup.removed)
+        self.agitated: set[str] = acted_on(setup.plan) | ({setup.inserted} if setup.inserted else set()) | {
+            b.id for b in setup.bodies if set(b.held_by) & removed}
         self.bodies: dict[str, SimBody] = {}
         self.ghost: set = set()  # frozenset({shape, shape}) ignored until they separate
         self.offset: dict[str, float] = {}  # id -> px a body was lifted at t0 (added back on output)
@@ -369,7 +376,8 @@ class World:
                 first = arb.shapes[0].body is me
                 other = arb.shapes[1].body if first else arb.shapes[0].body
                 # what holds it lets it go by moving (below), not by a jolt under it
-                if self.owner.get(arb.shapes[1] if first else arb.shapes[0]) in spec.held_by:
+                oid = self.owner.get(arb.shapes[1] if first else arb.shapes[0])
+                if oid in spec.held_by or oid not in self.agitated:
                     return
                 if other.body_type == other.DYNAMIC and other.velocity.length > speed_px_s and other.mass >= heavy:
                     flag[0] = True
@@ -395,13 +403,14 @@ class World:
         for held, oid, other in ((a, b, bb), (b, a, ba)):
             if held in self.held and other.body_type == other.DYNAMIC and other.velocity.length > HELD_WAKE_PX_S \
                     and other.mass >= HELD_WAKE_MASS_RATIO * self.bodies[held].spec.mass \
-                    and oid not in self.bodies[held].spec.held_by:
+                    and oid not in self.bodies[held].spec.held_by and oid in self.agitated:
                 self.woken.add(held)
 
     def release(self, sb: SimBody) -> None:
         import pymunk
 
         self.held.discard(sb.spec.id)
+        self.agitated.add(sb.spec.id)  # let go, it moves for what was done
         sb.body.body_type = pymunk.Body.DYNAMIC
         sb.moment0 = float(sb.body.moment)
 
@@ -478,6 +487,8 @@ class World:
         a, b = self.owner.get(sa), self.owner.get(sb_)
         if a is None or b is None or a == b:
             return
+        if (a in self.agitated) != (b in self.agitated) and (a in self.bodies and b in self.bodies):
+            self.agitated.add(b if a in self.agitated else a)
         if self.held and (a in self.held or b in self.held):
             self._note_held_touch(a, sa.body, b, sb_.body)
         key = frozenset((a, b))
