@@ -74,7 +74,7 @@ cases:
      verdict: right, appearance: [SMEAR], verdict_note: "the box goes, the bottle and basin stay", verdict_commit: 25406f4}
   - {id: moto-drop-ball-box, scene: motorcycle, kind: outcome, text: drop a ball on the cardboard box, task: insert,
      outcome: {$new: {lands_on: cardboard box}, yellow bottle: still},
-     verdict: [LEFT-FRAME], verdict_note: "lands on the box, drifts off its flat top and rolls out of the picture", verdict_commit: 25406f4}
+     verdict: right, verdict_note: "dropped from the picture's top over the box's flat top, lands and stays (rolling resistance); it rests ~3 px above the drawn top (the box's t0 lift off the shelf)", verdict_commit: 69d7ddd}
   - {id: moto-push-basin, scene: motorcycle, kind: outcome, text: push the white basin to the left, task: control,
      targets: [white_basin], outcome: {white basin: {moved: left, min_px: 30}},
      verdict: right, verdict_note: "moves a short way left on its shelf", verdict_commit: 25406f4}
@@ -89,7 +89,7 @@ cases:
      verdict: right, appearance: [GHOST], verdict_note: "the tall rocket tips over to the left onto the pad; a faint copy of its top stays in the sky", verdict_commit: 25406f4}
   - {id: rocket-drop-ball, scene: rocket, kind: outcome, text: drop a ball on the rocket, task: insert,
      outcome: {$new: {lands_on: rocket}},
-     verdict: [NONSENSE, LEFT-FRAME], verdict_note: "a small ball knocks the rocket over, then rolls out of the picture", verdict_commit: 25406f4}
+     verdict: right, appearance: [BAD-MASK], verdict_note: "a 6 px ball (the rocket is ~40 m) drops onto the rocket and stays; the rocket is not moved; it passes the nose tip, which the mask misses, and rests on the cone's face", verdict_commit: 69d7ddd}
   - {id: coins-push-big, scene: coins, kind: outcome, text: push the biggest coin to the left, task: control, targets: [big_coin],
      outcome: {big coin: {moved: left, min_px: 20}, top coin: still},
      verdict: right, verdict_note: "pushes the small coin, which nudges the round coin (a short chain); glides, no table friction", verdict_commit: 25406f4}
@@ -104,7 +104,7 @@ cases:
      verdict: right, verdict_note: "turns in place", verdict_commit: 25406f4}
   - {id: astronaut-drop-ball, scene: astronaut, kind: outcome, text: drop a ball on the astronaut, task: insert,
      outcome: {$new: {lands_on: astronaut}},
-     verdict: right, appearance: [BAD-MASK], verdict_note: "lands on her collar and stays; it passes her face because the mask misses the head", verdict_commit: 25406f4}
+     verdict: right, appearance: [SMEAR], verdict_note: "lands on her hair and stays; she no longer jumps sideways at the start", verdict_commit: 69d7ddd}
   - {id: astronaut-remove-shuttle, scene: astronaut, kind: outcome, text: remove the shuttle model, task: remove,
      targets: [shuttle_model], outcome: {shuttle model: removed, astronaut: still},
      verdict: right, appearance: [SMEAR], verdict_note: "the model goes, she stays", verdict_commit: 25406f4}
@@ -116,13 +116,13 @@ cases:
      verdict: right, appearance: [SMEAR], verdict_note: "the whole cat shifts right", verdict_commit: 25406f4}
   - {id: chelsea-drop-ball, scene: chelsea, kind: outcome, text: drop a tennis ball on the cat, task: insert,
      outcome: {$new: {lands_on: cat}},
-     verdict: [FROZEN], verdict_note: "the ball lands on the cat's head above the frame: nothing visible happens", verdict_commit: 25406f4}
+     verdict: [FROZEN], verdict_note: "the cat's top is the picture's top edge everywhere: the tennis ball lands above the frame and is never seen (the planner notes it; the checks say it ends outside the picture)", verdict_commit: 69d7ddd}
   - {id: china-drop-rock, scene: china, kind: outcome, text: drop a rock on the temple, task: insert,
      outcome: {$new: {lands_on: temple}},
-     verdict: [NONSENSE], verdict_note: "a huge dark ball balances on the spire tip, half out of the picture, creeping sideways", verdict_commit: 25406f4}
+     verdict: right, appearance: [SMEAR], verdict_note: "a small rock (the temple is ~20 m) falls past the spire onto the roof and stays; a pale line runs along the mask's top", verdict_commit: 69d7ddd}
   - {id: flower-drop-ball, scene: flower, kind: outcome, text: drop a ball on the flower, task: insert,
      outcome: {$new: {lands_on: flower}},
-     verdict: [NONSENSE, LEFT-FRAME], verdict_note: "the ball shoves the flower sideways and rolls out of the picture", verdict_commit: 25406f4}
+     verdict: right, verdict_note: "lands on the top of the dahlia and stays there (petals soak up the bounce); the flower does not move", verdict_commit: 69d7ddd}
   - {id: flower-remove, scene: flower, kind: outcome, text: remove the flower, task: remove, targets: [flower],
      outcome: {flower: removed},
      verdict: right, appearance: [SMEAR], verdict_note: "the flower goes; the hole is a radial blur", verdict_commit: 25406f4}
@@ -135,7 +135,7 @@ cases:
      verdict: right, appearance: [SMEAR], verdict_note: "the middle block drops to the floor and the top block drops onto it", verdict_commit: 25406f4}
   - {id: stack-drop-ball, scene: stack, kind: outcome, text: drop a ball on the top block, task: insert,
      outcome: {$new: {lands_on: top block}, ball: still},
-     verdict: right, verdict_note: "the ball lands on the top block and stays", verdict_commit: 25406f4}
+     verdict: right, verdict_note: "the ball lands on the top block and stays", verdict_commit: 69d7ddd}
   - {id: stack-roll-ball, scene: stack, kind: outcome, text: roll the ball to the right, task: control, targets: [ball],
      outcome: {ball: {moved: right, min_px: 30}, bottom block: still, top block: still},
      verdict: right, verdict_note: "rolls right and stops by the wall", verdict_commit: 25406f4}
@@ -156,7 +156,7 @@ cases:
      verdict: right, verdict_note: "block 4 tilts a little on block 2 and stays (its centre of mass is at block 2's edge)", verdict_commit: 25406f4}
   - {id: pyramid-drop-ball, scene: pyramid, kind: outcome, text: drop a ball on the top block, task: insert,
      outcome: {$new: {lands_on: block 6}, block 1: still},
-     verdict: [LEFT-FRAME], verdict_note: "lands on the top block, bounces down the steps and rolls out of the picture", verdict_commit: 25406f4}
+     verdict: right, verdict_note: "lands on the top block and stays", verdict_commit: 69d7ddd}
   - {id: pyramid-push-base, scene: pyramid, kind: outcome, text: push the rightmost block to the right, task: control, targets: [block_3],
      outcome: {block 3: {moved: right, min_px: 20}, block 1: still},
      verdict: right, verdict_note: "the corner block slides out; the blocks it held tumble down to the right", verdict_commit: 25406f4}
@@ -186,7 +186,7 @@ cases:
      verdict: right, verdict_note: "rolls left into the book and nudges it", verdict_commit: 25406f4}
   - {id: bookball-drop-on-book, scene: book_ball, kind: outcome, text: drop a rubber ball on the book, task: insert,
      outcome: {$new: {lands_on: book}, ball: still},
-     verdict: right, verdict_note: "lands on the book and stays", verdict_commit: 25406f4}
+     verdict: right, verdict_note: "lands on the book and stays", verdict_commit: 69d7ddd}
   - {id: candle-remove-blue, scene: candle_books, kind: outcome, text: remove the blue book, task: remove, targets: [blue_book],
      outcome: {blue book: removed, candle: {falls: 15}, red book: still},
      verdict: right, appearance: [SMEAR], verdict_note: "the candle drops onto the red book and stands", verdict_commit: 25406f4}
@@ -205,3 +205,34 @@ cases:
   - {id: tabletop-spin-big-coin, scene: table_top, kind: outcome, text: spin the biggest coin clockwise, task: control,
      targets: [big_coin], outcome: {big coin: {tips: 45}, cup: still},
      verdict: right, verdict_note: "turns in place", verdict_commit: 25406f4}
+  # -- inserts added with the insert fixes (p2-insert), written before they were run ------
+  - {id: moto-drop-tennis-basin, scene: motorcycle, kind: outcome, text: drop a tennis ball on the white basin, task: insert,
+     outcome: {$new: {lands_on: white basin}, cardboard box: still},
+     verdict: right, verdict_note: "dropped under the top shelf, lands on the basin's rounded top, rolls off its right end onto the shelf and stops there", verdict_commit: 69d7ddd}
+  - {id: astronaut-drop-golf-shuttle, scene: astronaut, kind: outcome, text: drop a golf ball on the shuttle model, task: insert,
+     outcome: {$new: {lands_on: shuttle model}, astronaut: still},
+     verdict: [NONSENSE], appearance: [GHOST], verdict_note: "the golf ball lands on the shuttle's wing and stays, but the shuttle model drifts 13 px right by itself (its outline overlaps the astronaut's), leaving a ghost", verdict_commit: 69d7ddd}
+  - {id: rocket-drop-apple, scene: rocket, kind: outcome, text: drop an apple on the rocket, task: insert,
+     outcome: {$new: {lands_on: rocket}, rocket: still},
+     verdict: right, appearance: [BAD-MASK], verdict_note: "a small apple drops onto the rocket and stays; the rocket is not moved; like the ball it passes the nose tip (not in the mask) and rests on the cone's face", verdict_commit: 69d7ddd}
+  - {id: flower-drop-pebble, scene: flower, kind: outcome, text: drop a pebble on the flower, task: insert,
+     outcome: {$new: {lands_on: flower}, flower: still},
+     verdict: right, verdict_note: "the pebble lands on top of the flower and stays", verdict_commit: 69d7ddd}
+  - {id: china-drop-tennis, scene: china, kind: outcome, text: drop a tennis ball on the temple, task: insert,
+     outcome: {$new: {lands_on: temple}, temple: still},
+     verdict: right, appearance: [SMEAR], verdict_note: "a small ball falls past the spire onto the roof ridge and stays", verdict_commit: 69d7ddd}
+  - {id: candle-drop-rock-red, scene: candle_books, kind: outcome, text: drop a rock on the red book, task: insert,
+     outcome: {$new: {lands_on: red book}, candle: still},
+     verdict: right, verdict_note: "the rock lands on the red book's free right end (the blue book covers the rest), tumbles off onto the table; the books and candle stay", verdict_commit: 69d7ddd}
+  - {id: row-drop-brick, scene: row, kind: outcome, text: drop a brick on the middle block, task: insert,
+     outcome: {$new: {lands_on: block 2}, block 1: still},
+     verdict: right, verdict_note: "the brick lands on the middle block and stays; the blocks give a few px under it", verdict_commit: 69d7ddd}
+  - {id: balls-drop-marble, scene: balls_shelf, kind: outcome, text: drop a marble on the leftmost ball, task: insert,
+     outcome: {$new: {lands_on: ball 1}, ball 3: still},
+     verdict: [LEFT-FRAME], verdict_note: "the marble lands on the top of the ball, rolls off it, along the shelf and out of the picture at the left", verdict_commit: 69d7ddd}
+  - {id: coffee-drop-sugar, scene: coffee, kind: outcome, text: drop a sugar cube on the saucer, task: insert,
+     outcome: {$new: {lands_on: saucer}, cup: still},
+     verdict: right, verdict_note: "the sugar cube is put on the saucer's free rim below the cup and stays; nothing moves", verdict_commit: 69d7ddd}
+  - {id: tabletop-drop-coin-cup, scene: table_top, kind: outcome, text: drop a coin on the cup, task: insert,
+     outcome: {$new: {lands_on: cup}, big coin: still},
+     verdict: right, verdict_note: "the coin is put on the cup and stays; seen from above it is drawn as a small domed disc", verdict_commit: 69d7ddd}
