@@ -180,3 +180,15 @@ def test_only_what_the_action_sets_moving_lets_a_held_body_go():
     thrown = {**plan, "objects": [phys("box", 5.0, v=(0.0, 1.0, 0.0)), phys("post", 2.0)]}
     post = simulate(scene, thrown, b.masks).trajectory.path("post")
     assert max(abs(s.y - post[0].y) + abs(s.x - post[0].x) for s in post) > 2.0
+
+
+def test_a_drop_is_not_aimed_where_a_neighbour_of_its_layer_reaches_higher():
+    """A low box with a tall post standing over its left half (the same layer): the ball is
+    dropped over the box's right half, where the box is the first thing below it."""
+    b = SceneBuilder(W, H).box("box", 200, 300, 400, 400, label="box").box("post", 180, 100, 300, 400, label="post")
+    b.ground("floor", y=400.5, kind="floor")
+    # both outlines cover the box's left half (the post stands in front of it, touching)
+    _with_profiles(b)
+    p = plan_instruction(b.scene(), "drop a ball on the box").plan
+    r = p.insert.size_px / 2
+    assert p.insert.position.x - r > 300 and p.insert.position.x + r <= 400

@@ -293,6 +293,8 @@ class Insertion:
             if len(under) <= half or prof[i] < 0 or any(lo < x < hi for lo, hi in blocked):
                 continue
             top, bumps = min(under), max(under) - min(under)  # it lands on the highest point
+            if self._covered(anchor, x, size, top):
+                continue
             fall = min(top - size, 0.5 * size)  # half a size of fall in the picture is seen; more is no better
             # a landing at the frame's edge is out of sight: any seen one is better
             cost = bumps / size + abs(x - (x0 + x1) / 2) / max(x1 - x0, 1.0) - fall / size + (10.0 if fall < 0 else 0.0)
@@ -301,6 +303,21 @@ class Insertion:
         if best is None:
             return x_clear, anchor.box[1]
         return best[1], best[2]
+
+    def _covered(self, anchor: Obj, x: float, size: float, top: float) -> bool:
+        """Whether another object of the anchor's layer (the one the dropped thing falls in)
+        reaches above the anchor's top under the thing's width there: it would land on that
+        object first (a ball dropped 'on the shuttle' beside the astronaut hits her)."""
+        scene, lo, hi = self.sv.scene, x - size / 2 - 1, x + size / 2 + 1
+        for o in scene.objects if scene is not None else []:
+            if o.id == anchor.id or o.layer != anchor.layer or not o.top_profile or o.box.x1 < lo or o.box.x0 > hi:
+                continue
+            band = o.box.width / len(o.top_profile)
+            rows = [t for i, t in enumerate(o.top_profile)
+                    if t >= 0 and lo < o.box.x0 + (i + 1) * band and o.box.x0 + i * band < hi]
+            if rows and min(rows) < top - 1:
+                return True
+        return False
 
     def _profile(self, anchor: Obj) -> list[float]:
         scene = self.sv.scene
