@@ -2,8 +2,14 @@
 
 The object comes from the table of everyday things (``materials.THINGS``: a tennis ball is
 6.7 cm and 58 g of felt, a brick 21.5 cm and 2.3 kg of clay), sized in pixels by the scene's
-scale at its anchor; an unknown name falls back to its shape and material words. A copy of
-a scene object ("add another cup") is a cut-out of it.
+scale at its anchor (the anchor's own height when it is a thing of a known size: a cat is
+~0.3 m, a temple ~20 m); an unknown name falls back to its shape and material words. A copy
+of a scene object ("add another cup") is a cut-out of it.
+
+Dropped on something seen from the side, it starts inside the picture, under whatever is
+above (a shelf), over the target's visible upper surface (its mask's top profile, where no
+other object of its layer is higher): flat across the thing's width, with room for a visible
+fall, near the middle. Seen from above, it is put on a free spot of the target.
 """
 
 from __future__ import annotations
