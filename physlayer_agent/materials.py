@@ -21,10 +21,19 @@ __all__ = [
     "fallback_thing",
     "OBJECT_MATERIAL",
     "TYPICAL_HEIGHT_M",
+    "LANDMARK_HEIGHT_M",
+    "ROLLING_RESISTANCE",
+    "rolling_resistance",
+    "size_height",
     "guess_material",
     "material",
     "clamp_mass",
+    "rolls",
+    "ROLL_RESISTANCE",
+    "TABLE_TOP_MATERIAL",
     "typical_height",
+    "TYPICAL_MASS_KG",
+    "typical_mass",
 ]
 
 
@@ -58,6 +67,7 @@ MATERIALS: dict[str, Material] = {
         Material("felt", 400, 0.6, 0.75, 0.06),  # a tennis ball: felt over pressurised rubber
         Material("sugar", 1600, 0.6, 0.1, 0.1),
         Material("clay", 1900, 0.6, 0.15, 2.3),  # fired brick
+        Material("plant", 400, 0.7, 0.2, 0.05),  # petals and leaves: soft, they soak up a bounce
     ]
 }
 
@@ -226,6 +236,11 @@ OBJECT_MATERIAL: dict[str, str] = {
     "pear": "fruit",
     "egg": "fruit",
     "cat": "fabric",
+    "flower": "plant",
+    "astronaut": "fabric",  # a person's suit and hair: soft
+    "person": "fabric",
+    "dahlia": "plant",
+    "rose": "plant",
     "dog": "fabric",
     "sponge": "foam",
     "cube": "plastic",
@@ -272,6 +287,63 @@ TYPICAL_HEIGHT_M: dict[str, float] = {
 }
 
 
+# Rough heights of big things a photo shows whole. Too variable to set the camera's scale
+# (perception/scale.py), close enough to size what is dropped on one: a ball on a temple is
+# not a tenth of the temple.
+LANDMARK_HEIGHT_M: dict[str, float] = {
+    "temple": 20.0,
+    "pagoda": 25.0,
+    "church": 20.0,
+    "building": 20.0,
+    "house": 8.0,
+    "tower": 30.0,
+    "rocket": 40.0,
+    "tree": 10.0,
+    "bus": 3.0,
+    "truck": 3.5,
+}
+
+# Rolling-resistance coefficients (rolling force / normal force) by material: what the body
+# and what it rolls on lose to deformation. A hard ball on wood ~0.005, rubber ~0.01,
+# soft fabric, foam or petals 0.1+; a rock is no sphere: it tumbles and stops.
+ROLLING_RESISTANCE: dict[str, float] = {
+    "rubber": 0.008,
+    "plastic": 0.005,
+    "wood": 0.005,
+    "metal": 0.003,
+    "steel": 0.003,
+    "glass": 0.003,
+    "ceramic": 0.005,
+    "paper": 0.02,
+    "cardboard": 0.02,
+    "fabric": 0.12,
+    "stone": 0.25,
+    "foam": 0.15,
+    "fruit": 0.03,
+    "leather": 0.02,
+    "ice": 0.003,
+    "felt": 0.02,
+    "sugar": 0.1,
+    "clay": 0.05,
+    "plant": 0.15,
+}
+ROLLING_DEFAULT = 0.008
+
+
+def rolling_resistance(material_name: str | None) -> float:
+    """The rolling-resistance coefficient of a material (unknown: that of rubber)."""
+    return ROLLING_RESISTANCE.get(material_name or "", ROLLING_DEFAULT)
+
+
+def size_height(text: str | None) -> float | None:
+    """Height (m) to size things by next to the object ``text`` names: its typical height, or a
+    landmark's rough one."""
+    found = typical_height(text)
+    if found is not None or not text:
+        return found
+    return next((LANDMARK_HEIGHT_M[w] for w in _object_words(text) if w in LANDMARK_HEIGHT_M), None)
+
+
 def _object_words(text: str) -> list[str]:
     words = [w.strip(".,;:!?'\"").lower() for w in text.replace("-", " ").split()]
     return [
@@ -289,12 +361,42 @@ def typical_height(text: str | None) -> float | None:
     return None
 
 
+# Typical mass (kg) of everyday objects whose weight varies little, for scene objects a
+# planner gives physics: a spoon is not a 2 kg lump of metal (clamped to MASS_RANGE on use).
+TYPICAL_MASS_KG: dict[str, float] = {
+    "spoon": 0.03, "teaspoon": 0.02, "fork": 0.04, "knife": 0.06, "chopstick": 0.01, "saucer": 0.15,
+    "plate": 0.4, "bowl": 0.35, "coin": 0.007, "key": 0.01, "pen": 0.02, "pencil": 0.01,
+}
+
+
+def typical_mass(text: str | None) -> float | None:
+    """The typical mass in kg of the object a label names, when its weight varies little."""
+    if not text:
+        return None
+    for w in _object_words(text):
+        if w in TYPICAL_MASS_KG:
+            return TYPICAL_MASS_KG[w]
+    return None
+
+
 def clamp(value: float, lo_hi: tuple[float, float]) -> float:
     return min(max(value, lo_hi[0]), lo_hi[1])
 
 
 def clamp_mass(kg: float) -> float:
     return clamp(kg, MASS_RANGE)
+
+
+ROLL_RESISTANCE = 0.05  # rolling on a table or felt, as a friction-like coefficient
+TABLE_TOP_MATERIAL = "wood"  # what a top view's table is, unless the scene names its surface
+ROLLING_WORDS = ("ball", "marble", "sphere", "orb")
+
+
+def rolls(label: str | None) -> bool:
+    """Whether a thing of this name rolls (a ball, a marble; "basketball" too) rather than
+    slides on what it lies on."""
+    words = (label or "").lower().replace("-", " ").split()
+    return any(w in ROLLING_WORDS or w.endswith("ball") for w in words)
 
 
 def guess_material(text: str | None) -> str | None:

@@ -116,14 +116,37 @@ def _blocked(scene, target_id, sx):
     return type(scene).model_validate(data)
 
 
-def repair_runs(c, verbose):
+def _room_for(scene, sx) -> bool:
+    """Whether the crate put in the way can be pushed the visible 5% of the image and stay in
+    the picture (a crate at the picture's edge makes a seed no push can pass)."""
+    from physlayer_agent.physics.outcome import MOTION_FRAC
+
+    box = scene.object("crate_block").box
+    room = scene.image.width - box.x1 if sx > 0 else box.x0
+    return room >= MOTION_FRAC * max(scene.image.width, scene.image.height) and _crate_stands(scene, box)
+
+
+def _crate_stands(scene, box) -> bool:
+    """Whether the crate stands on what the target stands on (a crate overhanging a book's
+    end falls at once, and knocks things about before anything is pushed)."""
+    if str(scene.view) == "top":
+        return True
+    cx, base = (box.x0 + box.x1) / 2, box.y1
+    spans = [(min(s.segment.a.x, s.segment.b.x), max(s.segment.a.x, s.segment.b.x)) for s in scene.surfaces
+             if str(s.kind) not in ("frame", "wall") and abs((s.segment.a.y + s.segment.b.y) / 2 - base) <= 4]
+    spans += [(o.box.x0, o.box.x1) for o in scene.objects if o.id != "crate_block" and abs(o.box.y0 - base) <= 4]
+    return not spans or any(x0 <= cx <= x1 for x0, x1 in spans)
+
+
+def seeded_repairs(c) -> dict:
+    """The repair runs: for each control case with a direction, a first attempt seeded too
+    strong (x6), too weak (x0.1) and blocked (a heavy crate in the way); returns the counts
+    of the runs whose first attempt failed and of those that passed within 3 attempts."""
     from physlayer_agent.planning.providers.offline import OfflineProvider
 
     cases = [x for x in c.cases if x.get("outcome") and x["task"] == "control" and isinstance(x.get("direction"), list)]
-    seeded = failed_first = converged = 0
-    attempts = []
-    per: dict[str, list[int]] = {}
-    misses = []
+    res: dict = {"seeded": 0, "failed_first": 0, "converged": 0, "attempts": [], "per": {}, "misses": [],
+                 "no_room": []}
     for case in cases:
         scene = c.scenes[case["scene"]]
         runs = [
@@ -131,26 +154,40 @@ def repair_runs(c, verbose):
             ("too weak", scene, OfflineProvider(start_strength=0.1)),
         ]
         if abs(case["direction"][0]) > 0.5 and len(case["targets"]) == 1:
-            runs.append(("blocked", _blocked(scene, case["targets"][0], case["direction"][0]), OfflineProvider()))
+            blocked = _blocked(scene, case["targets"][0], case["direction"][0])
+            if _room_for(blocked, case["direction"][0]):
+                runs.append(("blocked", blocked, OfflineProvider()))
+            else:
+                res["no_room"].append(case["id"])
         for kind, sc, prov in runs:
-            seeded += 1
+            res["seeded"] += 1
             out, _ = _run(sc, case["text"], provider=prov)
             if out.status == "unsupported" or not out.attempts or out.attempts[0].stage == "ok":
                 continue
-            failed_first += 1
-            attempts.append(len(out.attempts))
-            per.setdefault(kind, [0, 0])[1] += 1
+            res["failed_first"] += 1
+            res["attempts"].append(len(out.attempts))
+            res["per"].setdefault(kind, [0, 0])[1] += 1
             if out.status == "ok":
-                converged += 1
-                per[kind][0] += 1
+                res["converged"] += 1
+                res["per"][kind][0] += 1
             else:
-                misses.append((case["id"], kind, case["text"], sorted({p.get("check", "?") for p in out.problems})))
+                res["misses"].append((case["id"], kind, case["text"], sorted({p.get("check", "?") for p in out.problems})))
+    return res
+
+
+def repair_runs(c, verbose):
+    r = seeded_repairs(c)
+    n, ok = r["failed_first"], r["converged"]
     print(
-        f"repair: {seeded} seeded runs, {failed_first} failed their first attempt; {converged}/{failed_first} passed within "
-        f"3 attempts ({converged / max(1, failed_first):.1%}), mean {statistics.mean(attempts or [0]):.2f} attempts; "
-        + ", ".join(f"{k} {a}/{b} ({a / max(1, b):.0%})" for k, (a, b) in per.items())
+        f"repair: {r['seeded']} seeded runs, {n} failed their first attempt; {ok}/{n} passed within "
+        f"3 attempts ({ok / max(1, n):.1%}), mean {statistics.mean(r['attempts'] or [0]):.2f} attempts; "
+        + ", ".join(f"{k} {a}/{b} ({a / max(1, b):.0%})" for k, (a, b) in r["per"].items())
     )
-    for m in misses if verbose else []:
+    if r["no_room"]:
+        print(f"   not seeded blocked ({len(r['no_room'])}): the crate would stand less than the visible move (5% of "
+              f"the image) from the picture's edge, or off the target's support, so no push can pass: "
+              f"{', '.join(r['no_room'])}")
+    for m in r["misses"] if verbose else []:
         print("   still failing:", *m)
 
 

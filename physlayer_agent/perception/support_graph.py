@@ -20,6 +20,7 @@ on one surface -- a layer boundary never splits one.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -76,6 +77,23 @@ def base_profile(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     h = mask.shape[0]
     low = h - 1 - np.argmax(mask[::-1, cols], axis=0)
     return cols, low
+
+
+def top_profile(mask: np.ndarray, box: tuple[float, float, float, float], n: int = 24) -> list[float]:
+    """The highest object row in each of ``n`` equal column bands across ``box`` (-1 where a
+    band is empty): the upper surface a dropped thing lands on."""
+    x0, x1 = max(0, int(box[0])), min(mask.shape[1], int(math.ceil(box[2])))
+    if x1 <= x0 or not mask.any():
+        return []
+    cols = mask[:, x0:x1].any(axis=0)
+    top = np.where(cols, np.argmax(mask[:, x0:x1], axis=0), -1)
+    edges = np.linspace(0, x1 - x0, n + 1).round().astype(int)
+    out = []
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        band = top[a:max(b, a + 1)]
+        band = band[band >= 0]
+        out.append(float(band.min()) if band.size else -1.0)
+    return out
 
 
 def _labels(masks: dict[str, np.ndarray], ids: list[str]) -> np.ndarray:
@@ -177,21 +195,35 @@ class _UnionFind:
 
 
 def _top_view(masks: dict[str, np.ndarray], ids: list[str], tol: int) -> dict[str, list[str]]:
-    """Top view: A lies on B when most of A's outline ring belongs to B (and B is larger)."""
+    """Top view: A lies on B when B is larger and either most of A's outline ring belongs to
+    B, or most of A lies within B's convex outline (a saucer's mask has a gap where the cup
+    stands on it, open where a cup seen at a slant reaches past the rim)."""
     import cv2
 
     held: dict[str, list[str]] = {i: [] for i in ids}
     k = np.ones((2 * tol + 1, 2 * tol + 1), np.uint8)
-    area = {i: int(masks[i].sum()) for i in ids}
+    hull = {i: _hull(masks[i]) for i in ids}
+    area = {i: int(hull[i].sum()) for i in ids}
     for a in ids:
         ring = cv2.dilate(masks[a].astype(np.uint8), k).astype(bool) & ~masks[a]
-        n = int(ring.sum())
-        if n == 0:
-            continue
+        n, own = int(ring.sum()), int(masks[a].sum())
         for b in ids:
-            if b != a and area[b] > area[a] and (ring & masks[b]).sum() >= 0.4 * n:
+            if b == a or area[b] <= area[a]:
+                continue
+            if (n and (ring & masks[b]).sum() >= 0.4 * n) or (masks[a] & hull[b]).sum() >= 0.5 * own:
                 held[a].append(b)
     return held
+
+
+def _hull(mask: np.ndarray) -> np.ndarray:
+    """The convex outline of a mask, filled."""
+    import cv2
+
+    pts = cv2.findNonZero(mask.astype(np.uint8))
+    out = np.zeros(mask.shape, np.uint8)
+    if pts is not None:
+        cv2.fillConvexPoly(out, cv2.convexHull(pts), 1)
+    return out.astype(bool) | mask
 
 
 def _touching(masks: dict[str, np.ndarray], ids: list[str], bottoms: dict[str, int], held: dict[str, list[str]],

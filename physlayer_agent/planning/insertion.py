@@ -2,8 +2,14 @@
 
 The object comes from the table of everyday things (``materials.THINGS``: a tennis ball is
 6.7 cm and 58 g of felt, a brick 21.5 cm and 2.3 kg of clay), sized in pixels by the scene's
-scale at its anchor; an unknown name falls back to its shape and material words. A copy of
-a scene object ("add another cup") is a cut-out of it.
+scale at its anchor (the anchor's own height when it is a thing of a known size: a cat is
+~0.3 m, a temple ~20 m); an unknown name falls back to its shape and material words. A copy
+of a scene object ("add another cup") is a cut-out of it.
+
+Dropped on something seen from the side, it starts inside the picture, under whatever is
+above (a shelf), over the target's visible upper surface (its mask's top profile, where no
+other object of its layer is higher): flat across the thing's width, with room for a visible
+fall, near the middle. Seen from above, it is put on a free spot of the target.
 """
 
 from __future__ import annotations
@@ -63,6 +69,14 @@ def ray_box(x: float, y: float, ux: float, uy: float, box) -> float:
     return t0 if t0 <= t1 else math.inf
 
 
+def _lies_on(o: Obj, anchor: Obj) -> bool:
+    """Seen from above, whether ``o`` (overlapping ``anchor`` in the picture) lies on it:
+    nearer the camera, or at the same depth and smaller (a cup on its saucer)."""
+    if abs(o.depth - anchor.depth) > 1e-3:
+        return o.depth < anchor.depth
+    return o.w * o.h < anchor.w * anchor.h
+
+
 def _hex(rgb: tuple[int, int, int]) -> str:
     return "#{:02x}{:02x}{:02x}".format(*rgb)
 
@@ -88,7 +102,6 @@ class Insertion:
         self.new_id = self._new_id(self.thing.name.split()[-1] if self.cutout is None else np_.noun)
         self.exps: list[Expectation] = []
         self.vel = (0.0, 0.0, 0.0)
-        self.from_above = False
 
     # -- what --------------------------------------------------------------------------
     def _thing(self) -> materials.Thing:
@@ -145,7 +158,17 @@ class Insertion:
             return self.cutout.w
         size_f = math.prod(L.SIZES.get(m, 1.0) for m in self.np.mods)
         short = min(self.sv.W, self.sv.H)
-        return max(6.0, min(0.6 * short, self.thing.width_m * self.ppm * size_f))
+        return max(6.0, min(0.6 * short, self.thing.width_m * self._size_ppm() * size_f))
+
+    def _size_ppm(self) -> float:
+        """Pixels per metre at the anchor to size the new thing by: the anchor's own height
+        when it is a thing of a known size (a cat is ~0.3 m, a temple ~20 m), which a guessed
+        camera or depth can be far from; else the scene's scale there."""
+        a = self.anchor
+        true_h = materials.size_height(a.label) if a is not None else None
+        if a is None or true_h is None or a.h < 4:
+            return self.ppm
+        return a.h / true_h
 
     # -- where -------------------------------------------------------------------------
     def plan(self) -> OfflineResult:
@@ -211,26 +234,109 @@ class Insertion:
 
     def _dropped_on(self, anchor: Obj) -> tuple[tuple[float, float], str]:
         sv, size = self.sv, self.size
-        x = self._clear_column(anchor, size)
-        # side view: a visible drop -- at least 1.5 sizes, or 40% of the room above the target
-        y = (anchor.box[1] - max(1.5 * size, 0.4 * anchor.box[1])) if sv.side else anchor.cy
-        if sv.side and y < size / 2:
-            # no room above the target inside the picture: it drops in from above the frame,
-            # and a bounce may carry it out again the same way
-            y = max(y, -sv.H + size)
-            self.from_above = True
-        if sv.side:
-            drop = anchor.box[1] - (y + size / 2)
-            if drop >= 4:
-                self.exps.append(
-                    Expectation(
-                        kind=ExpectKind.falls,
-                        object_id=self.new_id,
-                        min_distance_px=round(min(0.5 * size, 0.5 * drop), 1),
-                    )
+        if not sv.side:
+            return self._clear_spot(anchor, size), f"placed on {anchor.id}"
+        x, top = self._drop_column(anchor, size)
+        # a visible drop -- at least 1.5 sizes, or 40% of the room above the target -- starting
+        # inside the picture and under whatever is above the target there (the shelf over it)
+        ceiling = self._ceiling(anchor, x, size, top)
+        y = max(ceiling + size / 2 + 1, top - size / 2 - max(1.5 * size, 0.4 * (top - ceiling)))
+        if top - ceiling < size:
+            # the target's top is at the frame's edge (or right under something) everywhere
+            self.pl.notes.append(f"{anchor.id}'s top is at the picture's edge: what lands on it is hardly seen")
+        drop = top - (y + size / 2)
+        if drop >= 4:
+            self.exps.append(
+                Expectation(
+                    kind=ExpectKind.falls,
+                    object_id=self.new_id,
+                    min_distance_px=round(min(0.5 * size, 0.5 * drop), 1),
                 )
-            self.exps.append(Expectation(kind=ExpectKind.collides, object_id=self.new_id, other_id=anchor.id))
-        return (x, y), (f"dropped onto {anchor.id}" if sv.side else f"placed on {anchor.id}")
+            )
+        self.exps.append(Expectation(kind=ExpectKind.collides, object_id=self.new_id, other_id=anchor.id))
+        return (x, y), f"dropped onto {anchor.id}"
+
+    def _ceiling(self, anchor: Obj, x: float, size: float, top: float) -> float:
+        """The lowest row above ``top`` in the dropped thing's column that holds things: a
+        shelf or table edge, or the base of an object there (0: the picture's top)."""
+        half, rows = size / 2, [0.0]
+        for s in self.sv.scene.surfaces if self.sv.scene is not None else []:
+            a, b = s.segment.a, s.segment.b
+            if s.kind not in ("wall", "frame") and min(a.x, b.x) - half <= x <= max(a.x, b.x) + half:
+                rows.append(max(a.y, b.y) + s.segment.radius)
+        rows += [o.box[3] for o in self.sv.objects if o is not anchor and o.box[0] - half < x < o.box[2] + half]
+        return max((r for r in rows if r < top - 2), default=0.0)
+
+    def _drop_column(self, anchor: Obj, size: float) -> tuple[float, float]:
+        """Where over ``anchor`` to drop: the column of its visible upper surface (the mask's
+        top, not its box) that is flat across the dropped thing's width, has room above it
+        inside the picture, and is near the middle; and the row it lands on there. Columns
+        with another object on top are left out (a ball dropped 'on the book' lands on the
+        book, not on the block lying on it)."""
+        x_clear = self._clear_column(anchor, size)
+        prof = self._profile(anchor)
+        if not prof or not self.sv.side:
+            return x_clear, anchor.box[1]
+        n, (x0, _, x1, _) = len(prof), anchor.box
+        band = (x1 - x0) / n
+        half = max(1, round(size / 2 / band))  # bands under the dropped thing
+        blocked = self._blocked(anchor, size)
+        best: tuple[float, float, float] | None = None
+        for i in range(n):
+            # its whole width over the target, where the target is the wider
+            if (i - half < 0 or i + half >= n) and n > 2 * half + 1:
+                continue
+            under = [prof[j] for j in range(max(0, i - half), min(n, i + half + 1)) if prof[j] >= 0]
+            x = x0 + (i + 0.5) * band
+            if len(under) <= half or prof[i] < 0 or any(lo < x < hi for lo, hi in blocked):
+                continue
+            top, bumps = min(under), max(under) - min(under)  # it lands on the highest point
+            if self._covered(anchor, x, size, top):
+                continue
+            fall = min(top - size, 0.5 * size)  # half a size of fall in the picture is seen; more is no better
+            # a landing at the frame's edge is out of sight: any seen one is better
+            cost = bumps / size + abs(x - (x0 + x1) / 2) / max(x1 - x0, 1.0) - fall / size + (10.0 if fall < 0 else 0.0)
+            if best is None or cost < best[0]:
+                best = (cost, x, top)
+        if best is None:
+            return x_clear, anchor.box[1]
+        return best[1], best[2]
+
+    def _covered(self, anchor: Obj, x: float, size: float, top: float) -> bool:
+        """Whether another object of the anchor's layer (the one the dropped thing falls in)
+        reaches above the anchor's top under the thing's width there: it would land on that
+        object first (a ball dropped 'on the shuttle' beside the astronaut hits her)."""
+        scene, lo, hi = self.sv.scene, x - size / 2 - 1, x + size / 2 + 1
+        for o in scene.objects if scene is not None else []:
+            if o.id == anchor.id or o.layer != anchor.layer or not o.top_profile or o.box.x1 < lo or o.box.x0 > hi:
+                continue
+            band = o.box.width / len(o.top_profile)
+            rows = [t for i, t in enumerate(o.top_profile)
+                    if t >= 0 and lo < o.box.x0 + (i + 1) * band and o.box.x0 + i * band < hi]
+            if rows and min(rows) < top - 1:
+                return True
+        return False
+
+    def _profile(self, anchor: Obj) -> list[float]:
+        scene = self.sv.scene
+        if scene is None:
+            return []
+        o = next((o for o in scene.objects if o.id == anchor.id), None)
+        return list(o.top_profile) if o is not None else []
+
+    def _blocked(self, anchor: Obj, size: float) -> list[tuple[float, float]]:
+        """x ranges over ``anchor`` where another object lies on top of it (with a margin: a
+        thing dropped right by another's edge clips it and tips it)."""
+        half = size / 2 + 1.0
+        return [
+            (o.box[0] - half, o.box[2] + half)
+            for o in self.sv.objects
+            if o is not anchor
+            and o.cy < anchor.cy
+            and o.box[3] <= anchor.box[1] + 0.3 * anchor.h
+            and o.box[2] > anchor.box[0]
+            and o.box[0] < anchor.box[2]
+        ]
 
     def _beside(self, anchor: Obj) -> tuple[tuple[float, float], float, str]:
         sv, size = self.sv, self.size
@@ -284,10 +390,14 @@ class Insertion:
             how = f"thrown {dh}"
         return how
 
+    def _primitive(self) -> str:
+        # seen from above, a coin or a can is a disc
+        return "sphere" if self.thing.primitive == "cylinder" and not self.sv.side else self.thing.primitive
+
     def _aspect(self) -> float:
         if self.cutout is not None:
             return self.cutout.h / self.cutout.w
-        return 1.0 if self.thing.primitive == "sphere" else self.thing.aspect
+        return 1.0 if self._primitive() == "sphere" else self.thing.aspect
 
     def _assemble(self, x: float, y: float, depth: float | None, targets: list[str], how: str) -> AnimationPlan:
         sv, th, pl = self.sv, self.thing, self.pl
@@ -308,7 +418,7 @@ class Insertion:
             object_id=self.new_id,
             label=label,
             sprite=SpriteKind.cutout if cut else SpriteKind.primitive,
-            primitive=None if cut else Primitive(th.primitive),
+            primitive=None if cut else Primitive(self._primitive()),
             color=None if cut else _hex(th.color),
             size_px=round(self.size, 1),
             aspect=round(self._aspect(), 3),
@@ -324,7 +434,7 @@ class Insertion:
             material=m.name,
             initial_velocity=Vec3(x=self.vel[0], y=self.vel[1], z=self.vel[2]),
         )
-        leave = (self.sense.leaves_frame and self.anchor is None) or self.from_above
+        leave = self.sense.leaves_frame and self.anchor is None
         return AnimationPlan(
             instruction=pl.text,
             task_type=TaskType.insert,
@@ -339,36 +449,44 @@ class Insertion:
 
     # -- placement helpers -------------------------------------------------------------
     def _clear_column(self, anchor: Obj, size: float) -> float:
-        """An x over ``anchor`` with nothing else on top of it there (a ball dropped 'on the
-        book' should land on the book, not on the block lying on it)."""
-        above = [
-            o
-            for o in self.sv.objects
-            if o is not anchor
-            and o.cy < anchor.cy
-            and o.box[3] <= anchor.box[1] + 0.3 * anchor.h
-            and o.box[2] > anchor.box[0]
-            and o.box[0] < anchor.box[2]
-        ]
-        if not above:
+        """An x over ``anchor`` with nothing else on top of it there, by boxes alone."""
+        blocked = self._blocked(anchor, size)
+        if not blocked:
             return anchor.cx
-        half = size / 2
         cands = (
-            [anchor.cx] + [anchor.box[0] + half + k * (anchor.w - size) / 8 for k in range(9)]
+            [anchor.cx] + [anchor.box[0] + size / 2 + k * (anchor.w - size) / 8 for k in range(9)]
             if anchor.w > size
             else [anchor.cx]
         )
 
         def clearance(x: float) -> float:
-            return min(
-                min(abs(x - o.box[0]), abs(x - o.box[2])) if o.box[0] - half < x < o.box[2] + half else 1e9
-                for o in above
-            )
+            return min(min(abs(x - lo), abs(x - hi)) if lo < x < hi else 1e9 for lo, hi in blocked)
 
-        free = [x for x in cands if all(not (o.box[0] - half < x < o.box[2] + half) for o in above)]
+        free = [x for x in cands if not any(lo < x < hi for lo, hi in blocked)]
         if free:
             return min(free, key=lambda x: abs(x - anchor.cx))
         return max(cands, key=clearance)
+
+    def _clear_spot(self, anchor: Obj, size: float) -> tuple[float, float]:
+        """Seen from above, a point of ``anchor`` that nothing lying on it covers (a ball
+        dropped 'on the saucer' lands on the saucer's rim, not on the cup standing in its
+        middle): inside the ellipse the box bounds, the thing's half size in from its edge,
+        clear of the boxes of what lies on it; the nearest such point to its centre."""
+        half = size / 2
+        rx, ry = anchor.w / 2 - half, anchor.h / 2 - half
+        others = [o.box for o in self.sv.objects if o is not anchor and _lies_on(o, anchor)
+                  and o.box[0] < anchor.box[2] and o.box[2] > anchor.box[0] and o.box[1] < anchor.box[3]
+                  and o.box[3] > anchor.box[1]]
+        if rx <= 0 or ry <= 0 or not others:
+            return anchor.cx, anchor.cy
+        n = 12
+        spots = [(anchor.cx + rx * i / n, anchor.cy + ry * j / n) for i in range(-n, n + 1) for j in range(-n, n + 1)
+                 if (i * i + j * j) <= n * n]
+        free = [(x, y) for x, y in spots
+                if not any(b[0] - half < x < b[2] + half and b[1] - half < y < b[3] + half for b in others)]
+        if not free:
+            return anchor.cx, anchor.cy
+        return min(free, key=lambda p: (p[0] - anchor.cx) ** 2 + (p[1] - anchor.cy) ** 2)
 
     def _free_start(self, anchor: Obj, y: float, size: float) -> tuple[float, float]:
         """Where to throw from: the far side of the picture from ``anchor``, moved inward

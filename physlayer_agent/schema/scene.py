@@ -102,6 +102,9 @@ class SceneObject(Model):
                                           "reseat: [dx, dy, angle_rad, cx, cy], the collision outline moved (turned "
                                           "about (cx, cy), then shifted) to where it came to rest; the cut-out is "
                                           "drawn where the photo has it.")
+    top_profile: list[float] = Field(default_factory=list, description="The mask's top row (px) in evenly spaced "
+                                     "columns across the box (column i at x0 + (i + 0.5) * width / n; -1 = empty): "
+                                     "where something dropped on it lands.")
     layer: int = Field(default=0, ge=0, le=7)
     movable: bool = True
     material: str | None = Field(default=None, description="Material guess, e.g. 'ceramic', 'wood', 'rubber'.")

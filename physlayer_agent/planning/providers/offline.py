@@ -122,20 +122,28 @@ def _shortfall(v: Violation, strength: float) -> float | None:
     """The speed factor for the missing distance of a direction shortfall (d ~ v^2), with a
     margin; None when it hardly moved (the numbers say nothing then)."""
     want, got = _wanted(v), v.observed
+    if _too_slow(v) and want is not None and isinstance(got, (int, float)) and got > 0.5:
+        return strength * min(MAX_GROW, max(1.1, 1.15 * want / got))  # speed goes as the factor
     shortfalls = (CheckName.direction, CheckName.asked_motion)
     if v.check not in shortfalls or want is None or not isinstance(got, (int, float)) or got <= 0.5:
         return None
     return strength * min(MAX_GROW, max(1.2, 1.2 * (want / got) ** 0.5))
 
 
+def _too_slow(v: Violation) -> bool:
+    """A verb's speed check that wants more speed ("too slow for a hard push")."""
+    return v.check == CheckName.verb_speed and (v.allowed or "").lstrip().startswith(">=")
+
+
 def _verdict(t: Tried, scene: Any) -> tuple[str | None, float | None]:
     """('over' | 'under' | None, the speed factor its numbers suggest) of one attempt."""
     height = scene.image.height
-    over = [v for v in t.violations if v.check in OVERSHOOT and not _falls_out_below(v, t.plan, height)]
+    over = [v for v in t.violations if v.check in OVERSHOOT and not _falls_out_below(v, t.plan, height)
+            and not _too_slow(v)]
     if over:
         ests = [e for v in over if (e := _overshoot(v, t, scene)) is not None]
         return "over", min(ests) if ests else None
-    under = [v for v in t.violations if v.check in SHORTFALL]
+    under = [v for v in t.violations if v.check in SHORTFALL or _too_slow(v)]
     if not under:
         return None, None
     ests = [e for v in under if (e := _shortfall(v, t.raw.strength)) is not None]
@@ -151,17 +159,27 @@ def _blocked(tried: list[Tried], scene: Any) -> bool:
     if va != "under" or vb != "under" or b.raw.strength <= a.raw.strength:
         return False
 
+    if not any(v.check in (CheckName.direction, CheckName.asked_motion) for v in b.violations):
+        return False  # it went far enough; what is short is something else (a verb's speed)
+
     def got(t: Tried) -> float:
         return max(
             [
                 float(v.observed)
                 for v in t.violations
-                if v.check == CheckName.direction and isinstance(v.observed, (int, float))
+                if v.check in (CheckName.direction, CheckName.asked_motion) and isinstance(v.observed, (int, float))
             ]
             or [0.0]
         )
 
     return got(b) < 0.6 * max(got(a), 0.5) * (b.raw.strength / a.raw.strength) ** 2
+
+
+def _short_where_blocked(t: Tried) -> bool:
+    """A shortfall of an object the planner saw something touching on the side it pushes
+    towards: a shove cannot move the pile, a steady push can."""
+    short = {v.object_id for v in t.violations if v.check in SHORTFALL}
+    return bool(short & t.raw.blocked)
 
 
 def _next_strength(tried: list[Tried], scene: Any, cur: float) -> float:
@@ -176,7 +194,13 @@ def _next_strength(tried: list[Tried], scene: Any, cur: float) -> float:
         lo = None  # contradictory (a bystander overshot at a weaker push): trust the overshoot
     verdict, est = _verdict(tried[-1], scene)
     if est is not None and (lo is None or est > lo) and (hi is None or est < hi):
-        return est  # solved from the violation's numbers, inside the known bracket
+        # solved from the violation's numbers, inside the known bracket; the planner's own
+        # physics estimate (factor 1) is at least as good a guess when it lies that way
+        if verdict == "under" and cur < 1.0 and hi is None:
+            return max(est, 1.0)
+        if verdict == "over" and cur > 1.0 and lo is None:
+            return min(est, 1.0)
+        return est
     if verdict == "under" and hi is None and cur < 1.0:
         return max(1.0, cur * 1.8)  # it hardly moved: back to the physics estimate first
     if verdict == "over" and lo is None and cur > 1.0:
@@ -197,8 +221,9 @@ def repair(turn: Turn) -> Repair | None:
         nxt.allow_leave_frame = True
     if any(v.check == CheckName.penetration for v in last.violations):
         nxt.substeps = min(64, (cur.substeps or last.plan.simulation.substeps) * 2)
-    if _verdict(last, scene)[0] is not None:
-        if not cur.hold and _blocked(tried, scene):
+    verdict = _verdict(last, scene)[0]
+    if verdict is not None:
+        if not cur.hold and (_blocked(tried, scene) or (verdict == "under" and _short_where_blocked(last))):
             nxt.hold, nxt.strength = True, 1.0
         else:
             nxt.strength = _next_strength(tried, scene, cur.strength)
@@ -229,7 +254,8 @@ def _foreign_repair(turn: Turn) -> tuple[AnimationPlan, Repair] | None:
     """A plan this planner did not make (a follow-up's revision, a merge) that broke the
     checks is repaired in place -- its motion scaled by the factor the violations' numbers
     solve for, sub-steps and leaving the picture as for its own -- so the revision ("slower",
-    "the other way", "also drop a ball") survives every repair turn."""
+    "the other way", "also drop a ball") survives every repair turn. The turn's ``keep`` bounds
+    that factor and freezes the earlier turn's motion; the user's words stay as they were."""
     base = next((t.plan for t in turn.history if not isinstance(t.raw, Repair) and t.plan is not None), None)
     if base is None:
         return None
@@ -244,7 +270,9 @@ def _foreign_repair(turn: Turn) -> tuple[AnimationPlan, Repair] | None:
     how = repair(Turn(turn.scene, turn.instruction, turn.attempt, tried)) or Repair(
         last.strength, last.substeps, last.allow_leave_frame
     )
-    plan = scale_plan(base, how.strength) if how.strength != 1.0 else base
+    if turn.keep is not None:  # the follow-up's own change stays (slower stays slower, "also" keeps the old push)
+        how.strength = turn.keep.clamp(how.strength)
+    plan = scale_plan(base, how.strength, turn.keep, words=False) if how.strength != 1.0 else base
     return _apply(plan, how), how
 
 
