@@ -410,7 +410,7 @@ class World:
                 oid = self.owner.get(arb.shapes[1] if first else arb.shapes[0])
                 if oid in spec.held_by or oid not in self.agitated:
                     return
-                if down and _from_above(arb.normal, first):
+                if down and _pressing(arb.normal, first, other.velocity, speed_px_s):
                     return  # resting or sliding on its top presses it onto what holds it
                 if other.body_type == other.DYNAMIC and other.velocity.length > speed_px_s and other.mass >= heavy:
                     flag[0] = True
@@ -439,7 +439,7 @@ class World:
             if held in self.held and other.body_type == other.DYNAMIC and other.velocity.length > HELD_WAKE_PX_S \
                     and other.mass >= HELD_WAKE_MASS_RATIO * self.bodies[held].spec.mass \
                     and oid not in self.bodies[held].spec.held_by and oid in self.agitated \
-                    and not (down and _from_above(normal, mine)):
+                    and not (down and _pressing(normal, mine, other.velocity, HELD_WAKE_PX_S)):
                 self.woken.add(held)
 
     def release(self, sb: SimBody) -> None:
@@ -565,11 +565,12 @@ class World:
         self._event_pairs_this_step.clear()
 
 
-def _from_above(normal, first: bool) -> bool:
-    """The arbiter's normal (from its first shape to its second) says the other body lies
-    above this one (image y points down); ``first``: this body owns the first shape."""
-    ny = normal.y if first else -normal.y  # from this body towards the other
-    return ny < -0.5
+def _pressing(normal, first: bool, velocity, speed: float) -> bool:
+    """The other body lies on top of this one (the arbiter's normal runs from its first shape
+    to its second; ``first``: this body owns the first; image y points down) and does not come
+    down on it faster than ``speed``: it rests or slides there, it does not land."""
+    nx, ny = (normal.x, normal.y) if first else (-normal.x, -normal.y)  # from this body towards the other
+    return ny < -0.5 and -(velocity.x * nx + velocity.y * ny) <= speed
 
 
 def _side_by_side(normal) -> bool:
