@@ -40,6 +40,7 @@ __all__ = ["SimBody", "World"]
 
 GHOST_MIN_PX = 0.5  # touching (or a sliver of overlap) is a contact, not an occlusion
 SIDE_CONTACT_PX = 5.0  # a side-by-side overlap up to this is a contact with overlapping outlines, deeper an occlusion
+LAND_DROP_PX = 8.0  # a fall from higher than this onto a held body is a landing, not a settling
 CLEAR_PX = 0.1  # pymunk's collision slop: pieces that meet this close are touching, not overlapping
 FLOOR_HALF_THICKNESS_PX = 8.0
 HELD_WAKE_PX_S = 20.0  # a held body is let go when something faster than this touches it
@@ -92,6 +93,8 @@ class World:
         self.owner: dict = {}  # shape -> id (object or support)
         self.static_ids: set[str] = set()
         self.held: set[str] = set()  # held still by the t=0 settle, not yet let go
+        # landing on a held body lets it go from the speed of a fall of LAND_DROP_PX on
+        self.land_px_s = math.sqrt(2.0 * max(setup.gravity_px_s2, 0.0) * LAND_DROP_PX)
         self.woken: set[str] = set()  # held bodies a moving body hit during this step
         self.support_moved: dict[str, int] = {}  # held id -> steps its support has been off its place
         # what the action sets moving, and what that touches: only these let a held body go (a
@@ -410,7 +413,7 @@ class World:
                 oid = self.owner.get(arb.shapes[1] if first else arb.shapes[0])
                 if oid in spec.held_by or oid not in self.agitated:
                     return
-                if down and _pressing(arb.normal, first, other.velocity, speed_px_s):
+                if down and _pressing(arb.normal, first, other.velocity, self.land_px_s):
                     return  # resting or sliding on its top presses it onto what holds it
                 if other.body_type == other.DYNAMIC and other.velocity.length > speed_px_s and other.mass >= heavy:
                     flag[0] = True
@@ -439,7 +442,7 @@ class World:
             if held in self.held and other.body_type == other.DYNAMIC and other.velocity.length > HELD_WAKE_PX_S \
                     and other.mass >= HELD_WAKE_MASS_RATIO * self.bodies[held].spec.mass \
                     and oid not in self.bodies[held].spec.held_by and oid in self.agitated \
-                    and not (down and _pressing(normal, mine, other.velocity, HELD_WAKE_PX_S)):
+                    and not (down and _pressing(normal, mine, other.velocity, self.land_px_s)):
                 self.woken.add(held)
 
     def release(self, sb: SimBody) -> None:
