@@ -237,7 +237,7 @@ cases:
      verdict: right, verdict_note: "dropped under the top shelf, lands on the basin's rounded top, rolls off its right end onto the shelf and stops there", verdict_commit: 69d7ddd}
   - {id: astronaut-drop-golf-shuttle, scene: astronaut, kind: outcome, text: drop a golf ball on the shuttle model, task: insert,
      outcome: {$new: {lands_on: shuttle model}, astronaut: still},
-     verdict: [NONSENSE], appearance: [GHOST], verdict_note: "the golf ball lands on the shuttle's steep left wing, slides into the crevice between the wing and the astronaut (held still) and wedges there, pushing the shuttle model 13 px to the right; a ghost of its outline stays", verdict_commit: eb55d96}
+     verdict: [NONSENSE], appearance: [GHOST], verdict_note: "after the side-view scene work (a local floor under the model, held bodies pressed from above stay): the golf ball drops 18 px onto the right booster's rounded nose and stays perched on its tip; the model shifts 3 px", verdict_commit: ab183e4}
   - {id: rocket-drop-apple, scene: rocket, kind: outcome, text: drop an apple on the rocket, task: insert,
      outcome: {$new: {lands_on: rocket}, rocket: still},
      verdict: right, appearance: [BAD-MASK], verdict_note: "a small apple drops onto the rocket and stays; the rocket is not moved; like the ball it passes the nose tip (not in the mask) and rests on the cone's face", verdict_commit: 69d7ddd}
