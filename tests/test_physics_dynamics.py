@@ -225,6 +225,23 @@ def test_overlapping_scene_masks_do_not_explode():
     assert report.passed, report.violations
 
 
+def test_a_force_on_a_spinning_body_keeps_its_direction_in_the_picture():
+    # a plan's force is in the picture's frame: it must not turn with the body (pymunk's
+    # *_at_local_point would, and a rolling ball's brake would soon push it on)
+    b = SceneBuilder(view="top").box("a", 100, 200, 140, 240).table()  # frictionless
+    plan = control_plan(["a"], [phys("a", 2.0)], actions=[
+        {"object_id": "a", "kind": "spin", "amount": 6.0, "duration_s": 1.0},
+        {"object_id": "a", "kind": "force", "vector": {"x": 3.0, "y": 0, "z": 0}, "duration_s": 1.0},
+        {"object_id": "a", "kind": "impulse", "vector": {"x": 0, "y": 1.0, "z": 0}, "start_s": 0.5}], steps=60)
+    traj = simulate(b.scene(), plan, b.masks).trajectory
+    ppm, path = traj.px_per_m, traj.path("a")
+    for f, s in zip(traj.frames, path):
+        if 0 < f.time_s <= 1.0:
+            assert abs(s.angle) > 0 or f.time_s < 0.1
+            assert s.x - path[0].x == pytest.approx(0.5 * 1.5 * ppm * f.time_s**2, rel=0.02, abs=0.5)  # a = F / m
+            assert s.vy / ppm == pytest.approx(0.0 if f.time_s <= 0.5 else 0.5, abs=1e-6)  # dv = J / m, along y
+
+
 def test_torque_gives_angular_acceleration_tau_over_i():
     b = SceneBuilder(view="top").box("a", 100, 200, 180, 240).table()  # frictionless
     plan = control_plan(["a"], [phys("a", 2.0)], actions=[

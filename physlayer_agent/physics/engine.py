@@ -272,12 +272,15 @@ def _apply(sb: SimBody, action, once: bool, ppm: float, ppm2: float, fz: dict) -
     vec = action.vector
     kind = action.kind
     m = sb.spec.mass
+    # a plan's forces and impulses are in the picture's frame: pymunk's *_at_local_point
+    # would turn them with the body (a rolling ball's brake would soon push it on)
+    at = body.local_to_world(body.center_of_gravity)
     if kind == "force":
-        body.apply_force_at_local_point((vec.x * ppm, vec.y * ppm), body.center_of_gravity)
+        body.apply_force_at_world_point((vec.x * ppm, vec.y * ppm), at)
         if vec.z:
             fz[sb.spec.id] = fz.get(sb.spec.id, 0.0) + vec.z
     elif kind == "impulse":
-        body.apply_impulse_at_local_point((vec.x * ppm, vec.y * ppm), body.center_of_gravity)
+        body.apply_impulse_at_world_point((vec.x * ppm, vec.y * ppm), at)
         if vec.z:
             sb.depth.add_impulse(vec.z / m)
             sb.depth_active = True

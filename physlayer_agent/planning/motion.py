@@ -365,6 +365,10 @@ class Motion:
                 duration_s=round(T, 4),
             )
         )
+        if self.side and not rolls(o):
+            # the hand keeps it upright: a force at its centre of mass against a heavy thing
+            # would tip it back and let it climb over what it pushes
+            self.actions.append(Action(object_id=o.id, kind=ActionKind.spin, amount=0.0, duration_s=round(T, 4)))
         for i in range(max(1, round(T / PACE_S))):
             self.actions.append(
                 Action(
