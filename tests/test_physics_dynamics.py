@@ -235,7 +235,7 @@ def test_a_force_on_a_spinning_body_keeps_its_direction_in_the_picture():
         {"object_id": "a", "kind": "impulse", "vector": {"x": 0, "y": 1.0, "z": 0}, "start_s": 0.5}], steps=60)
     traj = simulate(b.scene(), plan, b.masks).trajectory
     ppm, path = traj.px_per_m, traj.path("a")
-    for f, s in zip(traj.frames, path):
+    for f, s in zip(traj.frames, path, strict=True):
         if 0 < f.time_s <= 1.0:
             assert abs(s.angle) > 0 or f.time_s < 0.1
             assert s.x - path[0].x == pytest.approx(0.5 * 1.5 * ppm * f.time_s**2, rel=0.02, abs=0.5)  # a = F / m
