@@ -123,32 +123,52 @@ def test_the_provider_reads_the_scene_object(scene):
         prov.complete([], wire_schema("plan", "json"), None)
 
 
-# -- the repair benchmark (tools/bench_planning.py) ----------------------------------------------
-@pytest.fixture(scope="module")
-def seeded():
-    """The benchmark's seeded repair runs, once: every control case of the prompt corpus with
-    a direction, its first attempt too strong (x6), too weak (x0.1) or blocked by a heavy crate."""
+def _bench():
     import importlib.util
 
     root = Path(__file__).resolve().parents[1]
     spec = importlib.util.spec_from_file_location("bench_planning", root / "tools" / "bench_planning.py")
     bench = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(bench)
-    from physlayer_agent.planning.grading import load_corpus
+    return bench
 
-    return bench.seeded_repairs(load_corpus(bench.CORPUS))
+
+def test_a_pile_to_shove_off_a_shelf_is_pushed_steadily_and_harder_when_short():
+    # a crate right in front of the ball: a kick bounces back, so the planner says it is
+    # blocked (the repair then pushes steadily); a repair at a higher factor holds more force
+    scenes = load_corpus()[0]
+    scene = _bench()._blocked(scenes["ball_shelf"], "ball_3", -1.0)
+    res = plan_instruction(scene, "push the 3 ball off the shelf")
+    assert res.blocked == {"ball_3"}
+
+    def held_force(strength):
+        plan = plan_instruction(scene, "push the 3 ball off the shelf", strength=strength, hold=True).plan
+        return next(a.vector.x for a in plan.control.actions if a.kind == "force")
+
+    assert held_force(1.0) < 0 and held_force(2.0) < held_force(1.0) * 1.04
+
+
+# -- the repair benchmark (tools/bench_planning.py) ----------------------------------------------
+@pytest.fixture(scope="module")
+def seeded():
+    """The benchmark's seeded repair runs, once: every control case of the prompt corpus with
+    a direction, its first attempt too strong (x6), too weak (x0.1) or blocked by a heavy crate."""
+    from physlayer_agent.planning.grading import load_corpus as load
+
+    bench = _bench()
+    return bench.seeded_repairs(load(bench.CORPUS))
 
 
 def test_the_repair_loop_converges_on_most_seeded_failures(seeded):
     """>= 30 runs whose first attempt fails, every kind seeded; a converged run passed every
-    check, the outcome checks included (no plan can relax those). Measured 90% (94/105); the
+    check, the outcome checks included (no plan can relax those). Measured 92% (97/105); the
     floor is what is achieved, so a regression shows -- the issue's bar is the test below."""
     assert seeded["failed_first"] >= 30
     assert set(seeded["per"]) == {"too strong", "too weak", "blocked"}
-    assert seeded["converged"] / seeded["failed_first"] >= 0.89, seeded["misses"]
+    assert seeded["converged"] / seeded["failed_first"] >= 0.92, seeded["misses"]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 asks >= 95%; 90% is reached (balls shoved off a shelf end, "
+@pytest.mark.xfail(strict=True, reason="issue 13 asks >= 95%; 92% is reached (a book shoved off a shelf end, "
                    "a book knocking its neighbour off, a glass in a hard shove still fail within 3 attempts)")
 def test_the_repair_loop_converges_within_three_attempts_at_the_issues_bar(seeded):
     assert seeded["converged"] / seeded["failed_first"] >= 0.95

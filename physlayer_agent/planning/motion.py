@@ -184,6 +184,9 @@ class Motion:
         ux, uy = d[0] / planar, d[1] / planar
         if "off" in how:
             need = S.edge_clearance(o, self.sup, 1.0 if ux > 0 else -1.0) if self.side and self.sup else None
+            gap = self._clear_ahead(ux, uy, max(need or 0.0, vis))
+            if gap is not None and gap < 0.5 * min(o.w, o.h):
+                self.pl.blocked.add(o.id)  # a pile to shove off the end: a kick bounces back
             self.leaves = True  # it falls off its support: wherever it lands is fine
             return max(vis, 1.25 * need) if need is not None else max(vis, 1.2 * max(o.w, o.h))
         if aim is not None:
@@ -350,7 +353,9 @@ class Motion:
             d_m = min(d_m, max(0.8 * room_u, 4.0) / self.ppm)
         loads = [(self.p.mass_kg, mu)] + [(self.pl.physics(u).mass_kg, self._friction_of(u)) for u in ahead]
         self.pl.travel[o.id] = d_m * self.ppm  # what the checks should expect of the pile
-        f = HOLD_MARGIN * sum(m * mu_u * S.G for m, mu_u in loads)
+        # a repair that found the pile short pushes harder (the margin over its friction sets
+        # how fast it gathers pace: distance ~ margin, as a shove's ~ speed^2)
+        f = (1 + (HOLD_MARGIN - 1) * max(k, 1.0)) * sum(m * mu_u * S.G for m, mu_u in loads)
         T = HOLD_S
         v = k * d_m / T
         if self.f > 1.01:  # "hard": a brisk shove (the verb's speed band), over in less time
