@@ -161,14 +161,14 @@ def seeded():
 
 def test_the_repair_loop_converges_on_most_seeded_failures(seeded):
     """>= 30 runs whose first attempt fails, every kind seeded; a converged run passed every
-    check, the outcome checks included (no plan can relax those). Measured 92% (97/105); the
+    check, the outcome checks included (no plan can relax those). Measured 94% (99/105); the
     floor is what is achieved, so a regression shows -- the issue's bar is the test below."""
     assert seeded["failed_first"] >= 30
     assert set(seeded["per"]) == {"too strong", "too weak", "blocked"}
-    assert seeded["converged"] / seeded["failed_first"] >= 0.92, seeded["misses"]
+    assert seeded["converged"] / seeded["failed_first"] >= 0.94, seeded["misses"]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13 asks >= 95%; 92% is reached (a book shoved off a shelf end, "
+@pytest.mark.xfail(strict=True, reason="issue 13 asks >= 95%; 94% is reached (a book shoved off a shelf end, "
                    "a book knocking its neighbour off, a glass in a hard shove still fail within 3 attempts)")
 def test_the_repair_loop_converges_within_three_attempts_at_the_issues_bar(seeded):
     assert seeded["converged"] / seeded["failed_first"] >= 0.95

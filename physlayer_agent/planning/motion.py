@@ -94,6 +94,8 @@ def build_control(pl: Planner, stem: str, sense: L.VerbSense, patients: list[Obj
     exps = [e for m in moves for e in m.expectations]
     leave = leave or any(m.leaves for m in moves)
     sim = SimSettings(px_per_m=round(pl.ppm(patients[0]), 3), allow_leave_frame=leave)
+    if pl.hold:  # a steady push presses a pile together: finer sub-steps keep contacts from sinking in
+        sim = sim.model_copy(update={"substeps": 2 * sim.substeps})
     plan = AnimationPlan(
         instruction=pl.text,
         task_type=TaskType.control,
@@ -348,8 +350,12 @@ class Motion:
             if u is not o and u.id not in riding and u.layer == o.layer and u.movable
             and _in_path(o, u, ux, uy, d_m * self.ppm) and _ahead_of(o, u, ux, uy)
         ]
-        for u in ahead:  # the pile stops in the picture (what is shoved off its shelf falls)
-            room_u = S.room_ahead(sv, u, ux, uy, None, stay_on=False)
+        for u in ahead:  # the pile stops in the picture, and on its shelf unless shoved off it
+            stay = self.side and not self.leaves and not self.leave_asked
+            sup_u = S.support_of(sv, u) if self.side else None
+            if not stay and sup_u is not None and S.falls_off_first(sv, u, ux, sup_u):
+                continue  # shoved off its shelf's end inside the picture: it falls there
+            room_u = S.room_ahead(sv, u, ux, uy, sup_u if stay else None, stay_on=stay)
             d_m = min(d_m, max(0.8 * room_u, 4.0) / self.ppm)
         loads = [(self.p.mass_kg, mu)] + [(self.pl.physics(u).mass_kg, self._friction_of(u)) for u in ahead]
         self.pl.travel[o.id] = d_m * self.ppm  # what the checks should expect of the pile

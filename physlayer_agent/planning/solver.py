@@ -31,6 +31,7 @@ __all__ = [
     "stop_distance",
     "room_ahead",
     "edge_clearance",
+    "falls_off_first",
     "thrust",
     "brake",
     "ROLL_RESISTANCE",
@@ -127,6 +128,16 @@ def room_ahead(sv: SceneView, o: Obj, ux: float, uy: float, sup: Support | None,
     if uy < -1e-9:
         lim.append(o.box[1] / -uy)
     return max(0.0, min(lim)) if lim else 0.0
+
+
+def falls_off_first(sv: SceneView, o: Obj, ux: float, sup: Support) -> bool:
+    """Whether ``o`` pushed along x (sign of ux) passes its support's end, and falls, before
+    its leading edge reaches the picture's edge."""
+    if ux > 1e-9:
+        return sup.x1 + 0.5 * o.w < sv.W
+    if ux < -1e-9:
+        return sup.x0 - 0.5 * o.w > 0
+    return False
 
 
 def edge_clearance(o: Obj, sup: Support | None, sx: float) -> float | None:

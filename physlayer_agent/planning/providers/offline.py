@@ -175,10 +175,12 @@ def _blocked(tried: list[Tried], scene: Any) -> bool:
     return got(b) < 0.6 * max(got(a), 0.5) * (b.raw.strength / a.raw.strength) ** 2
 
 
-def _short_where_blocked(t: Tried) -> bool:
+def _short_where_blocked(t: Tried, verdict: str | None) -> bool:
     """A shortfall of an object the planner saw something touching on the side it pushes
-    towards: a shove cannot move the pile, a steady push can."""
-    short = {v.object_id for v in t.violations if v.check in SHORTFALL}
+    towards -- or one that bounced back off it, whatever else overshot: a shove cannot
+    move the pile, a steady push can."""
+    short = {v.object_id for v in t.violations if v.check in SHORTFALL
+             and (verdict == "under" or isinstance(v.observed, (int, float)) and v.observed < 0)}
     return bool(short & t.raw.blocked)
 
 
@@ -223,7 +225,7 @@ def repair(turn: Turn) -> Repair | None:
         nxt.substeps = min(64, (cur.substeps or last.plan.simulation.substeps) * 2)
     verdict = _verdict(last, scene)[0]
     if verdict is not None:
-        if not cur.hold and (_blocked(tried, scene) or (verdict == "under" and _short_where_blocked(last))):
+        if not cur.hold and (_blocked(tried, scene) or _short_where_blocked(last, verdict)):
             nxt.hold, nxt.strength = True, 1.0
         else:
             nxt.strength = _next_strength(tried, scene, cur.strength)
