@@ -41,6 +41,11 @@ __all__ = ["SimBody", "World"]
 GHOST_MIN_PX = 0.5  # touching (or a sliver of overlap) is a contact, not an occlusion
 FLOOR_HALF_THICKNESS_PX = 8.0
 HELD_WAKE_PX_S = 20.0  # a held body is let go when something faster than this touches it
+# ... and at least this heavy relative to it: what holds it unseen (a stem, a stand, a pad)
+# still holds it against a light thing bouncing off (a small ball does not topple a rocket)
+HELD_WAKE_MASS_RATIO = 0.5
+SUPPORT_CHANGE_S = 0.2  # a held body's support off its place this long has changed (shorter: a jolt)
+ROLL_SURFACE = 0.004  # rolling resistance of a hard floor, table or shelf top
 
 
 def settle_limit(geo: Geometry) -> float:
@@ -86,6 +91,14 @@ class World:
         self.static_ids: set[str] = set()
         self.held: set[str] = set()  # held still by the t=0 settle, not yet let go
         self.woken: set[str] = set()  # held bodies a moving body hit during this step
+        self.support_moved: dict[str, int] = {}  # held id -> steps its support has been off its place
+        # what the action sets moving, and what that touches: only these let a held body go (a
+        # neighbour that drifts out of a t0 overlap by itself does not)
+        from .inputs import acted_on
+
+        removed = set(setup.removed)
+        self.agitated: set[str] = acted_on(setup.plan) | ({setup.inserted} if setup.inserted else set()) | {
+            b.id for b in setup.bodies if set(b.held_by) & removed}
         self.bodies: dict[str, SimBody] = {}
         self.ghost: set = set()  # frozenset({shape, shape}) ignored until they separate
         self.offset: dict[str, float] = {}  # id -> px a body was lifted at t0 (added back on output)
@@ -279,6 +292,15 @@ class World:
                     if self.bodies[other].spec.source == "scene" and deep > GHOST_MIN_PX:
                         self.ghost.add(frozenset((shp, info.shape)))
 
+    def ghost_overlaps_of(self, sb: SimBody) -> None:
+        """Ghost the pieces of ``sb`` that overlap any body at t0 (seen from above, a thing
+        placed on the saucer lies on top of it: the picture shows it on the saucer, not in it)."""
+        for shp in sb.shapes:
+            for info in self.space.shape_query(shp):
+                other = self.owner.get(info.shape)
+                if other is not None and other != sb.spec.id:
+                    self.ghost.add(frozenset((shp, info.shape)))
+
     # -- queries -----------------------------------------------------------------------
     def penetration(self, sb: SimBody, ignore_ghosts: bool = True,
                     skip: set[str] | None = None) -> tuple[float, str | None]:
@@ -334,6 +356,27 @@ class World:
         sb.body.each_arbiter(visit)
         return out[0]
 
+    def roll_resist(self, sb: SimBody, g_px_s2: float, dt: float) -> None:
+        """Rolling resistance on a round body resting on something: it slows by ``c g`` per
+        second, with ``c`` the body's and its support's coefficients together, so a ball that
+        lands on a flat top comes to rest instead of rolling forever (pymunk has none)."""
+        me, c = sb.body, [0.0]
+
+        def visit(arb) -> None:
+            first = arb.shapes[0].body is me
+            if (arb.normal.y if first else -arb.normal.y) > 0.5:
+                other = self.bodies.get(self.owner.get(arb.shapes[1] if first else arb.shapes[0], ""))
+                c[0] = max(c[0], sb.spec.rolling + (other.spec.rolling if other is not None else ROLL_SURFACE))
+
+        me.each_arbiter(visit)
+        if c[0] <= 0.0:
+            return
+        dv = c[0] * g_px_s2 * dt
+        v, w, r = me.velocity, me.angular_velocity, max(sb.shapes[0].radius, 1e-6)
+        speed = v.length
+        me.velocity = v * max(0.0, 1.0 - dv / speed) if speed > 0 else v
+        me.angular_velocity = w * max(0.0, 1.0 - dv / (abs(w) * r)) if w else w
+
     def release_held(self, start: dict[str, tuple[float, float]], speed_px_s: float = HELD_WAKE_PX_S) -> list[str]:
         """Let go of held bodies that a moving body touches or whose support moved or went.
 
@@ -344,14 +387,25 @@ class World:
             sb = self.bodies[oid]
             hit = [False]
 
-            def visit(arb, me=sb.body, flag=hit) -> None:
-                other = arb.shapes[1].body if arb.shapes[0].body is me else arb.shapes[0].body
-                if other.body_type == other.DYNAMIC and other.velocity.length > speed_px_s:
+            def visit(arb, me=sb.body, flag=hit, heavy=HELD_WAKE_MASS_RATIO * sb.spec.mass, spec=sb.spec) -> None:
+                first = arb.shapes[0].body is me
+                other = arb.shapes[1].body if first else arb.shapes[0].body
+                # what holds it lets it go by moving (below), not by a jolt under it
+                oid = self.owner.get(arb.shapes[1] if first else arb.shapes[0])
+                if oid in spec.held_by or oid not in self.agitated:
+                    return
+                if other.body_type == other.DYNAMIC and other.velocity.length > speed_px_s and other.mass >= heavy:
                     flag[0] = True
 
             sb.body.each_arbiter(visit)
-            gone = any(h in self.bodies and (not self.bodies[h].alive or _moved(self.com(self.bodies[h]), start.get(h)))
-                       for h in sb.spec.held_by)
+            now = {h: self.com(self.bodies[h]) for h in sb.spec.held_by if h in self.bodies}
+            moved = any(_moved(p, start.get(h)) for h, p in now.items())
+            slid = any(h in start and abs(p[0] - start[h][0]) > 2.0 for h, p in now.items())
+            # a support that slid away, or that stays off its place, has changed; one that a
+            # landing bounced (up and back) has not
+            self.support_moved[oid] = self.support_moved.get(oid, 0) + 1 if moved else 0
+            gone = slid or any(not self.bodies[h].alive for h in now) or \
+                self.support_moved[oid] * self.dt >= SUPPORT_CHANGE_S
             removed = any(h not in self.bodies and h in self.setup.removed for h in sb.spec.held_by)
             if hit[0] or gone or removed or oid in self.woken:
                 self.release(sb)
@@ -361,14 +415,17 @@ class World:
 
     def _note_held_touch(self, a: str, ba, b: str, bb) -> None:
         """A held body hit by a moving one is let go after this step."""
-        for held, other in ((a, bb), (b, ba)):
-            if held in self.held and other.body_type == other.DYNAMIC and other.velocity.length > HELD_WAKE_PX_S:
+        for held, oid, other in ((a, b, bb), (b, a, ba)):
+            if held in self.held and other.body_type == other.DYNAMIC and other.velocity.length > HELD_WAKE_PX_S \
+                    and other.mass >= HELD_WAKE_MASS_RATIO * self.bodies[held].spec.mass \
+                    and oid not in self.bodies[held].spec.held_by and oid in self.agitated:
                 self.woken.add(held)
 
     def release(self, sb: SimBody) -> None:
         import pymunk
 
         self.held.discard(sb.spec.id)
+        self.agitated.add(sb.spec.id)  # let go, it moves for what was done
         sb.body.body_type = pymunk.Body.DYNAMIC
         sb.moment0 = float(sb.body.moment)
 
@@ -451,6 +508,8 @@ class World:
         a, b = self.owner.get(sa), self.owner.get(sb_)
         if a is None or b is None or a == b:
             return
+        if (a in self.agitated) != (b in self.agitated) and (a in self.bodies and b in self.bodies):
+            self.agitated.add(b if a in self.agitated else a)
         if self.held and (a in self.held or b in self.held):
             self._note_held_touch(a, sa.body, b, sb_.body)
         key = frozenset((a, b))
