@@ -159,16 +159,10 @@ def seeded():
     return bench.seeded_repairs(load(bench.CORPUS))
 
 
-def test_the_repair_loop_converges_on_most_seeded_failures(seeded):
+def test_the_repair_loop_converges_within_three_attempts_at_the_issues_bar(seeded):
     """>= 30 runs whose first attempt fails, every kind seeded; a converged run passed every
-    check, the outcome checks included (no plan can relax those). Measured 94% (99/105); the
-    floor is what is achieved, so a regression shows -- the issue's bar is the test below."""
+    check, the outcome checks included (no plan can relax those). Issue 13 asks >= 95%;
+    measured 95.4% (103/108: too strong 39/40, too weak 39/41, blocked 25/27)."""
     assert seeded["failed_first"] >= 30
     assert set(seeded["per"]) == {"too strong", "too weak", "blocked"}
-    assert seeded["converged"] / seeded["failed_first"] >= 0.94, seeded["misses"]
-
-
-@pytest.mark.xfail(strict=True, reason="issue 13 asks >= 95%; 94% is reached (a book shoved off a shelf end, "
-                   "a book knocking its neighbour off, a glass in a hard shove still fail within 3 attempts)")
-def test_the_repair_loop_converges_within_three_attempts_at_the_issues_bar(seeded):
-    assert seeded["converged"] / seeded["failed_first"] >= 0.95
+    assert seeded["converged"] / seeded["failed_first"] >= 0.95, seeded["misses"]

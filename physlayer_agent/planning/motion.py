@@ -204,7 +204,9 @@ class Motion:
             room = gap  # stop before the next thing rather than knock it over (an adjacent one gets pushed)
         elif gap is not None and gap < 0.5 * min(o.w, o.h):
             self.pl.blocked.add(o.id)  # something touches it on that side: a shove may not do
-        return max(min(vis, 0.8 * room), min(vis, visible))
+        # "a bit" / "slightly" still has to be seen: never less than the visible move where
+        # there is room for it
+        return max(min(max(vis, visible), 0.8 * room), min(vis, visible))
 
     def _clear_ahead(self, ux: float, uy: float, reach: float) -> float | None:
         """Pixels to the nearest object of the same layer in the way, if any."""
