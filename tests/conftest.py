@@ -81,6 +81,23 @@ def flower() -> np.ndarray:
     return np.ascontiguousarray(datasets.load_sample_image("flower.jpg"))
 
 
+@pytest.fixture(scope="module")
+def root(tmp_path_factory, coffee) -> Path:
+    """An MCP server root holding coffee.png, one per test module (a module may define its own)."""
+    root = tmp_path_factory.mktemp("root")
+    save_rgb(root / "coffee.png", coffee)
+    return root
+
+
+@pytest.fixture(scope="module")
+def app(root):
+    """The MCP server over the module's ``root``, built once per test module."""
+    pytest.importorskip("mcp")
+    from physlayer_agent.server import ServerConfig, build_server
+
+    return build_server(ServerConfig(roots=[root]))
+
+
 def save_rgb(path: Path, rgb: np.ndarray) -> Path:
     import cv2
 

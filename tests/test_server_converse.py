@@ -23,8 +23,6 @@ mcp = pytest.importorskip("mcp")
 
 from mcp_types import ElicitResult, PromptReference, ResourceTemplateReference  # noqa: E402
 
-from physlayer_agent.server import ServerConfig, build_server  # noqa: E402
-
 MODES = ["legacy", "auto"]
 BALLS = [{"label": "ball", "box": {"x0": 58, "y0": 298, "x1": 122, "y1": 362}},
          {"label": "ball", "box": {"x0": 478, "y0": 298, "x1": 542, "y1": 362}}]
@@ -53,11 +51,6 @@ def root(tmp_path_factory, coffee):
     (root / "more").mkdir()
     save_rgb(root / "more" / "table.jpg", coffee[:64, :64])
     return root
-
-
-@pytest.fixture(scope="module")
-def app(root):
-    return build_server(ServerConfig(roots=[root]))
 
 
 def answering(action: str, pick=None, seen: list | None = None):

@@ -17,30 +17,15 @@ import json
 import anyio
 import numpy as np
 import pytest
-from conftest import save_rgb
 
 mcp = pytest.importorskip("mcp")
 
 from mcp_types import CreateMessageResult, ImageContent, TextContent  # noqa: E402
 
-from physlayer_agent.server import ServerConfig, build_server  # noqa: E402
-
 MODES = ["auto", "legacy"]
 CUP_BOX = {"x0": 180, "y0": 10, "x1": 420, "y1": 220}
 GROUNDING = {"objects": [{"label": "cup", "box": CUP_BOX, "material": "ceramic"}],
              "surfaces": [{"label": "table top", "kind": "table", "box": {"x0": 0, "y0": 150, "x1": 600, "y1": 400}}]}
-
-
-@pytest.fixture(scope="module")
-def root(tmp_path_factory, coffee):
-    root = tmp_path_factory.mktemp("root")
-    save_rgb(root / "coffee.png", coffee)
-    return root
-
-
-@pytest.fixture(scope="module")
-def app(root):
-    return build_server(ServerConfig(roots=[root]))
 
 
 def _parts(params) -> tuple[list[ImageContent], str]:

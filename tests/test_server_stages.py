@@ -14,11 +14,9 @@ import json
 
 import anyio
 import pytest
-from conftest import save_rgb
 
 mcp = pytest.importorskip("mcp")
 
-from physlayer_agent.server import ServerConfig, build_server  # noqa: E402
 
 MODES = ["auto", "legacy"]
 CUP = {"label": "cup", "box": {"x0": 180, "y0": 10, "x1": 420, "y1": 220}}
@@ -33,18 +31,6 @@ def _need(mod: str, fn: str) -> None:
         ok = False
     if not ok:
         pytest.skip(f"stage {mod}.{fn} is not available yet")
-
-
-@pytest.fixture(scope="module")
-def root(tmp_path_factory, coffee):
-    root = tmp_path_factory.mktemp("root")
-    save_rgb(root / "coffee.png", coffee)
-    return root
-
-
-@pytest.fixture(scope="module")
-def app(root):
-    return build_server(ServerConfig(roots=[root]))
 
 
 @pytest.fixture(scope="module")
