@@ -41,6 +41,15 @@ class RenderInputs:
 
     def validate(self) -> None:
         """Raise UserError on anything the renderer cannot draw faithfully."""
+        self._check_pictures()
+        if not self.trajectory.frames:
+            raise UserError(f"{self.source}: trajectory.json has no frames")
+        self._check_tracks()
+        self._check_masks()
+        self._check_frames()
+
+    def _check_pictures(self) -> None:
+        """The photo, background and normals match scene.json's size, and so does the trajectory."""
         src = self.source
         H, W = self.scene.image.height, self.scene.image.width
         photo = np.asarray(self.photo)
@@ -57,11 +66,12 @@ class RenderInputs:
             raise UserError(f"{src}: background is {bg.shape[1]}x{bg.shape[0]}, expected the photo's size {W}x{H}")
         if self.normals is not None and self.normals.shape != (H, W, 3):
             raise UserError(f"{src}: normals have shape {self.normals.shape}, expected ({H}, {W}, 3)")
-        if not t.frames:
-            raise UserError(f"{src}: trajectory.json has no frames")
-        tracks = {tr.id: tr for tr in t.tracks}
+
+    def _check_tracks(self) -> None:
+        """Every track is a scene object with a mask, or an inserted one with a sprite."""
+        src = self.source
         scene_ids = set(self.scene.object_ids)
-        for tr in t.tracks:
+        for tr in self.trajectory.tracks:
             if tr.source == "inserted":
                 if tr.id not in self.sprites:
                     raise UserError(f"{src}: inserted object {tr.id!r} has no sprite (sprites/{tr.id}.png) "
@@ -75,12 +85,22 @@ class RenderInputs:
                                 f"objects: {', '.join(sorted(scene_ids)) or 'none'}")
             if tr.id not in self.masks:
                 raise UserError(f"{src}: no mask for tracked object {tr.id!r} (masks/{tr.id}.png)")
+
+    def _check_masks(self) -> None:
+        src = self.source
+        H, W = self.scene.image.height, self.scene.image.width
+        tracks = {tr.id: tr for tr in self.trajectory.tracks}
         for oid, m in self.masks.items():
             if m.shape[:2] != (H, W):
                 raise UserError(f"{src}: mask of {oid!r} is {m.shape[1]}x{m.shape[0]}, expected {W}x{H}")
             if oid in tracks and not tracks[oid].removed and not np.any(m):
                 raise UserError(f"{src}: mask of tracked object {oid!r} is empty")
-        for f in t.frames:
+
+    def _check_frames(self) -> None:
+        """Each frame's object states name a track, with a positive scale and depth."""
+        src = self.source
+        tracks = {tr.id for tr in self.trajectory.tracks}
+        for f in self.trajectory.frames:
             for j, s in enumerate(f.objects):
                 if s.id not in tracks:
                     raise UserError(f"{src}: trajectory.json frames[{f.index}].objects[{j}].id = {s.id!r} is not a "
