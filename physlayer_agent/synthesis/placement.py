@@ -78,43 +78,56 @@ def _overlaps(a: tuple[int, int, int, int], rects: list[tuple[int, int, int, int
 
 
 def place(inputs, canvas: Canvas, layers: list[Layer], relight: bool = True, shadows: bool = True) -> Placement:
-    scene, traj = inputs.scene, inputs.trajectory
-    light = scene.light
-    l = light_vector(light)
-    W, H = canvas.width, canvas.height
-    lines = support_lines(scene, canvas.sx, canvas.sy)
-    strength = strength_for(light.ambient)
-    side = scene.view != "top"
-    corners = {lay.index: _corners(lay) for lay in layers}
-    by_id = {lay.id: lay for lay in layers}
-    ranks = stack_rank(scene)
-    rank = {lay.index: ranks.get(lay.id, 0) for lay in layers}
+    placer = _Placer(inputs.scene, canvas, layers, relight, shadows)
+    traj = inputs.trajectory
+    geo = [placer.geometry(frame) for frame in traj.frames]
+    frames: list[FrameOps] = []
+    moving: set[int] = set()
+    for frame, g in zip(traj.frames, geo, strict=True):
+        frames.append(placer.frame_ops(frame.index, g, moving))
+    light = inputs.scene.light
+    return Placement(frames, sorted(moving), placer.l, light.intensity, light.ambient)
 
-    # First pass: transforms, and the lowest row each object reaches (the fallback support).
-    geo: list[dict[int, tuple]] = []
-    lowest: dict[int, float] = {}
-    for frame in traj.frames:
+
+class _Placer:
+    """What every frame's placement shares: the canvas, the layers, the light and the supports."""
+
+    def __init__(self, scene, canvas: Canvas, layers: list[Layer], relight: bool, shadows: bool) -> None:
+        self.canvas, self.layers, self.relight, self.shadows = canvas, layers, relight, shadows
+        self.l = light_vector(scene.light)
+        self.W, self.H = canvas.width, canvas.height
+        self.lines = support_lines(scene, canvas.sx, canvas.sy)
+        self.strength = strength_for(scene.light.ambient)
+        self.side = scene.view != "top"
+        self.corners = {lay.index: _corners(lay) for lay in layers}
+        self.by_id = {lay.id: lay for lay in layers}
+        ranks = stack_rank(scene)
+        self.rank = {lay.index: ranks.get(lay.id, 0) for lay in layers}
+        self.lowest: dict[int, float] = {}  # the lowest row each object reaches (the fallback support)
+
+    def geometry(self, frame) -> dict[int, tuple]:
+        """First pass, one frame: each drawn object's transform, how far it moved, its hull."""
+        canvas = self.canvas
         g: dict[int, tuple] = {}
         for st in frame.objects:
-            lay = by_id.get(st.id)
+            lay = self.by_id.get(st.id)
             if lay is None or lay.kind == "static" or lay.removed or not st.visible:
                 continue
             A = linear_part(st.scale, st.angle, canvas.sx, canvas.sy)
             t = canvas.to_out(st.x, st.y)
-            c = corners[lay.index]
+            c = self.corners[lay.index]
             disp = float(np.abs((c - lay.origin) @ A.T + t - c).max())
             pts = lay.hull @ A.T + t
             g[lay.index] = (st, A, t, disp, pts)
             bottom = float(pts[:, 1].max())
-            lowest[lay.index] = max(lowest.get(lay.index, -1e9), bottom)
-        geo.append(g)
+            self.lowest[lay.index] = max(self.lowest.get(lay.index, -1e9), bottom)
+        return g
 
-    frames: list[FrameOps] = []
-    moving: set[int] = set()
-    for frame, g in zip(traj.frames, geo):
-        ops = FrameOps(frame.index)
+    def frame_ops(self, index: int, g: dict[int, tuple], moving: set[int]) -> FrameOps:
+        """Second pass, one frame: holes, warped draws, shadows, redraws of what they cover."""
+        ops = FrameOps(index)
         unmoved: list[tuple[Layer, float]] = []
-        for lay in layers:
+        for lay in self.layers:
             if lay.kind == "static":
                 unmoved.append((lay, lay.z0))
                 continue
@@ -130,44 +143,54 @@ def place(inputs, canvas: Canvas, layers: list[Layer], relight: bool = True, sha
             moving.add(lay.index)
             if lay.kind == "scene":
                 ops.holes.append(lay.index)
-            c = corners[lay.index]
-            fwd = (c - lay.origin) @ A.T + t
-            ux0, uy0 = int(math.floor(fwd[:, 0].min())) - 1, int(math.floor(fwd[:, 1].min())) - 1
-            ux1, uy1 = int(math.ceil(fwd[:, 0].max())) + 2, int(math.ceil(fwd[:, 1].max())) + 2
-            rect = (max(0, ux0), max(0, uy0), min(W, ux1), min(H, uy1))
-            if rect[2] > rect[0] and rect[3] > rect[1]:
-                Ai = np.linalg.inv(A)
-                b = Ai @ (np.array(rect[:2], np.float64) - t) + lay.origin - lay.offset
-                M = np.hstack([Ai, b[:, None]])
-                l_obj = None
-                gain = 1.0
-                if relight:
-                    gain = depth_gain(lay.z0, st.z)
-                    if lay.normals is not None and abs(st.angle) > MIN_TURN:
-                        l_obj = light_in_object(l, st.angle)
-                inside = ux0 >= 0 and uy0 >= 0 and ux1 <= W and uy1 <= H
-                ops.draws.append(Draw(lay.index, False, rect, st.z, M, inside, l_obj, gain))
-            if shadows:
-                fade = 1.0 if lay.kind == "inserted" else min(1.0, disp / FADE_PX)
-                left, right = float(pts[:, 0].min()), float(pts[:, 0].max())
-                bottom = float(pts[:, 1].max())
-                if side:
-                    tol = 2.0 + 0.05 * (bottom - float(pts[:, 1].min()))
-                    sup = lines.below(float(t[0]), bottom, tol)
-                    if sup is None:
-                        sup = max(lowest[lay.index], bottom)
-                    sh = contact_shadow(float(t[0]), left, right, bottom, sup, l, strength * fade, W, H)
-                else:
-                    sh = silhouette_shadow(pts, l, max(right - left, bottom - float(pts[:, 1].min())),
-                                           strength * fade, W, H)
-                if sh is not None:
-                    ops.shadows.append(sh)
-        dirty = [layers[i].hole_rect for i in ops.holes] + [s.rect for s in ops.shadows] + [d.rect for d in ops.draws]
+            draw = self.draw(lay, st, A, t)
+            if draw is not None:
+                ops.draws.append(draw)
+            sh = self.shadow(lay, t, disp, pts) if self.shadows else None
+            if sh is not None:
+                ops.shadows.append(sh)
+        dirty = ([self.layers[i].hole_rect for i in ops.holes] + [s.rect for s in ops.shadows]
+                 + [d.rect for d in ops.draws])
         if dirty:
             for lay, z in unmoved:
                 if _overlaps(lay.rect, dirty):
                     ops.draws.append(Draw(lay.index, True, lay.rect, z))
         # painter's order from the support graph: far first; what rests on another after it
-        ops.draws.sort(key=lambda d: draw_key(not side, d.z, rank.get(d.layer, 0), d.layer))
-        frames.append(ops)
-    return Placement(frames, sorted(moving), l, light.intensity, light.ambient)
+        ops.draws.sort(key=lambda d: draw_key(not self.side, d.z, self.rank.get(d.layer, 0), d.layer))
+        return ops
+
+    def draw(self, lay: Layer, st, A: np.ndarray, t: np.ndarray) -> Draw | None:
+        """The warp of a moving layer into its output rectangle (None when it is off the picture)."""
+        W, H = self.W, self.H
+        fwd = (self.corners[lay.index] - lay.origin) @ A.T + t
+        ux0, uy0 = int(math.floor(fwd[:, 0].min())) - 1, int(math.floor(fwd[:, 1].min())) - 1
+        ux1, uy1 = int(math.ceil(fwd[:, 0].max())) + 2, int(math.ceil(fwd[:, 1].max())) + 2
+        rect = (max(0, ux0), max(0, uy0), min(W, ux1), min(H, uy1))
+        if not (rect[2] > rect[0] and rect[3] > rect[1]):
+            return None
+        Ai = np.linalg.inv(A)
+        b = Ai @ (np.array(rect[:2], np.float64) - t) + lay.origin - lay.offset
+        M = np.hstack([Ai, b[:, None]])
+        l_obj = None
+        gain = 1.0
+        if self.relight:
+            gain = depth_gain(lay.z0, st.z)
+            if lay.normals is not None and abs(st.angle) > MIN_TURN:
+                l_obj = light_in_object(self.l, st.angle)
+        inside = ux0 >= 0 and uy0 >= 0 and ux1 <= W and uy1 <= H
+        return Draw(lay.index, False, rect, st.z, M, inside, l_obj, gain)
+
+    def shadow(self, lay: Layer, t: np.ndarray, disp: float, pts: np.ndarray) -> Shadow | None:
+        """A contact shadow on the support below (side views) or the silhouette's (top views)."""
+        W, H = self.W, self.H
+        fade = 1.0 if lay.kind == "inserted" else min(1.0, disp / FADE_PX)
+        left, right = float(pts[:, 0].min()), float(pts[:, 0].max())
+        bottom = float(pts[:, 1].max())
+        if not self.side:
+            return silhouette_shadow(pts, self.l, max(right - left, bottom - float(pts[:, 1].min())),
+                                     self.strength * fade, W, H)
+        tol = 2.0 + 0.05 * (bottom - float(pts[:, 1].min()))
+        sup = self.lines.below(float(t[0]), bottom, tol)
+        if sup is None:
+            sup = max(self.lowest[lay.index], bottom)
+        return contact_shadow(float(t[0]), left, right, bottom, sup, self.l, self.strength * fade, W, H)
