@@ -99,7 +99,7 @@ class RenderInputs:
     def _check_frames(self) -> None:
         """Each frame's object states name a track, with a positive scale and depth."""
         src = self.source
-        tracks = {tr.id for tr in self.trajectory.tracks}
+        tracks = dict.fromkeys(tr.id for tr in self.trajectory.tracks)  # ordered, for the message
         for f in self.trajectory.frames:
             for j, s in enumerate(f.objects):
                 if s.id not in tracks:
