@@ -35,6 +35,8 @@ least ``min_distance_px``).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Any
 
 from ..schema.checks import CheckName, CheckReport, Violation
 from ..schema.intent import Intent
@@ -59,6 +61,38 @@ def _frame_of(traj: Trajectory, step: int) -> int:
     return traj.frames[-1].index if traj.frames else 0
 
 
+@dataclass
+class _Run:
+    """One trajectory as the checks read it: the paths per object and the world's figures."""
+
+    traj: Trajectory
+    plan: AnimationPlan
+    d: Any  # engine.Diagnostics, or None for a trajectory without its world
+    ppm: float
+    g: float  # m/s^2
+    units_per_m: float
+    static: set
+    paths: dict[str, list]
+    frame_of_state: dict[int, int]  # id(state) -> its frame index
+
+    @classmethod
+    def of(cls, plan: AnimationPlan, traj: Trajectory, d) -> _Run:
+        ppm = traj.px_per_m
+        paths: dict[str, list] = {t.id: [] for t in traj.tracks if not t.removed}
+        frame_of_state: dict[int, int] = {}
+        for f in traj.frames:  # one pass: traj.path() per object would be quadratic
+            for s in f.objects:
+                if s.id in paths:
+                    paths[s.id].append(s)
+                frame_of_state[id(s)] = f.index
+        return cls(traj, plan, d, ppm, traj.gravity_px_s2 / ppm if ppm > 0 else 0.0,
+                   d.units_per_m if d is not None else 1.0, d.static if d is not None else set(), paths,
+                   frame_of_state)
+
+    def at(self, state) -> int:
+        return self.frame_of_state.get(id(state), 0)
+
+
 def check(scene: Scene, plan: AnimationPlan, trajectory: Trajectory, diagnostics=None,
           intent: Intent | None = None) -> CheckReport:
     """Run every check that the inputs allow; ``diagnostics`` come from the simulation
@@ -70,134 +104,152 @@ def check(scene: Scene, plan: AnimationPlan, trajectory: Trajectory, diagnostics
     run: list[CheckName] = []
     d = diagnostics
     traj = trajectory
-    ppm = traj.px_per_m
-    g = traj.gravity_px_s2 / ppm if ppm > 0 else 0.0
-    units_per_m = d.units_per_m if d is not None else 1.0
-    static = d.static if d is not None else set()
-    removed = {t.id for t in traj.tracks if t.removed}
-    paths: dict[str, list] = {t.id: [] for t in traj.tracks if not t.removed}
-    frame_of_state: dict[int, int] = {}  # id(state) -> its frame index
-    for f in traj.frames:  # one pass: traj.path() per object would be quadratic
-        for s in f.objects:
-            if s.id in paths:
-                paths[s.id].append(s)
-            frame_of_state[id(s)] = f.index
-
-    masses = {t.id: t.mass_kg for t in traj.tracks}
-
-    def _at(state) -> int:
-        return frame_of_state.get(id(state), 0)
-
+    r = _Run.of(plan, traj, d)
     if d is not None:
         run.append(CheckName.non_finite)
-        for oid, step in sorted(d.non_finite.items()):
-            v.append(Violation(check="non_finite", object_id=oid, frame=_frame_of(traj, step), observed="NaN or inf",
-                               allowed="finite position, angle and velocity",
-                               hint=f"lower the forces/impulses/velocities on {oid!r} or give it a larger mass_kg"))
-
-    # explosion
+        v += _non_finite(r)
     run.append(CheckName.explosion)
-    H = traj.height
+    v += _explosions(r)
+    if d is not None:
+        run.append(CheckName.penetration)
+        v += _penetrations(r)
+    if r.g >= 0 and d is not None:
+        run.append(CheckName.energy_gain)
+        masses = {t.id: t.mass_kg for t in traj.tracks}
+        v += _energy(traj, plan, d, r.paths, masses, r.static, r.units_per_m)
+    if not plan.simulation.allow_leave_frame:
+        run.append(CheckName.left_frame)
+        v += _left_frame(r)
+    run += [CheckName.depth_range, CheckName.scale_range]
+    v += _depth_and_scale(r)
+    if plan.insert is not None and d is not None:
+        run.append(CheckName.insert_overlap)
+        v += _insert_overlap(d)
+    removed = {t.id for t in traj.tracks if t.removed}
+    v += _expectations(traj, plan, d, r.paths, removed, run, r.units_per_m)
+    if intent is None and plan.instruction.strip():
+        intent = intent_for(scene, plan.instruction, plan)
+    if intent is not None:
+        run += CHECKS
+        v += outcome_checks(scene, intent, traj, d)
+    return CheckReport(passed=not v, violations=v, checks_run=list(dict.fromkeys(run)))
+
+
+def _non_finite(r: _Run) -> list[Violation]:
+    return [Violation(check="non_finite", object_id=oid, frame=_frame_of(r.traj, step), observed="NaN or inf",
+                      allowed="finite position, angle and velocity",
+                      hint=f"lower the forces/impulses/velocities on {oid!r} or give it a larger mass_kg")
+            for oid, step in sorted(r.d.non_finite.items())]
+
+
+def _explosions(r: _Run) -> list[Violation]:
+    """Speeds and spins beyond what the inputs, a hit and a fall can give (module docstring)."""
+    plan, d, ppm, g, H = r.plan, r.d, r.ppm, r.g, r.traj.height
     v_fall = math.sqrt(2 * g * 2 * H / ppm) if g > 0 else 0.0
-    spins = {}
-    if plan.control:
-        for a in plan.control.actions:
-            if a.kind == "spin":
-                spins[a.object_id] = max(spins.get(a.object_id, 0.0), abs(a.amount))
+    spins: dict[str, float] = {}
+    for a in plan.control.actions if plan.control else []:
+        if a.kind == "spin":
+            spins[a.object_id] = max(spins.get(a.object_id, 0.0), abs(a.amount))
     inputs = dict(d.input_speed) if d is not None else {o.object_id: o.initial_velocity.norm() for o in plan.objects}
-    for oid, path in paths.items():
-        if oid in static:
+    out: list[Violation] = []
+    for oid, path in r.paths.items():
+        if oid in r.static:
             continue
         po = plan.physics_for(oid)
         v_in = d.input_speed.get(oid, 0.0) if d is not None else (po.initial_velocity.norm() if po else 0.0)
         # a hit can pass on up to twice the hitter's speed (elastic, light target)
         v_hit = 2 * max((sp for o, sp in inputs.items() if o != oid), default=0.0)
         bound = min(SPEED_CAP, max(2.0, 1.5 * (v_in + v_hit + v_fall) + 1.0))
-        r = d.radius.get(oid, 10.0) if d is not None else 10.0
-        w_bound = max(MAX_SPIN, 1.5 * bound * ppm / max(r, 1.0)) + spins.get(oid, 0.0) + (abs(po.angular_velocity) if po else 0.0)
-        y_start = path[0].y if path else 0.0
+        radius = d.radius.get(oid, 10.0) if d is not None else 10.0
+        w_bound = (max(MAX_SPIN, 1.5 * bound * ppm / max(radius, 1.0)) + spins.get(oid, 0.0)
+                   + (abs(po.angular_velocity) if po else 0.0))
+        found = _too_fast(r, oid, path, bound, w_bound, v_in + v_hit)
+        if found is not None:
+            out.append(found)
+    return out
+
+
+def _too_fast(r: _Run, oid: str, path: list, bound: float, w_bound: float, v_given: float) -> Violation | None:
+    """The first state of ``oid`` above its speed or spin bound; a fall past the picture's
+    height raises the speed bound by what the drop gives."""
+    ppm, g, H = r.ppm, r.g, r.traj.height
+    y_start = path[0].y if path else 0.0
+    for s in path:
+        if not s.visible:
+            continue
+        speed = math.sqrt((s.vx / ppm) ** 2 + (s.vy / ppm) ** 2 + (s.vz / r.units_per_m) ** 2)
+        if g > 0 and s.y > y_start + 2 * H:  # fell past the picture's height: energy sets the bound
+            drop = math.sqrt(2 * g * (s.y - y_start) / ppm)
+            bound = max(bound, min(SPEED_CAP, 1.5 * (v_given + drop) + 1.0))
+        if speed > bound:
+            return Violation(check="explosion", object_id=oid, frame=r.at(s), observed=round(speed, 3),
+                             allowed=f"<= {bound:.3g} m/s",
+                             hint=f"{oid!r} moves implausibly fast: lower the force/impulse/velocity on it, "
+                                  "raise its mass_kg, or check that masks do not overlap supports")
+        if abs(s.omega) > w_bound:
+            return Violation(check="explosion", object_id=oid, frame=r.at(s), observed=round(s.omega, 3),
+                             allowed=f"|omega| <= {w_bound:.3g} rad/s",
+                             hint=f"{oid!r} spins implausibly fast: lower torque/spin or angular_velocity")
+    return None
+
+
+def _penetrations(r: _Run) -> list[Violation]:
+    out = []
+    for oid, (excess, step, other, pen) in sorted(r.d.penetration.items()):
+        tol = max(2.0, 0.1 * r.d.radius.get(oid, 10.0))
+        if excess > tol:
+            out.append(Violation(check="penetration", object_id=oid, frame=_frame_of(r.traj, step),
+                                 observed=round(pen, 3),
+                                 allowed=f"<= {tol:.3g} px beyond one sub-step of travel ({pen - excess:.3g} px)",
+                                 hint=f"{oid!r} sinks into {other!r}: lower its speed or the forces on it, "
+                                      "or raise simulation.substeps"))
+    return out
+
+
+def _left_frame(r: _Run) -> list[Violation]:
+    """An object whose centre leaves the picture after having been inside it."""
+    W, H = r.traj.width, r.traj.height
+    out = []
+    for oid, path in r.paths.items():
+        was_in = False
         for s in path:
-            if not s.visible:
-                continue
-            speed = math.sqrt((s.vx / ppm) ** 2 + (s.vy / ppm) ** 2 + (s.vz / units_per_m) ** 2)
-            if g > 0 and s.y > y_start + 2 * H:  # fell past the picture's height: energy sets the bound
-                drop = math.sqrt(2 * g * (s.y - y_start) / ppm)
-                bound = max(bound, min(SPEED_CAP, 1.5 * (v_in + v_hit + drop) + 1.0))
-            if speed > bound:
-                v.append(Violation(check="explosion", object_id=oid, frame=_at(s), observed=round(speed, 3),
-                                   allowed=f"<= {bound:.3g} m/s",
-                                   hint=f"{oid!r} moves implausibly fast: lower the force/impulse/velocity on it, "
-                                        "raise its mass_kg, or check that masks do not overlap supports"))
+            inside = 0 <= s.x <= W and 0 <= s.y <= H
+            if inside:
+                was_in = True
+            elif was_in and s.visible:
+                out.append(Violation(check="left_frame", object_id=oid, frame=r.at(s),
+                                     observed=f"({s.x:.1f}, {s.y:.1f}) px", allowed=f"0..{W} x 0..{H} px",
+                                     hint=f"{oid!r} leaves the picture: lower its speed/force, or set "
+                                          "simulation.allow_leave_frame=true (or simulation.bounds=true)"))
                 break
-            if abs(s.omega) > w_bound:
-                v.append(Violation(check="explosion", object_id=oid, frame=_at(s), observed=round(s.omega, 3),
-                                   allowed=f"|omega| <= {w_bound:.3g} rad/s",
-                                   hint=f"{oid!r} spins implausibly fast: lower torque/spin or angular_velocity"))
-                break
+    return out
 
-    if d is not None:
-        run.append(CheckName.penetration)
-        for oid, (excess, step, other, pen) in sorted(d.penetration.items()):
-            tol = max(2.0, 0.1 * d.radius.get(oid, 10.0))
-            if excess > tol:
-                v.append(Violation(check="penetration", object_id=oid, frame=_frame_of(traj, step), observed=round(pen, 3),
-                                   allowed=f"<= {tol:.3g} px beyond one sub-step of travel ({pen - excess:.3g} px)",
-                                   hint=f"{oid!r} sinks into {other!r}: lower its speed or the forces on it, "
-                                        "or raise simulation.substeps"))
 
-    # energy
-    if g >= 0 and d is not None:
-        run.append(CheckName.energy_gain)
-        v += _energy(traj, plan, d, paths, masses, static, units_per_m)
-
-    if not plan.simulation.allow_leave_frame:
-        run.append(CheckName.left_frame)
-        W = traj.width
-        for oid, path in paths.items():
-            was_in = False
-            for s in path:
-                inside = 0 <= s.x <= W and 0 <= s.y <= H
-                if inside:
-                    was_in = True
-                elif was_in and s.visible:
-                    v.append(Violation(check="left_frame", object_id=oid, frame=_at(s),
-                                       observed=f"({s.x:.1f}, {s.y:.1f}) px", allowed=f"0..{W} x 0..{H} px",
-                                       hint=f"{oid!r} leaves the picture: lower its speed/force, or set "
-                                            "simulation.allow_leave_frame=true (or simulation.bounds=true)"))
-                    break
-
-    run += [CheckName.depth_range, CheckName.scale_range]
-    for oid, path in paths.items():
+def _depth_and_scale(r: _Run) -> list[Violation]:
+    out = []
+    for oid, path in r.paths.items():
         behind = next((s for s in path if s.z <= 0), None)
         if behind is not None:
-            v.append(Violation(check="depth_range", object_id=oid, frame=_at(behind), observed=round(behind.z, 4),
-                               allowed="z > 0 (in front of the camera)",
-                               hint=f"{oid!r} passes behind the camera: lower the -z velocity/force/impulse on it"))
+            out.append(Violation(check="depth_range", object_id=oid, frame=r.at(behind), observed=round(behind.z, 4),
+                                 allowed="z > 0 (in front of the camera)",
+                                 hint=f"{oid!r} passes behind the camera: lower the -z velocity/force/impulse on it"))
         bad = next((s for s in path if s.z > 0 and not (S_MIN <= s.scale <= S_MAX)), None)
         if bad is not None:
-            v.append(Violation(check="scale_range", object_id=oid, frame=_at(bad), observed=round(bad.scale, 4),
-                               allowed=f"{S_MIN} to {S_MAX}",
-                               hint=f"{oid!r} moves too far in depth (scale z0/z): lower its z velocity/force/impulse"))
+            out.append(Violation(check="scale_range", object_id=oid, frame=r.at(bad), observed=round(bad.scale, 4),
+                                 allowed=f"{S_MIN} to {S_MAX}",
+                                 hint=f"{oid!r} moves too far in depth (scale z0/z): "
+                                      "lower its z velocity/force/impulse"))
+    return out
 
-    if plan.insert is not None and d is not None:
-        run.append(CheckName.insert_overlap)
-        if d.insert_overlap_px > INSERT_TOL_PX:
-            v.append(Violation(check="insert_overlap", object_id=d.insert_id, frame=0, observed=round(d.insert_overlap_px, 3),
-                               allowed=f"<= {INSERT_TOL_PX} px at t0",
-                               hint=f"the inserted object overlaps {d.insert_overlap_with!r} even lifted by "
-                                    f"{d.insert_lift_px:.0f} px: move insert.position (above it) or make insert.size_px smaller"))
 
-    v += _expectations(traj, plan, d, paths, removed, run, units_per_m)
-    if intent is None and plan.instruction.strip():
-        intent = intent_for(scene, plan.instruction, plan)
-    if intent is not None:
-        run += CHECKS
-        v += outcome_checks(scene, intent, traj, d)
-    seen: list[CheckName] = []
-    for c in run:
-        if c not in seen:
-            seen.append(c)
-    return CheckReport(passed=not v, violations=v, checks_run=seen)
+def _insert_overlap(d) -> list[Violation]:
+    if d.insert_overlap_px <= INSERT_TOL_PX:
+        return []
+    return [Violation(check="insert_overlap", object_id=d.insert_id, frame=0, observed=round(d.insert_overlap_px, 3),
+                      allowed=f"<= {INSERT_TOL_PX} px at t0",
+                      hint=f"the inserted object overlaps {d.insert_overlap_with!r} even lifted by "
+                           f"{d.insert_lift_px:.0f} px: move insert.position (above it) "
+                           "or make insert.size_px smaller")]
 
 
 def _energies(traj: Trajectory, d, paths, masses, static, units_per_m) -> list[float]:
