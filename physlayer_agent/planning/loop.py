@@ -167,37 +167,25 @@ def run_loop(
         problems = g_problems + problems
         if plan is not None and sim_overrides:
             plan = plan.model_copy(update={"simulation": apply_overrides(plan.simulation, sim_overrides)})
-        why = None
         violations: list[Any] = []
-        if stage != "parse":
-            why = _unsupported(_safe_json(reply.text), plan)
+        why = _unsupported(_safe_json(reply.text), plan) if stage != "parse" else None
         if why:
             att.stage, att.problems = "unsupported", []
             att.elapsed_s = round(clock() - started, 4)
             record({"event": "attempt", **asdict(att)})
             last_problems = []
             return outcome("unsupported", why=why)
-        if plan is not None and simulate is not None:
-            if not plan.instruction:
-                plan.instruction = instruction
-            try:
-                report = simulate(plan)
-            except InputFileError:
-                raise  # the run folder is broken (a missing mask): no plan can fix that
-            except PhysLayerError as e:  # the plan asked for something physics cannot build
-                problems, stage = [{"loc": "/", "msg": f"simulation failed: {e}"}], "physics"
-            else:
-                report.attempt = n
-                last_report = report
-                last_simulated = n
-                if best is None or len(report.violations) <= best[0]:
-                    best = (len(report.violations), n, plan, report)
-                att.checks = report.model_dump(mode="json")
-                if not report.passed:
-                    problems, stage = [v.feedback() for v in report.violations], "physics"
-                    violations = list(report.violations)
-        elif plan is not None and not plan.instruction:
+        if plan is not None and not plan.instruction:
             plan.instruction = instruction
+        if plan is not None and simulate is not None:
+            report, sim_problems = _physics(plan, simulate, n)
+            if report is not None:
+                last_report, last_simulated = report, n
+                best = _closest(best, n, plan, report)
+                att.checks = report.model_dump(mode="json")
+                violations = list(report.violations) if not report.passed else []
+            if sim_problems is not None:
+                problems, stage = sim_problems, "physics"
         att.stage, att.problems = (stage if problems else "ok"), problems
         att.elapsed_s = round(clock() - started, 4)
         record({"event": "attempt", **asdict(att)})
@@ -224,6 +212,28 @@ def run_loop(
         plan=plan,
         reason=f"no plan passed after {budget.max_attempts} attempt(s); attempt {n_best} came closest",
     )
+
+
+def _physics(plan: AnimationPlan, simulate: Simulate, n: int) -> tuple[CheckReport | None, list[dict[str, Any]] | None]:
+    """Simulate attempt ``n``'s plan: its report (None when physics could not build it) and
+    the problems to send back instead of the parse's (the violations' feedback, or why the
+    simulation failed; None when the checks passed)."""
+    try:
+        report = simulate(plan)
+    except InputFileError:
+        raise  # the run folder is broken (a missing mask): no plan can fix that
+    except PhysLayerError as e:  # the plan asked for something physics cannot build
+        return None, [{"loc": "/", "msg": f"simulation failed: {e}"}]
+    report.attempt = n
+    return report, [v.feedback() for v in report.violations] if not report.passed else None
+
+
+def _closest(best: tuple[int, int, AnimationPlan, CheckReport] | None, n: int, plan: AnimationPlan,
+             report: CheckReport) -> tuple[int, int, AnimationPlan, CheckReport]:
+    """The attempt with the fewest violations so far; the latest wins a tie."""
+    if best is None or len(report.violations) <= best[0]:
+        return (len(report.violations), n, plan, report)
+    return best
 
 
 def needs_grounding(scene: Scene) -> bool:
