@@ -98,6 +98,52 @@ def run_world(setup: Setup, progress=None, probe_every: int = PENETRATION_EVERY)
     h = dt / n_sub
     world = World(setup, dt, n_sub)
     schedule = Schedule(plan, dt)
+    diag = _diagnostics(setup, world, schedule)
+    world.start(schedule)
+    t_built = time.perf_counter()
+
+    wanted = set(sample_steps(sim.steps, sim.frames, world.physgen))
+    raw: list[tuple[int, list[tuple]]] = []  # (step, per-body state tuples): models are built after the loop
+    slide = diag.slide
+    v0 = scene.camera.horizon_row
+    order = list(world.bodies.values())
+    dynamic = [sb for sb in order if not sb.spec.static]
+    ppm, ppm2 = setup.px_per_m, setup.px_per_m**2
+
+    def record(step: int) -> None:
+        raw.append((step, [_state(world, sb, slide, v0) for sb in order]))
+
+    record(0)
+    start = {sb.spec.id: world.com(sb) for sb in order}
+    prev_speed: dict[str, float] = {}
+    friction: dict[str, float] = {}  # depth friction deceleration (m/s^2) from last step's contacts
+    report_every = max(1, sim.steps // 20)
+    for step in range(1, sim.steps + 1):
+        world.new_step(step)
+        _substeps(world, schedule, dynamic, friction, (step - 1) * dt, h, n_sub, ppm, ppm2)
+        if world.held:
+            diag.released.extend((oid, step) for oid in world.release_held(start))
+        probe = step % probe_every == 0 or step == sim.steps
+        for sb in dynamic:
+            if sb.alive:
+                _after_step(world, sb, diag, step, probe, step in wanted, friction, prev_speed, h)
+        if step in wanted:
+            record(step)
+        if progress is not None and step % report_every == 0:
+            progress("simulate", step / sim.steps, f"step {step}/{sim.steps}")
+    t_done = time.perf_counter()
+    diag.touched = set(world.contacts.touched)
+    traj = _assemble(setup, world, raw, order)
+    traj.timings_ms = {"build": (t_built - t_start) * 1000, "step": (t_done - t_built) * 1000,
+                       "assemble": (time.perf_counter() - t_done) * 1000}
+    return traj, diag
+
+
+def _diagnostics(setup: Setup, world: World, schedule: Schedule) -> Diagnostics:
+    """The t=0 world made ready (overlaps settled or ghosted, the inserted body placed) and
+    the figures the checks read about it."""
+    plan, scene = setup.plan, setup.scene
+    sim = plan.simulation
     diag = Diagnostics(px_per_m=setup.px_per_m, gravity_m_s2=sim.gravity_m_s2 if setup.gravity_on else 0.0,
                        units_per_m=setup.units_per_m, horizon_row=scene.camera.horizon_row,
                        slide=scene.view == "side", insert_id=setup.inserted, last_input_s=schedule.last_input_s,
@@ -114,96 +160,88 @@ def run_world(setup: Setup, progress=None, probe_every: int = PENETRATION_EVERY)
         diag.contact0[sb.spec.id] = sb.spec.contact0
         if sb.spec.static:
             diag.static.add(sb.spec.id)
-    world.start(schedule)
-    t_built = time.perf_counter()
+    return diag
 
-    wanted = set(sample_steps(sim.steps, sim.frames, world.physgen))
-    raw: list[tuple[int, list[tuple]]] = []  # (step, per-body state tuples): models are built after the loop
-    slide = diag.slide
-    v0 = scene.camera.horizon_row
-    order = list(world.bodies.values())
-    dynamic = [sb for sb in order if not sb.spec.static]
-    ppm, ppm2 = setup.px_per_m, setup.px_per_m**2
-    g_m = diag.gravity_m_s2
 
-    def record(step: int) -> None:
-        raw.append((step, [_state(world, sb, slide, v0) for sb in order]))
+def _substeps(world: World, schedule: Schedule, dynamic: list[SimBody], friction: dict[str, float], base_t: float,
+              h: float, n_sub: int, ppm: float, ppm2: float) -> None:
+    """One step: in each sub-step the active actions, depth beside pymunk, then pymunk."""
+    has_actions = schedule.pending(base_t)
+    moving_z = [sb for sb in dynamic if sb.alive and sb.depth_active]
+    for j in range(n_sub):
+        fz: dict[str, float] = {}
+        if has_actions:
+            _apply_actions(world, schedule, base_t + j * h, h, ppm, ppm2, fz, moving_z)
+        for sb in moving_z:
+            az = fz.get(sb.spec.id, 0.0) / sb.spec.mass if fz else 0.0
+            sb.depth.step(az, h, friction.get(sb.spec.id, 0.0) if az == 0.0 else 0.0)
+        world.space.step(h)
 
-    record(0)
-    start = {sb.spec.id: world.com(sb) for sb in order}
-    prev_speed: dict[str, float] = {}
-    friction: dict[str, float] = {}  # depth friction deceleration (m/s^2) from last step's contacts
-    report_every = max(1, sim.steps // 20)
-    for step in range(1, sim.steps + 1):
-        world.new_step(step)
-        base_t = (step - 1) * dt
-        has_actions = schedule.pending(base_t)
-        moving_z = [sb for sb in dynamic if sb.alive and sb.depth_active]
-        for j in range(n_sub):
-            fz: dict[str, float] = {}
-            if has_actions:
-                t = base_t + j * h
-                for action, once in schedule.active(t, h):
-                    sb = world.bodies.get(action.object_id)
-                    if sb is None or not sb.alive or sb.spec.static:
-                        continue
-                    _apply(sb, action, once, ppm, ppm2, fz)
-                for oid in fz:
-                    sb = world.bodies[oid]
-                    if not sb.depth_active:
-                        sb.depth_active = True
-                        moving_z.append(sb)
-            for sb in moving_z:
-                az = fz.get(sb.spec.id, 0.0) / sb.spec.mass if fz else 0.0
-                sb.depth.step(az, h, friction.get(sb.spec.id, 0.0) if az == 0.0 else 0.0)
-            world.space.step(h)
-        if world.held:
-            diag.released.extend((oid, step) for oid in world.release_held(start))
-        probe = step % probe_every == 0 or step == sim.steps
-        for sb in dynamic:
-            if not sb.alive:
-                continue
-            b = sb.body
-            p, v = b.position, b.velocity
-            a, w = b.angle, b.angular_velocity
-            px, py, vx, vy = p.x, p.y, v.x, v.y
-            if not math.isfinite(px + py + vx + vy + a + w + sb.depth.z + sb.depth.vz):  # any NaN/inf poisons the sum
-                diag.non_finite.setdefault(sb.spec.id, step)
-                world.kill(sb)
-                continue
-            sb.read = (px, py, vx, vy, a, w)
-            if sb.depth_active:
-                # contacts first: a rescale rebuilds the pieces and forgets them until next step
-                mu = world.support_friction(sb) if g_m > 0 else 0.0
-                resting = g_m > 0 and world.resting(sb)
-                friction[sb.spec.id] = mu * g_m
-                world.update_layer(sb)
-                if sb.depth.needs_rescale():
-                    world.rescale(sb, sb.depth.shape_target(), keep_bottom=resting)
-                    sb.read = None  # the rescale may have moved it
-            speed = math.hypot(vx, vy)
-            if not (probe or step in wanted):
-                sb.read = None
-            if probe:
-                pen, other = world.penetration(sb)
-                if pen > 0:
-                    # Contacts are found once shapes overlap: up to one sub-step of travel is the
-                    # integrator's own penetration, so only the excess over it counts.
-                    allowance = max(speed, prev_speed.get(sb.spec.id, 0.0)) * h
-                    excess = pen - allowance
-                    if excess > diag.penetration.get(sb.spec.id, (-math.inf, 0, None, 0.0))[0]:
-                        diag.penetration[sb.spec.id] = (excess, step, other, pen)
-            prev_speed[sb.spec.id] = speed
-        if step in wanted:
-            record(step)
-        if progress is not None and step % report_every == 0:
-            progress("simulate", step / sim.steps, f"step {step}/{sim.steps}")
-    t_done = time.perf_counter()
-    diag.touched = set(world.contacts.touched)
 
+def _apply_actions(world: World, schedule: Schedule, t: float, h: float, ppm: float, ppm2: float,
+                   fz: dict[str, float], moving_z: list[SimBody]) -> None:
+    """The actions active in the sub-step at ``t``; a body pushed in depth starts moving in z."""
+    for action, once in schedule.active(t, h):
+        sb = world.bodies.get(action.object_id)
+        if sb is None or not sb.alive or sb.spec.static:
+            continue
+        _apply(sb, action, once, ppm, ppm2, fz)
+    for oid in fz:
+        sb = world.bodies[oid]
+        if not sb.depth_active:
+            sb.depth_active = True
+            moving_z.append(sb)
+
+
+def _after_step(world: World, sb: SimBody, diag: Diagnostics, step: int, probe: bool, keep: bool,
+                friction: dict[str, float], prev_speed: dict[str, float], h: float) -> None:
+    """After a step, one live body: frozen when non-finite, its layer and shape following its
+    depth, its state kept for the frame, its overlap probed."""
+    b = sb.body
+    p, v = b.position, b.velocity
+    a, w = b.angle, b.angular_velocity
+    px, py, vx, vy = p.x, p.y, v.x, v.y
+    if not math.isfinite(px + py + vx + vy + a + w + sb.depth.z + sb.depth.vz):  # any NaN/inf poisons the sum
+        diag.non_finite.setdefault(sb.spec.id, step)
+        world.kill(sb)
+        return
+    sb.read = (px, py, vx, vy, a, w)
+    if sb.depth_active:
+        _follow_depth(world, sb, diag.gravity_m_s2, friction)
+    speed = math.hypot(vx, vy)
+    if not (probe or keep):
+        sb.read = None
+    if probe:
+        pen, other = world.penetration(sb)
+        if pen > 0:
+            # Contacts are found once shapes overlap: up to one sub-step of travel is the
+            # integrator's own penetration, so only the excess over it counts.
+            allowance = max(speed, prev_speed.get(sb.spec.id, 0.0)) * h
+            excess = pen - allowance
+            if excess > diag.penetration.get(sb.spec.id, (-math.inf, 0, None, 0.0))[0]:
+                diag.penetration[sb.spec.id] = (excess, step, other, pen)
+    prev_speed[sb.spec.id] = speed
+
+
+def _follow_depth(world: World, sb: SimBody, g_m: float, friction: dict[str, float]) -> None:
+    """A body moving in depth: the friction its supports give the next step, its layer, its scale."""
+    # contacts first: a rescale rebuilds the pieces and forgets them until next step
+    mu = world.support_friction(sb) if g_m > 0 else 0.0
+    resting = g_m > 0 and world.resting(sb)
+    friction[sb.spec.id] = mu * g_m
+    world.update_layer(sb)
+    if sb.depth.needs_rescale():
+        world.rescale(sb, sb.depth.shape_target(), keep_bottom=resting)
+        sb.read = None  # the rescale may have moved it
+
+
+def _assemble(setup: Setup, world: World, raw: list[tuple[int, list[tuple]]], order: list[SimBody]) -> Trajectory:
+    """The Trajectory from the recorded states: frames, tracks (removed objects too), events."""
+    scene, sim = setup.scene, setup.plan.simulation
+    dt, n_sub = sim.dt, sim.substeps
     ids = [sb.spec.id for sb in order]
     frames = [Frame.model_construct(index=i, step=st, time_s=st * dt,
-                                    objects=[_object_state(oid, tup) for oid, tup in zip(ids, states)])
+                                    objects=[_object_state(oid, tup) for oid, tup in zip(ids, states, strict=True)])
               for i, (st, states) in enumerate(raw)]
     tracks = [Track(id=sb.spec.id, source=sb.spec.source, origin={"x": sb.origin[0], "y": sb.origin[1]}, z0=sb.spec.z0,
                     mass_kg=sb.spec.mass) for sb in order]
@@ -213,12 +251,9 @@ def run_world(setup: Setup, progress=None, probe_every: int = PENETRATION_EVERY)
                             mass_kg=0.1, removed=True))
     n_frames = len(frames)
     fps = 1.0 / dt if sim.frames is None else (n_frames - 1) / (sim.steps * dt)
-    traj = Trajectory(width=scene.image.width, height=scene.image.height, dt=dt, substeps=n_sub, steps=sim.steps,
+    return Trajectory(width=scene.image.width, height=scene.image.height, dt=dt, substeps=n_sub, steps=sim.steps,
                       fps=fps, px_per_m=setup.px_per_m, gravity_px_s2=setup.gravity_px_s2, tracks=tracks,
                       frames=frames, events=world.contacts.events)
-    traj.timings_ms = {"build": (t_built - t_start) * 1000, "step": (t_done - t_built) * 1000,
-                       "assemble": (time.perf_counter() - t_done) * 1000}
-    return traj, diag
 
 
 _STATE_FIELDS = ("x", "y", "angle", "z", "scale", "layer", "vx", "vy", "vz", "omega", "visible")
