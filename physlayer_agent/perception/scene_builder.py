@@ -13,7 +13,9 @@ import os
 import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -224,35 +226,134 @@ def _shared_depths(objs, graph, order: list[str]) -> None:
             by_id[oid]["depth_source"] = "held_by:" + ",".join(holders)
 
 
+@dataclass
+class _Inputs:
+    """Everything analyze reads, checked before anything is computed or written."""
+
+    rgb: np.ndarray
+    source: str | None
+    given: dict[int, np.ndarray]  # object hint index -> the user's own mask
+    user_depth: np.ndarray | None
+    surface_masks: dict[int, np.ndarray]
+    depth_model: Any
+    sam: Any
+    lama: Any
+
+
 def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = None, progress: Progress = None) -> Scene:
     """Segment, estimate depth, layers, supports, inpaint and intrinsics; write the run folder.
 
     ``image``: a path or an HxWx3 array. ``out``: a RunDir (or a path for one). Raises
     UserError/InputFileError for bad inputs before anything is written.
     """
-    from . import depth as depth_mod
-    from .describe import describe, unique_id
-    from .horizon import ground_fit_horizon, prior_horizon, vanishing_horizon
-    from .inpaint import LamaModel, fill_region, inpaint
     from .intrinsics import fit_light, normals_from_depth, shading_albedo
-    from .io import as_rgb, load_depth_file, load_image, load_mask_file
-    from .joint import segment_objects
-    from .lines import line_segments
-    from .occlusion import exclusive_masks
-    from .sam import SamModel
-    from .scale import camera_height_from_sizes
     from .scene_sheet import scene_sheet
-    from .segment import propose_objects
-    from .supports import finish_surfaces, wall_surfaces
 
     options = options or AnalyzeOptions()
     options.validate()
     timer = _Timer(progress)
+    inp = _load_inputs(image, options)
+    rgb = inp.rgb
+    h, w = rgb.shape[:2]
+    run = out if isinstance(out, RunDir) else RunDir(out)
+    timer.done("load", 0.05, f"image {w}x{h}")
+    if options.settle and options.objects:
+        # The settle needs the physics engine: import it while GrabCut runs (it frees the GIL).
+        import threading
 
-    # -- inputs: all checked before any write -----------------------------------------------
+        threading.Thread(target=_import_physics, daemon=True).start()
+
+    segs = _segment(inp, options, progress)
+    timer.done("segment", 0.35, f"{len(segs)} object(s)")
+    objs = _describe(rgb, segs, proposed=not options.objects)
+    timer.done("describe", 0.4)
+
+    # -- camera and depth ------------------------------------------------------------------
+    focal, focal_source, fov = _focal(options, w)
+    union = np.zeros((h, w), bool)
+    for o in objs:
+        union |= o["mask"]
+    if inp.user_depth is not None:
+        depth_map, depth_source, units = inp.user_depth, "file", "m"
+    elif inp.depth_model is not None:
+        depth_map, depth_source, units = inp.depth_model.predict(rgb), f"onnx:{inp.depth_model.name}", "relative"
+    else:
+        depth_map, depth_source, units = None, "ground_plane", "m"
+    horizon, horizon_source = _horizon(rgb, options, [o["contact"] for o in objs], depth_map, focal, union)
+    # -- surfaces and the support graph -----------------------------------------------------
+    has_measured = inp.user_depth is not None or inp.depth_model is not None
+    graph, candidates = _support_graph(rgb, objs, union, options, horizon, has_measured, depth_map, inp.surface_masks)
+    n_held = sum(1 for v in graph.held_by.values() if v)
+    timer.done("supports", 0.45, f"{n_held} held, {len(graph.surfaces)} surface(s)")
+    depth_map, cam_h, cam_h_source = _object_depths(objs, graph, options, depth_map, depth_source, (h, w), focal,
+                                                     horizon)
+    timer.done("depth", 0.5, f"{depth_source}, horizon {horizon:.0f} ({horizon_source})")
+
+    # -- layers (contact groups kept together) and the surfaces they use ---------------------
+    layers = assign_layers_grouped({o["id"]: o["depth"] for o in objs}, graph.groups)
+    layer_by_id = {oid: l.index for l in layers for oid in l.object_ids}
+    for o in objs:
+        o["layer"] = layer_by_id[o["id"]]
+    timer.done("layers", 0.52, f"{len(layers)} layer(s)")
+    measured = depth_map if depth_source != "ground_plane" else None
+    supports = _surfaces(objs, graph, candidates, options, measured, union, layers, layer_by_id, (h, w))
+    timer.done("supports", 0.56, f"{len(supports)} surface(s)")
+
+    # -- background, intrinsics ------------------------------------------------------------
+    background = _background(rgb, objs, inp.lama, options)
+    timer.done("inpaint", 0.7)
+    normals = normals_from_depth(depth_map, focal)
+    shading, albedo = shading_albedo(rgb)
+    light = fit_light(normals, shading)
+    timer.done("intrinsics", 0.8)
+
+    # -- the Scene -------------------------------------------------------------------------
+    scene = Scene(
+        image=ImageInfo(path="image.png", width=w, height=h, source=inp.source),
+        view=View(options.view),
+        camera=Camera(focal_px=focal, focal_source=focal_source, fov_deg=fov, horizon_row=float(horizon),
+                      horizon_source=horizon_source, height_m=cam_h, height_source=cam_h_source),
+        depth_units=units, depth_source=depth_source, objects=[_scene_object(o, graph) for o in objs],
+        surfaces=supports, layers=layers, contact_groups=graph.groups, touching=[list(p) for p in graph.touching],
+        light=light, files=SceneFiles(sheet="scene_sheet.png" if options.sheet else None),
+    )
+    masks = {o["id"]: o["mask"] for o in objs}
+    if options.settle and scene.objects:
+        from .settle import settle_scene
+
+        scene.settle = settle_scene(scene, masks)
+        timer.done("settle", 0.83, "at rest" if scene.settle.passed else "still moving after repairs")
+    sheet = scene_sheet(rgb, scene, masks, depth_map, background) if options.sheet else None
+    timer.done("sheet", 0.85)
+
+    # -- write (scene.json last) -----------------------------------------------------------
+    pngs = {"image.png": rgb, "background.png": background, "albedo.png": albedo}
+    pngs.update({f"masks/{oid}.png": m.astype(np.uint8) * 255 for oid, m in masks.items()})
+    for i, m in inp.surface_masks.items():
+        pngs[f"masks/surface_{options.surfaces[i].source}_{i + 1}.png"] = m.astype(np.uint8) * 255
+    if sheet is not None:
+        pngs["scene_sheet.png"] = sheet
+    _write(run, pngs, depth_map, normals, shading)
+    timer.done("write", 0.98)
+    scene.timings_ms = dict(timer.times)
+    scene.timings_ms["total"] = round(sum(timer.times.values()), 2)
+    run.write_json("scene.json", scene, stage=STAGE)
+    if progress:
+        progress(STAGE, 1.0, f"wrote {run.path / 'scene.json'}")
+    return scene
+
+
+def _load_inputs(image, options: AnalyzeOptions) -> _Inputs:
+    """The photo, the user's masks, depth file and surfaces, and the ONNX models: all read and
+    checked here, so a bad one stops analyze before anything is written."""
+    from . import depth as depth_mod
+    from .inpaint import LamaModel
+    from .io import as_rgb, load_depth_file, load_image, load_mask_file
+    from .sam import SamModel
+
     if isinstance(image, (str, Path)):
         rgb = load_image(image, options.max_pixels)
-        source = str(image)
+        source: str | None = str(image)
     else:
         rgb = as_rgb(image, "<array>", options.max_pixels)
         source = None
@@ -271,15 +372,17 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
                                            output=options.depth_output, input_size=options.depth_input_size)
     sam = SamModel(options.sam_encoder, options.sam_decoder) if options.sam_encoder else None
     lama = LamaModel(options.inpaint_model) if options.inpaint_model else None
-    run = out if isinstance(out, RunDir) else RunDir(out)
-    timer.done("load", 0.05, f"image {w}x{h}")
-    if options.settle and options.objects:
-        # The settle needs the physics engine: import it while GrabCut runs (it frees the GIL).
-        import threading
+    return _Inputs(rgb, source, given, user_depth, surface_masks, depth_model, sam, lama)
 
-        threading.Thread(target=_import_physics, daemon=True).start()
 
-    # -- segmentation ----------------------------------------------------------------------
+def _segment(inp: _Inputs, options: AnalyzeOptions, progress: Progress) -> list[tuple[str, np.ndarray, float, str]]:
+    """(label, mask, score, source) per object: the user's objects by SAM or jointly by
+    GrabCut (a user's mask as it is), else automatic proposals; each pixel in one mask."""
+    from .joint import segment_objects
+    from .occlusion import exclusive_masks
+    from .segment import propose_objects
+
+    rgb, given, sam = inp.rgb, inp.given, inp.sam
     segs: list[tuple[str, np.ndarray, float, str]] = []  # (label, mask, score, source)
     if sam is not None and options.objects:
         sam.set_image(rgb)
@@ -295,19 +398,24 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
         # All objects at once: contested pixels go to the object whose colours explain them;
         # a user's own mask is taken as it is and holds its pixels against the others.
         joint = segment_objects(rgb, list(options.objects), options.work_side, options.grabcut_iters, given=given)
-        for i, (hint, s) in enumerate(zip(options.objects, joint)):
+        for i, (hint, s) in enumerate(zip(options.objects, joint, strict=True)):
             segs.append((hint.label, s.mask, s.score, "given_mask" if i in given else "grabcut"))
             if progress:
                 progress(STAGE, 0.05 + 0.3 * (i + 1) / len(joint), f"segmented {hint.label}")
-    proposed = not options.objects
-    if proposed and options.max_proposals > 0:
+    if not options.objects and options.max_proposals > 0:
         for s in propose_objects(rgb, options.max_proposals, options.work_side):
             segs.append(("", s.mask, s.score, "proposal"))
     # A pixel belongs to one object: the cup's pixels are not also the saucer's.
     exclusive = exclusive_masks([m for _, m, _, _ in segs])
-    segs = [(label, m, score, how) for (label, _, score, how), m in zip(segs, exclusive)]
-    timer.done("segment", 0.35, f"{len(segs)} object(s)")
+    return [(label, m, score, how) for (label, _, score, how), m in zip(segs, exclusive, strict=True)]
 
+
+def _describe(rgb: np.ndarray, segs: list[tuple[str, np.ndarray, float, str]], proposed: bool) -> list[dict]:
+    """Each segment's id, label (the user's, else the described one), box, centroid, contact
+    row, colour and shape words; a proposal over a quarter of the picture is not movable."""
+    from .describe import describe, unique_id
+
+    h, w = rgb.shape[:2]
     taken: set[str] = set()
     objs: list[dict] = []
     for label, m, score, how in segs:
@@ -321,70 +429,55 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
             centroid=(float(xs.mean()), float(ys.mean())), contact=int(ys.max()), colour=colour, shape=shape,
             movable=not proposed or area < 0.25 * h * w,
         ))
-    timer.done("describe", 0.4)
+    return objs
 
-    # -- camera and depth ------------------------------------------------------------------
-    focal, focal_source, fov = _focal(options, w)
-    contacts = [o["contact"] for o in objs]
-    union = np.zeros((h, w), bool)
-    for o in objs:
-        union |= o["mask"]
-    if user_depth is not None:
-        depth_map, depth_source, units = user_depth, "file", "m"
-    elif depth_model is not None:
-        depth_map, depth_source, units = depth_model.predict(rgb), f"onnx:{depth_model.name}", "relative"
-    else:
-        depth_map, depth_source, units = None, "ground_plane", "m"
+
+def _horizon(rgb: np.ndarray, options: AnalyzeOptions, contacts: list[int], depth_map: np.ndarray | None,
+             focal: float, union: np.ndarray) -> tuple[float, str]:
+    """The horizon row and where it came from: given, far above for a top view, else the
+    vanishing lines, the measured ground plane, or the prior from the objects' contacts --
+    always above the objects resting on the floor."""
+    from .horizon import ground_fit_horizon, prior_horizon, vanishing_horizon
+    from .lines import line_segments
+
+    h = rgb.shape[0]
     segments = line_segments(rgb) if options.view == "side" else None
     if options.view == "top":
-        horizon = -10.0 * h  # looking straight down: the horizon is far above the picture
-        horizon_source = "default" if options.horizon_row is None else "given"
         if options.horizon_row is not None:
-            horizon = float(options.horizon_row)
-    elif options.horizon_row is not None:
-        horizon, horizon_source = float(options.horizon_row), "given"
-    else:
-        limit = (min(contacts) if contacts else h) - 0.02 * h
-        est = vanishing_horizon(rgb, segments=segments, max_row=limit)
+            return float(options.horizon_row), "given"
+        return -10.0 * h, "default"  # looking straight down: the horizon is far above the picture
+    if options.horizon_row is not None:
+        return float(options.horizon_row), "given"
+    limit = (min(contacts) if contacts else h) - 0.02 * h
+    est = vanishing_horizon(rgb, segments=segments, max_row=limit)
+    if est is not None and est.row >= limit:
+        est = None  # objects resting on the floor must touch it below the horizon
+    if est is None and depth_map is not None:
+        est = ground_fit_horizon(depth_map, focal, exclude=union)
         if est is not None and est.row >= limit:
-            est = None  # objects resting on the floor must touch it below the horizon
-        if est is None and depth_map is not None:
-            est = ground_fit_horizon(depth_map, focal, exclude=union)
-            if est is not None and est.row >= limit:
-                est = None
-        if est is None:
-            est = prior_horizon(h, [float(c) for c in contacts])
-        horizon, horizon_source = est.row, est.source
-    # -- surfaces and the support graph -----------------------------------------------------
-    has_measured = user_depth is not None or depth_model is not None
-    graph, candidates = _support_graph(rgb, objs, union, options, horizon, has_measured, depth_map, surface_masks)
-    n_held = sum(1 for v in graph.held_by.values() if v)
-    timer.done("supports", 0.45, f"{n_held} held, {len(graph.surfaces)} surface(s)")
+            est = None
+    if est is None:
+        est = prior_horizon(h, [float(c) for c in contacts])
+    return est.row, est.source
+
+
+def _object_depths(objs: list[dict], graph, options: AnalyzeOptions, depth_map: np.ndarray | None, depth_source: str,
+                   shape: tuple[int, int], focal: float, horizon: float) -> tuple[np.ndarray, float, str]:
+    """Each object's depth (measured, or from where it meets the ground plane), held objects
+    at their holders' depth; returns the depth map and the camera height with its source."""
+    from . import depth as depth_mod
+
+    h, w = shape
     cam_h = options.camera_height_m if options.camera_height_m is not None else 1.0
     cam_h_source = "given" if options.camera_height_m is not None else "default"
-    by_id = {o["id"]: o for o in objs}
-    order = _bottom_up(graph.held_by, list(by_id))
-    if depth_map is None:
-        if options.view == "top":
-            depth_map = np.full((h, w), cam_h, np.float32)
-            for o in objs:
-                o["depth"], o["depth_source"] = 0.97 * cam_h, "contact"
-        else:
-            ground_row = _ground_rows(objs, graph, order)
-
-            def ground_depths() -> None:
-                for o in objs:
-                    o["depth"] = depth_mod.ground_depth_at(ground_row[o["id"]], focal, horizon, cam_h, options.z_max)
-                    o["depth_source"] = "contact"
-
-            ground_depths()
-            if options.camera_height_m is None:  # the scale from objects of a standard size
-                sized = camera_height_from_sizes([(o["label"], o["box"][3] - o["box"][1], o["depth"]) for o in objs],
-                                                 focal, cam_h)
-                if sized is not None:
-                    cam_h, cam_h_source = sized[0], f"size_prior:{sized[1]}"
-                    ground_depths()
-            depth_map = depth_mod.ground_plane_depth(h, w, focal, horizon, cam_h, options.z_max)
+    order = _bottom_up(graph.held_by, [o["id"] for o in objs])
+    if depth_map is None and options.view == "top":
+        depth_map = np.full((h, w), cam_h, np.float32)
+        for o in objs:
+            o["depth"], o["depth_source"] = 0.97 * cam_h, "contact"
+    elif depth_map is None:
+        depth_map, cam_h, cam_h_source = _ground_plane_depths(objs, graph, order, options, shape, focal, horizon,
+                                                              cam_h, cam_h_source)
     else:
         for o in objs:
             o["depth"], o["depth_source"] = _object_depth(depth_map, o["mask"], o["contact"], o["box"][0], o["box"][2])
@@ -393,80 +486,80 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
         depth_map = depth_mod.paint_objects(depth_map, [o["mask"] for o in objs], [o["depth"] for o in objs])
     for o in objs:
         o["depth"] = max(float(o["depth"]), 1e-6)
-    timer.done("depth", 0.5, f"{depth_source}, horizon {horizon:.0f} ({horizon_source})")
+    return depth_map, cam_h, cam_h_source
 
-    # -- layers (contact groups kept together) and the surfaces they use ---------------------
-    layers = assign_layers_grouped({o["id"]: o["depth"] for o in objs}, graph.groups)
-    layer_by_id = {oid: l.index for l in layers for oid in l.object_ids}
-    for o in objs:
-        o["layer"] = layer_by_id[o["id"]]
-    timer.done("layers", 0.52, f"{len(layers)} layer(s)")
+
+def _ground_plane_depths(objs: list[dict], graph, order: list[str], options: AnalyzeOptions, shape: tuple[int, int],
+                         focal: float, horizon: float, cam_h: float,
+                         cam_h_source: str) -> tuple[np.ndarray, float, str]:
+    """A side view without measured depth: depth where each object meets the ground plane,
+    the camera height from objects of a standard size when the user gave none."""
+    from . import depth as depth_mod
+    from .scale import camera_height_from_sizes
+
+    ground_row = _ground_rows(objs, graph, order)
+
+    def ground_depths() -> None:
+        for o in objs:
+            o["depth"] = depth_mod.ground_depth_at(ground_row[o["id"]], focal, horizon, cam_h, options.z_max)
+            o["depth_source"] = "contact"
+
+    ground_depths()
+    if options.camera_height_m is None:  # the scale from objects of a standard size
+        sized = camera_height_from_sizes([(o["label"], o["box"][3] - o["box"][1], o["depth"]) for o in objs],
+                                         focal, cam_h)
+        if sized is not None:
+            cam_h, cam_h_source = sized[0], f"size_prior:{sized[1]}"
+            ground_depths()
+    return depth_mod.ground_plane_depth(*shape, focal, horizon, cam_h, options.z_max), cam_h, cam_h_source
+
+
+def _surfaces(objs: list[dict], graph, candidates, options: AnalyzeOptions, measured: np.ndarray | None,
+              union: np.ndarray, layers, layer_by_id: dict[str, int], shape: tuple[int, int]) -> list:
+    """The surfaces the scene keeps: the user's when given, else the support graph's (with
+    the user's and planner's named ones, and walls from measured depth in a side view)."""
+    from .supports import finish_surfaces, wall_surfaces
+
     if options.supports is not None:
-        supports = list(options.supports)
-    else:
-        measured = depth_map if depth_source != "ground_plane" else None
-        walls = wall_surfaces(measured, union, layers) if measured is not None and options.view == "side" else []
-        kept = {x.id for x in graph.surfaces}
-        named = [c for c in candidates if c.source in ("user", "planner") and c.id not in kept]  # always kept
-        supports = finish_surfaces(graph.surfaces + named, graph.held_by, graph.on_floor,
-                                   {o["id"]: float(o["contact"]) for o in objs}, {o["id"]: o["box"] for o in objs},
-                                   layer_by_id, {o["id"]: o["depth"] for o in objs}, {o["id"]: o["mask"] for o in objs},
-                                   (h, w), options.view, walls)
-    timer.done("supports", 0.56, f"{len(supports)} surface(s)")
+        return list(options.supports)
+    walls = wall_surfaces(measured, union, layers) if measured is not None and options.view == "side" else []
+    kept = {x.id for x in graph.surfaces}
+    named = [c for c in candidates if c.source in ("user", "planner") and c.id not in kept]  # always kept
+    return finish_surfaces(graph.surfaces + named, graph.held_by, graph.on_floor,
+                           {o["id"]: float(o["contact"]) for o in objs}, {o["id"]: o["box"] for o in objs},
+                           layer_by_id, {o["id"]: o["depth"] for o in objs}, {o["id"]: o["mask"] for o in objs},
+                           shape, options.view, walls)
 
-    # -- background, intrinsics ------------------------------------------------------------
+
+def _background(rgb: np.ndarray, objs: list[dict], lama, options: AnalyzeOptions) -> np.ndarray:
+    """The photo without the objects: their holes (rims and contact shadows too) filled."""
+    from .inpaint import fill_region, inpaint
+
     hole = fill_region(rgb, [o["mask"] for o in objs])  # rims and contact shadows go too
     if lama is not None and hole.any():
-        background = lama(rgb, hole)
-    else:
-        background = inpaint(rgb, hole, options.inpaint)
-    timer.done("inpaint", 0.7)
-    normals = normals_from_depth(depth_map, focal)
-    shading, albedo = shading_albedo(rgb)
-    light = fit_light(normals, shading)
-    timer.done("intrinsics", 0.8)
+        return lama(rgb, hole)
+    return inpaint(rgb, hole, options.inpaint)
 
-    # -- the Scene -------------------------------------------------------------------------
-    scene_objects = []
-    for o in objs:
-        x0, y0, x1, y1 = o["box"]
-        scene_objects.append(SceneObject(
-            id=o["id"], label=o["label"][:200], box=Box(x0=x0, y0=y0, x1=x1, y1=y1), mask=f"masks/{o['id']}.png",
-            area_px=o["area"], centroid=Vec2(x=o["centroid"][0], y=o["centroid"][1]), depth=o["depth"],
-            depth_source=o["depth_source"], contact_row=float(o["contact"]), held_by=graph.held_by.get(o["id"], []),
-            layer=o["layer"], movable=o["movable"],
-            material=guess_material(o["label"]), color=o["colour"], shape=o["shape"],
-            source=ObjectSource(_SOURCES.get(o["how"], "segmented")),
-            score=float(np.clip(o["score"], 0.0, 1.0)),
-        ))
-    scene = Scene(
-        image=ImageInfo(path="image.png", width=w, height=h, source=source),
-        view=View(options.view),
-        camera=Camera(focal_px=focal, focal_source=focal_source, fov_deg=fov, horizon_row=float(horizon),
-                      horizon_source=horizon_source, height_m=cam_h, height_source=cam_h_source),
-        depth_units=units, depth_source=depth_source, objects=scene_objects, surfaces=supports, layers=layers,
-        contact_groups=graph.groups, touching=[list(p) for p in graph.touching],
-        light=light, files=SceneFiles(sheet="scene_sheet.png" if options.sheet else None),
+
+def _scene_object(o: dict, graph) -> SceneObject:
+    x0, y0, x1, y1 = o["box"]
+    return SceneObject(
+        id=o["id"], label=o["label"][:200], box=Box(x0=x0, y0=y0, x1=x1, y1=y1), mask=f"masks/{o['id']}.png",
+        area_px=o["area"], centroid=Vec2(x=o["centroid"][0], y=o["centroid"][1]), depth=o["depth"],
+        depth_source=o["depth_source"], contact_row=float(o["contact"]), held_by=graph.held_by.get(o["id"], []),
+        layer=o["layer"], movable=o["movable"],
+        material=guess_material(o["label"]), color=o["colour"], shape=o["shape"],
+        source=ObjectSource(_SOURCES.get(o["how"], "segmented")),
+        score=float(np.clip(o["score"], 0.0, 1.0)),
     )
-    masks = {o["id"]: o["mask"] for o in objs}
-    if options.settle and scene.objects:
-        from .settle import settle_scene
 
-        scene.settle = settle_scene(scene, masks)
-        timer.done("settle", 0.83, "at rest" if scene.settle.passed else "still moving after repairs")
-    sheet = scene_sheet(rgb, scene, masks, depth_map, background) if options.sheet else None
-    timer.done("sheet", 0.85)
 
-    # -- write (scene.json last) -----------------------------------------------------------
-    pngs = {"image.png": rgb, "background.png": background, "albedo.png": albedo}
-    pngs.update({f"masks/{oid}.png": m.astype(np.uint8) * 255 for oid, m in masks.items()})
-    for i, m in surface_masks.items():
-        pngs[f"masks/surface_{options.surfaces[i].source}_{i + 1}.png"] = m.astype(np.uint8) * 255
-    if sheet is not None:
-        pngs["scene_sheet.png"] = sheet
+def _write(run: RunDir, pngs: dict[str, np.ndarray], depth_map: np.ndarray, normals: np.ndarray,
+           shading: np.ndarray) -> None:
+    """Every array of the run folder but scene.json (written last, by analyze)."""
     # PNG encoding releases the GIL: encode in parallel, then write (each write is atomic).
     with ThreadPoolExecutor(max_workers=max(1, min(4, os.cpu_count() or 1))) as pool:
-        encoded = dict(zip(pngs, pool.map(_png, pngs.values())))
+        encoded = dict(zip(pngs, pool.map(_png, pngs.values()), strict=True))
     for rel, data in encoded.items():
         run.write_bytes(rel, data, stage=STAGE)
     run.write_npy("depth.npy", depth_map.astype(np.float32), stage=STAGE)
@@ -474,10 +567,3 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     # resolution: a 40 MP photo stores ~25 MB of them instead of ~1 GB; the renderer scales up.
     run.write_npy("normals.npy", _working(normals).astype(np.float16), stage=STAGE)
     run.write_npy("shading.npy", _working(shading).astype(np.float16), stage=STAGE)
-    timer.done("write", 0.98)
-    scene.timings_ms = dict(timer.times)
-    scene.timings_ms["total"] = round(sum(timer.times.values()), 2)
-    run.write_json("scene.json", scene, stage=STAGE)
-    if progress:
-        progress(STAGE, 1.0, f"wrote {run.path / 'scene.json'}")
-    return scene
