@@ -23,7 +23,7 @@ __all__ = ["Outcome", "run_jobs", "pin_threads", "default_workers", "Done", "THR
 # when they load: they must be set before numpy is imported in the worker.
 THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "VECLIB_MAXIMUM_THREADS",
               "NUMEXPR_NUM_THREADS")
-FFMPEG_THREADS_ENV = "PHYSLAYER_FFMPEG_THREADS"  # read by render.encode: `ffmpeg -threads N`
+FFMPEG_THREADS_ENV = "PHYSLAYER_FFMPEG_THREADS"  # read by synthesis.encode: `ffmpeg -threads N`
 
 
 @dataclass
