@@ -44,7 +44,7 @@ from ..schema.plan import MAX_SPIN, AnimationPlan
 from ..schema.scene import Scene
 from ..schema.trajectory import Trajectory
 from .depth import S_MAX, S_MIN
-from .outcome import CHECKS, intent_for, outcome_checks
+from .outcome import CHECKS, compound_checks, outcome_checks
 
 __all__ = ["check", "SPEED_CAP", "INSERT_TOL_PX"]
 
@@ -127,11 +127,12 @@ def check(scene: Scene, plan: AnimationPlan, trajectory: Trajectory, diagnostics
         v += _insert_overlap(d)
     removed = {t.id for t in traj.tracks if t.removed}
     v += _expectations(traj, plan, d, r.paths, removed, run, r.units_per_m)
-    if intent is None and plan.instruction.strip():
-        intent = intent_for(scene, plan.instruction, plan)
     if intent is not None:
         run += CHECKS
         v += outcome_checks(scene, intent, traj, d)
+    elif plan.instruction.strip():  # a compound instruction ("...; also ...") is judged clause by clause
+        run += CHECKS
+        v += compound_checks(scene, plan.instruction, plan, traj, d)
     return CheckReport(passed=not v, violations=v, checks_run=list(dict.fromkeys(run)))
 
 
