@@ -291,11 +291,32 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
         fg &= box_crop
     else:
         fg = fg_small
+    fg = _thin_path(crop, fg, (x0 - X0, y0 - Y0, x1 - X0, y1 - Y0), tight)
     if other is not None:
         fg &= ~other
     fg = _fill_small_holes(_largest_parts(fg))
     out = np.zeros((h, w), bool)
     out[Y0:Y1, X0:X1] = fg
+    return out
+
+
+def _thin_path(crop: np.ndarray, fg: np.ndarray, rect: tuple[int, int, int, int], tight: bool) -> np.ndarray:
+    """``fg`` (crop-sized), or the tubes of a thin structure in the box ``rect`` where the
+    colour cut took the background between them (tubes.py). Only for a box drawn round the
+    object (``tight``): a padded guess holds other things' edges."""
+    import cv2
+
+    from .tubes import thin_structure
+
+    if not tight:
+        return fg
+    bx0, by0, bx1, by1 = rect
+    gray = cv2.cvtColor(np.ascontiguousarray(crop[by0:by1, bx0:bx1]), cv2.COLOR_RGB2GRAY)
+    tubes = thin_structure(gray, fg[by0:by1, bx0:bx1])
+    if tubes is None:
+        return fg
+    out = np.zeros_like(fg)
+    out[by0:by1, bx0:bx1] = tubes
     return out
 
 

@@ -1,0 +1,89 @@
+"""Thin structures (tripod legs, poles, rods): long pairs of parallel straight edges.
+
+GrabCut needs the object's colours to differ from the background's, and a box round a
+tripod is nine parts grass: its legs are a tenth of the box, grey like the ground, so the
+colour models take the grass between them. A tube shows instead as two long straight edges
+a few pixels apart. Line segments (FastLineDetector) are paired each with its nearest
+parallel partner; the strip between a pair is object.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["tube_mask", "thin_structure"]
+
+MAX_ANGLE_DEG = 4.0  # two edges of one tube are parallel to within this
+MAX_WIDTH = 0.08  # a tube is at most this share of the box's smaller side wide
+MIN_TUBE = 0.25  # a tube runs at least this share of the box's larger side
+MIN_ASPECT = 10.0  # and at least this many times its width (a text stroke is not a tube)
+MIN_TOTAL = 2.5  # thin-structure path: the tubes together run this many box lengths (legs)
+
+
+def _segments(gray: np.ndarray) -> np.ndarray:
+    import cv2
+
+    h, w = gray.shape
+    fld = cv2.ximgproc.createFastLineDetector(max(8, int(0.1 * max(h, w))), 1.5, 30, 60, 3, True)
+    ls = fld.detect(gray)
+    return np.zeros((0, 4), np.float64) if ls is None else ls.reshape(-1, 4).astype(np.float64)
+
+
+def _strip(a: np.ndarray, b: np.ndarray, max_w: float) -> tuple[float, np.ndarray] | None:
+    """(width, quadrilateral) between segments ``a`` and ``b`` where they run side by side
+    as the two edges of one tube, else None."""
+    da, db = a[2:] - a[:2], b[2:] - b[:2]
+    la, lb = float(np.linalg.norm(da)), float(np.linalg.norm(db))
+    if la < 1 or lb < 1:
+        return None
+    u, ub = da / la, db / lb
+    if abs(u @ ub) < np.cos(np.radians(MAX_ANGLE_DEG)):
+        return None
+    n = np.array([-u[1], u[0]])
+    width = abs(((b[:2] + b[2:]) / 2 - a[:2]) @ n)
+    if width < 2 or width > max_w:
+        return None
+    tb = sorted(((b[:2] - a[:2]) @ u, (b[2:] - a[:2]) @ u))
+    lo, hi = max(0.0, tb[0]), min(la, tb[1])
+    if hi - lo < 0.5 * min(la, lb):
+        return None
+
+    def on_b(t: float) -> np.ndarray:
+        return b[:2] + ub * ((t - (b[:2] - a[:2]) @ u) / (ub @ u))
+
+    return width, np.array([a[:2] + u * lo, a[:2] + u * hi, on_b(hi), on_b(lo)])
+
+
+def tube_mask(gray: np.ndarray) -> tuple[np.ndarray, float]:
+    """The tubes in a box's grey crop (bool mask) and their total length in px."""
+    import cv2
+
+    h, w = gray.shape
+    ls = _segments(gray)
+    max_w = max(3.0, MAX_WIDTH * min(h, w))
+    best: dict[int, tuple[float, np.ndarray]] = {}
+    for i in range(len(ls)):
+        for j in range(len(ls)):
+            s = _strip(ls[i], ls[j], max_w) if i != j else None
+            if s is not None and s[0] < best.get(i, (np.inf,))[0]:
+                best[i] = s
+    out = np.zeros((h, w), np.uint8)
+    total = 0.0
+    for width, poly in best.values():
+        length = float(np.linalg.norm(poly[1] - poly[0]))
+        if length >= max(MIN_TUBE * max(h, w), MIN_ASPECT * width):
+            cv2.fillConvexPoly(out, np.round(poly).astype(np.int32), 1)
+            total += length
+    # The strip's corners are rounded inward: one pixel back to the edges themselves.
+    return cv2.dilate(out, np.ones((3, 3), np.uint8)).astype(bool), total
+
+
+def thin_structure(gray: np.ndarray, mask: np.ndarray) -> np.ndarray | None:
+    """The tubes, where the box holds a thin structure that ``mask`` (a colour-based cut of
+    the same crop) overfills: tubes that run several box lengths together and cover less
+    than half the mask. Else None."""
+    h, w = gray.shape
+    tubes, total = tube_mask(gray)
+    if total < MIN_TOTAL * max(h, w) or tubes.sum() >= 0.5 * max(1, int(mask.sum())):
+        return None
+    return tubes
