@@ -123,6 +123,9 @@ def run_world(setup: Setup, progress=None, probe_every: int = PENETRATION_EVERY)
     v0 = scene.camera.horizon_row
     order = list(world.bodies.values())
     dynamic = [sb for sb in order if not sb.spec.static]
+    # round bodies under gravity roll: they get rolling resistance (PhysGen's semantics have none)
+    rolling = [] if world.physgen or world.setup.gravity_px_s2 <= 0 else \
+        [sb for sb in dynamic if sb.geometry.kind == "circle" and sb.spec.rolling > 0]
     ppm, ppm2 = setup.px_per_m, setup.px_per_m**2
     g_m = diag.gravity_m_s2
 
@@ -161,6 +164,9 @@ def run_world(setup: Setup, progress=None, probe_every: int = PENETRATION_EVERY)
             diag.released.extend((oid, step) for oid in world.release_held(start))
         if world.planar is not None:
             world.planar.step()
+        for sb in rolling:
+            if sb.alive:
+                world.roll_resist(sb, world.setup.gravity_px_s2, dt)
         probe = step % probe_every == 0 or step == sim.steps
         for sb in dynamic:
             if not sb.alive:
@@ -292,8 +298,13 @@ def _apply(sb: SimBody, action, once: bool, ppm: float, ppm2: float, fz: dict) -
 
 
 def _place_insert(world: World, sb: SimBody, diag: Diagnostics) -> None:
-    """Lift the inserted body clear of whatever it overlaps at t0 (within its layer)."""
+    """Lift the inserted body clear of whatever it overlaps at t0 (within its layer). Seen
+    from above there is no up to lift it to: what it overlaps is what it lies on."""
     if sb.spec.static:
+        return
+    if not world.setup.gravity_on:
+        world.ghost_overlaps_of(sb)
+        diag.insert_lift_px, diag.insert_overlap_px, diag.insert_overlap_with = 0.0, 0.0, None
         return
     height = 2 * sb.geometry.radius
 

@@ -19,8 +19,10 @@ differ between ``--frames 16`` and the smooth default).
   to leave (off, out, away, kick, throw...); nothing else is flung out within 1 s either;
 * ``removed_support`` -- a removed object is absent from every frame, and what only it held
   falls at least min(5 % of S, half the removed holder's height);
-* ``lands_on`` -- an inserted object's first contact is the named target, and it ends in the
-  picture (its centre), at rest (<= 2 % of S per second), unless asked to leave;
+* ``lands_on`` -- an inserted object's first contact is the named target (seen from above: it
+  ends inside the target's outline), and it ends in the
+  picture (its centre), at rest (<= 2 % of S per second), unless asked to leave; a target
+  more than twice as heavy as what is dropped on it moves <= 1 % of S and turns <= 10 deg;
 * ``verb_speed`` -- a push does not leave the picture within 0.3 s; its launch speed stays at
   or under 3 S/s, "gently" at or under 0.6 S/s, and "hard" reaches at least 0.6 S/s (so a
   gentle push is always slower than a hard one).
@@ -39,7 +41,8 @@ from ..schema.intent import Intent
 from ..schema.scene import Scene
 from ..schema.trajectory import ObjectState, Trajectory
 
-__all__ = ["outcome_checks", "intent_for", "CHECKS", "BYSTANDER_FRAC", "MOTION_FRAC", "VISIBLE_S", "PUSH_LEAVE_S"]
+__all__ = ["outcome_checks", "compound_checks", "clauses", "intent_for", "CHECKS", "BYSTANDER_FRAC", "MOTION_FRAC",
+           "VISIBLE_S", "PUSH_LEAVE_S"]
 
 BYSTANDER_FRAC = 0.005  # of the image size
 MOTION_FRAC = 0.05
@@ -53,6 +56,10 @@ SPIN_MIN = math.pi / 2
 REST_FRAC = 0.02  # image sizes per second: at rest
 SPIN_DRIFT_FRAC = 0.1  # a spun object's centre stays within 10 % of the image size
 MOVE_VERBS = {"push", "pull", "roll", "throw", "lift", "flip", "bounce"}
+THROW_VERBS = {"throw", "push", "roll", "bounce"}  # an insert that is thrown may knock its target
+KNOCK_MASS_RATIO = 0.5  # an insert lighter than half its target does not move it visibly
+KEPT_FRAC = 0.01  # of the image size: how far a dropped-on target may give
+KEPT_TURN_DEG = 10.0
 PUSH_VERBS = {"push", "roll"}
 CHECKS = [CheckName.bystander, CheckName.pass_through, CheckName.asked_motion, CheckName.stays_visible,
           CheckName.removed_support, CheckName.lands_on, CheckName.verb_speed]
@@ -107,6 +114,41 @@ def outcome_checks(scene: Scene, intent: Intent, traj: Trajectory, diagnostics=N
     elif intent.task == "insert":
         _insert(c)
     return c.out
+
+
+_CLAUSE = re.compile(r"\s*;\s*(?:and\s+)?(?:also\s+)?|\s*,?\s+and\s+also\s+", re.I)
+# what an object may do only when no clause's action explains it
+_UNEXPLAINED = (CheckName.bystander, CheckName.stays_visible)
+
+
+def clauses(instruction: str) -> list[str]:
+    """The parts of a compound instruction ("push the spoon to the right; also push the cup
+    to the left", as a follow-up's "also" joins them), each with its own targets and direction."""
+    return [part for part in _CLAUSE.split(instruction) if part.strip()] or [instruction]
+
+
+def compound_checks(scene: Scene, instruction: str, plan, traj: Trajectory, diagnostics=None) -> list[Violation]:
+    """The outcome checks of every clause, each judged on its own words (one direction per
+    clause, not the first clause's for all). What a clause asks is checked in its own run;
+    a bystander that one clause's motion explains is no bystander, so those violations count
+    only when every clause reports them."""
+    parts = clauses(instruction)
+    if len(parts) == 1:
+        return outcome_checks(scene, intent_for(scene, instruction, plan), traj, diagnostics)
+    runs = [outcome_checks(scene, intent_for(scene, part, plan), traj, diagnostics) for part in parts]
+    out: list[Violation] = []
+    for run in runs:
+        for v in run:
+            if v.check in _UNEXPLAINED and not all(any(_same(v, w) for w in r) for r in runs):
+                continue
+            if v in out or (v.check in _UNEXPLAINED and any(_same(v, w) for w in out)):
+                continue  # reported by an earlier clause already
+            out.append(v)
+    return out
+
+
+def _same(a: Violation, b: Violation) -> bool:
+    return a.check == b.check and a.object_id == b.object_id
 
 
 # -- the support graph -------------------------------------------------------------------
@@ -537,7 +579,9 @@ def _insert(c: _Ctx) -> None:
         if not path:
             continue
         target = c.intent.lands_on
-        if target:
+        if target and c.scene.view == "top":
+            _lies_on(c, oid, path, target)
+        elif target:
             firsts = sorted((e.step, e.b if e.a == oid else e.a) for e in c.traj.events if oid in (e.a, e.b))
             first = firsts[0][1] if firsts else None
             if first != target:
@@ -548,6 +592,8 @@ def _insert(c: _Ctx) -> None:
                       f"lands on {target!r} first",
                       f"drop {oid!r} over {target!r}: move insert.position.x by {dx:+.0f} px",
                       round(dx, 1), "px", Vec3(x=1.0 if dx >= 0 else -1.0, y=0.0, z=0.0))
+        if target:
+            _target_kept(c, oid, target)
         if not c.intent.leave_ok:
             left = _leave_time(c, path)
             if left is None:
@@ -557,6 +603,43 @@ def _insert(c: _Ctx) -> None:
                       "comes to rest in the picture (the instruction does not say off/out/away)",
                       f"{oid!r} bounces or rolls out of the picture: lower its speed, its elasticity, or drop it "
                       "lower", round(left[1], 3), "s")
+
+
+def _lies_on(c: _Ctx, oid: str, path: Path, target: str) -> None:
+    """Seen from above, what is put on a thing lies inside its outline (its box, carried
+    along) at the end: nothing collides with what it rests on."""
+    tb = next((o.box for o in c.scene.objects if o.id == target), None)
+    tpath = c.paths.get(target)
+    if tb is None:
+        return
+    dx, dy = (tpath[-1][2].x - tpath[0][2].x, tpath[-1][2].y - tpath[0][2].y) if tpath else (0.0, 0.0)
+    i, t, last = path[-1]
+    if not (tb.x0 + dx <= last.x <= tb.x1 + dx and tb.y0 + dy <= last.y <= tb.y1 + dy):
+        cx, cy = tb.center.x + dx, tb.center.y + dy
+        c.add(CheckName.lands_on, oid, (i, t), f"ends at ({last.x:.0f}, {last.y:.0f}) px, off {target!r}",
+              f"lies on {target!r}: inside {tb.x0 + dx:.0f}..{tb.x1 + dx:.0f} x {tb.y0 + dy:.0f}..{tb.y1 + dy:.0f} px",
+              f"put {oid!r} on {target!r}: move insert.position by ({cx - last.x:+.0f}, {cy - last.y:+.0f}) px",
+              round(math.hypot(cx - last.x, cy - last.y), 1), "px")
+
+
+def _target_kept(c: _Ctx, oid: str, target: str) -> None:
+    """What a much lighter thing is dropped on stays put: a small ball does not shove a flower
+    aside or topple a rocket on its pad (it bounces off what holds the target unseen)."""
+    tpath, mass = c.paths.get(target), {t.id: t.mass_kg for t in c.traj.tracks}
+    if not tpath or target in c.static or c.intent.verb in THROW_VERBS:
+        return
+    if mass.get(oid, 0.0) >= KNOCK_MASS_RATIO * mass.get(target, 0.0):
+        return  # a brick on a box may well push it over
+    d, at = _displacement(tpath)
+    k = max(range(len(tpath)), key=lambda j: abs(tpath[j][2].angle - tpath[0][2].angle))
+    turn = math.degrees(abs(tpath[k][2].angle - tpath[0][2].angle))
+    limit = KEPT_FRAC * c.S
+    if d > limit or turn > KEPT_TURN_DEG:
+        c.add(CheckName.lands_on, target, at if d > limit else tpath[k][:2],
+              f"moved {d:.1f} px, turned {turn:.0f} deg", f"<= {limit:.3g} px (1% of the image) and <= "
+              f"{KEPT_TURN_DEG:g} deg for a target {mass.get(oid, 0.0):g} kg against its {mass.get(target, 0.0):g} kg",
+              f"{target!r} is shoved or knocked over by the much lighter {oid!r}: it stands on something (its pad, "
+              f"its stem): make {target!r} static or heavier, or drop {oid!r} onto its flat top", limit, "px")
 
 
 def _at_rest_in_view(c: _Ctx, oid: str, path: Path) -> None:
