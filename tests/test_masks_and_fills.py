@@ -57,10 +57,10 @@ def test_joint_masks_against_hand_drawn_truth(iou_table):
     boxes = np.array([r[3] for r in iou_table])
     print(f"mean {ious.mean():.3f} (box {boxes.mean():.3f}), min {ious.min():.3f}, "
           f"at or above the box: {(ious >= boxes).sum()}/{len(ious)}")
-    # Measured 0.892 mean, min 0.15 (the tripod) before the thin-structure path; the issue's
-    # target (0.92, none below 0.80) is not reached yet: this guards what works
-    # (docs/masks_and_fills.md) against regressions.
-    assert ious.mean() >= 0.87
+    # Measured 0.912 mean, min 0.68 (the tripod; 0.892 and 0.15 before the thin-structure
+    # path); the target (0.92, none below 0.80) is not reached yet: this guards what
+    # works (docs/masks_and_fills.md) against regressions.
+    assert ious.mean() >= 0.90 and ious.min() >= 0.60
     assert (ious >= boxes).all()
     assert np.median(ious) >= 0.93
 

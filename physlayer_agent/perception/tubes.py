@@ -26,7 +26,11 @@ def _segments(gray: np.ndarray) -> np.ndarray:
     h, w = gray.shape
     fld = cv2.ximgproc.createFastLineDetector(max(8, int(0.1 * max(h, w))), 1.5, 30, 60, 3, True)
     ls = fld.detect(gray)
-    return np.zeros((0, 4), np.float64) if ls is None else ls.reshape(-1, 4).astype(np.float64)
+    if ls is None:
+        return np.zeros((0, 4), np.float64)
+    ls = ls.reshape(-1, 4).astype(np.float64)
+    # A strip is no longer than its shorter edge: shorter segments cannot make a tube.
+    return ls[np.hypot(ls[:, 2] - ls[:, 0], ls[:, 3] - ls[:, 1]) >= MIN_TUBE * max(h, w)]
 
 
 def _strip(a: np.ndarray, b: np.ndarray, max_w: float) -> tuple[float, np.ndarray] | None:
