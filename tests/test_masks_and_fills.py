@@ -57,10 +57,10 @@ def test_joint_masks_against_hand_drawn_truth(iou_table):
     boxes = np.array([r[3] for r in iou_table])
     print(f"mean {ious.mean():.3f} (box {boxes.mean():.3f}), min {ious.min():.3f}, "
           f"at or above the box: {(ious >= boxes).sum()}/{len(ious)}")
-    # Measured 0.912 mean, min 0.68 (the tripod; 0.892 and 0.15 before the thin-structure
-    # path); the issue's target (0.92, none below 0.80) is not reached yet: this guards what
-    # works (docs/masks_and_fills.md) against regressions.
-    assert ious.mean() >= 0.90 and ious.min() >= 0.60
+    # Measured 0.917 mean, min 0.68 (the saucer; 0.892 and 0.15, the tripod, before the
+    # thin-structure path); the issue's target (0.92, none below 0.80) is not reached yet:
+    # this guards what works (docs/masks_and_fills.md) against regressions.
+    assert ious.mean() >= 0.905 and ious.min() >= 0.65
     assert (ious >= boxes).all()
     assert np.median(ious) >= 0.93
 
@@ -70,8 +70,9 @@ def test_thin_structures_are_cut_as_their_tubes(iou_table, joint_masks):
 
     by = {(n, k): iou for n, k, iou, _ in iou_table}
     # The tripod's box is nine parts grass, grey like its legs: colour alone took the grass
-    # between them (IoU 0.15); its legs' paired straight edges give 0.68.
-    assert by[("camera", "tripod")] > 0.6
+    # between them (IoU 0.15); its legs' paired straight edges, and the colour cut at their
+    # ends (the hub, the feet), give 0.80.
+    assert by[("camera", "tripod")] > 0.75
     truth, masks = joint_masks["camera"]
     assert (masks["tripod"] & truth["tripod"]).sum() >= 0.75 * masks["tripod"].sum()  # legs, not grass
     # No tubes in compact objects: a coin's round rim, the name tag's letters.

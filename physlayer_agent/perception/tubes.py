@@ -4,7 +4,8 @@ GrabCut needs the object's colours to differ from the background's, and a box ro
 tripod is nine parts grass: its legs are a tenth of the box, grey like the ground, so the
 colour models take the grass between them. A tube shows instead as two long straight edges
 a few pixels apart. Line segments (FastLineDetector) are paired each with its nearest
-parallel partner; the strip between a pair is object.
+parallel partner; the strip between a pair is object, and so is the colour cut close to a
+tube's ends (hubs, joints, feet).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ MAX_ANGLE_DEG = 4.0  # two edges of one tube are parallel to within this
 MAX_WIDTH = 0.08  # a tube is at most this share of the box's smaller side wide
 MIN_TUBE = 0.25  # a tube runs at least this share of the box's larger side
 MIN_ASPECT = 10.0  # and at least this many times its width (a text stroke is not a tube)
+END_REACH = 3.0  # hubs and feet: the colour cut within this many tube widths of a tube's end
 MIN_TOTAL = 2.5  # thin-structure path: the tubes together run this many box lengths (legs)
 
 
@@ -58,10 +60,9 @@ def _strip(a: np.ndarray, b: np.ndarray, max_w: float) -> tuple[float, np.ndarra
     return width, np.array([a[:2] + u * lo, a[:2] + u * hi, on_b(hi), on_b(lo)])
 
 
-def tube_mask(gray: np.ndarray) -> tuple[np.ndarray, float]:
-    """The tubes in a box's grey crop (bool mask) and their total length in px."""
-    import cv2
-
+def _pairs(gray: np.ndarray) -> list[tuple[float, np.ndarray]]:
+    """(width, quadrilateral) of each tube: every segment with its nearest parallel partner,
+    kept where the strip is long (a quarter of the box) and thin (10x longer than wide)."""
     h, w = gray.shape
     ls = _segments(gray)
     max_w = max(3.0, MAX_WIDTH * min(h, w))
@@ -71,23 +72,43 @@ def tube_mask(gray: np.ndarray) -> tuple[np.ndarray, float]:
             s = _strip(ls[i], ls[j], max_w) if i != j else None
             if s is not None and s[0] < best.get(i, (np.inf,))[0]:
                 best[i] = s
-    out = np.zeros((h, w), np.uint8)
+    return [(wd, poly) for wd, poly in best.values()
+            if np.linalg.norm(poly[1] - poly[0]) >= max(MIN_TUBE * max(h, w), MIN_ASPECT * wd)]
+
+
+def tube_mask(gray: np.ndarray, pairs: list | None = None) -> tuple[np.ndarray, float]:
+    """The tubes in a box's grey crop (bool mask) and their total length in px."""
+    import cv2
+
+    out = np.zeros(gray.shape, np.uint8)
     total = 0.0
-    for width, poly in best.values():
-        length = float(np.linalg.norm(poly[1] - poly[0]))
-        if length >= max(MIN_TUBE * max(h, w), MIN_ASPECT * width):
-            cv2.fillConvexPoly(out, np.round(poly).astype(np.int32), 1)
-            total += length
+    for _, poly in _pairs(gray) if pairs is None else pairs:
+        cv2.fillConvexPoly(out, np.round(poly).astype(np.int32), 1)
+        total += float(np.linalg.norm(poly[1] - poly[0]))
     # The strip's corners are rounded inward: one pixel back to the edges themselves.
     return cv2.dilate(out, np.ones((3, 3), np.uint8)).astype(bool), total
 
 
+def _tube_ends(shape: tuple[int, ...], pairs: list) -> np.ndarray:
+    """Discs of END_REACH tube widths round each tube's two ends: where hubs, joints and
+    feet sit."""
+    import cv2
+
+    out = np.zeros(shape[:2], np.uint8)
+    for wd, poly in pairs:
+        for p in ((poly[0] + poly[3]) / 2, (poly[1] + poly[2]) / 2):
+            cv2.circle(out, (int(p[0]), int(p[1])), int(END_REACH * wd), 1, -1)
+    return out.astype(bool)
+
+
 def thin_structure(gray: np.ndarray, mask: np.ndarray) -> np.ndarray | None:
-    """The tubes, where the box holds a thin structure that ``mask`` (a colour-based cut of
-    the same crop) overfills: tubes that run several box lengths together and cover less
-    than half the mask. Else None."""
+    """The thin structure, where the box holds one that ``mask`` (a colour-based cut of the
+    same crop) overfills: tubes that run several box lengths together and cover less than
+    half the mask. Else None. At the tubes' ends (a tripod's hub and feet, which are not
+    tubes) the colour cut is kept."""
     h, w = gray.shape
-    tubes, total = tube_mask(gray)
+    pairs = _pairs(gray)
+    tubes, total = tube_mask(gray, pairs)
     if total < MIN_TOTAL * max(h, w) or tubes.sum() >= 0.5 * max(1, int(mask.sum())):
         return None
-    return tubes
+    return tubes | (mask & _tube_ends(gray.shape, pairs))
