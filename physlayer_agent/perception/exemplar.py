@@ -130,11 +130,14 @@ def exemplar_fill(rgb: np.ndarray, hole: np.ndarray, patch: int = 9, search: int
 
 
 def exemplar_fill_with_sources(rgb: np.ndarray, hole: np.ndarray, patch: int = 9, search: int = 80,
-                               band: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                               band: float | None = None,
+                               source: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`exemplar_fill` plus, per hole pixel, the (row, column) it was copied from
     (-1 outside the hole). Sources lie within ``band`` px of the hole (default: 3 patches or
     half the hole's equivalent side, whichever is more): what surrounds the hole is what
-    lies behind it, not a face further up the picture."""
+    lies behind it, not a face further up the picture. ``source`` (HxW bool), if given,
+    holds the only pixels patches may come from (a support's own surface under the hole);
+    without a patch wholly inside it the hole keeps its pixels."""
     import cv2
 
     r = patch // 2
@@ -147,6 +150,9 @@ def exemplar_fill_with_sources(rgb: np.ndarray, hole: np.ndarray, patch: int = 9
     # A source patch must lie wholly in the original known pixels (and in the picture).
     src_ok = ~cv2.dilate(todo.astype(np.uint8), np.ones((patch, patch), np.uint8)).astype(bool)
     src_ok &= cv2.erode(inside.astype(np.uint8), np.ones((patch, patch), np.uint8)).astype(bool)
+    if source is not None:
+        allowed = cv2.copyMakeBorder(source.astype(np.uint8), r, r, r, r, cv2.BORDER_CONSTANT, value=0)
+        src_ok &= cv2.erode(allowed, np.ones((patch, patch), np.uint8)).astype(bool)
     reach = band if band is not None else max(3.0 * patch, 0.5 * float(np.sqrt(todo.sum())))
     dist = cv2.distanceTransform((~todo).astype(np.uint8), cv2.DIST_L2, 3)
     near = src_ok & (dist <= reach + r)

@@ -173,7 +173,7 @@ def _hole_crops(hole: np.ndarray, margin_k: float) -> list[tuple[int, int, int, 
 
 
 def _upsampled_copy(crop: np.ndarray, hole: np.ndarray, small_hole: np.ndarray, sy: np.ndarray, sx: np.ndarray,
-                    small_fill: np.ndarray) -> np.ndarray:
+                    small_fill: np.ndarray, source: np.ndarray | None = None) -> np.ndarray:
     """Full-resolution fill from a fill found at a smaller scale: each hole pixel copies the
     full-resolution pixel at the offset its low-resolution pixel was copied from (so texture
     comes back sharp); where that lands in the hole, the upsampled low-resolution fill."""
@@ -189,6 +189,8 @@ def _upsampled_copy(crop: np.ndarray, hole: np.ndarray, small_hole: np.ndarray, 
     tx = np.round(xs + (qx - lx) * cw / sw).astype(int)
     ok = (qy >= 0) & (ty >= 0) & (ty < ch) & (tx >= 0) & (tx < cw)
     ok[ok] &= ~hole[ty[ok], tx[ok]]
+    if source is not None:
+        ok[ok] &= source[ty[ok], tx[ok]]
     out = crop.copy()
     up = cv2.resize(small_fill, (cw, ch), interpolation=cv2.INTER_LINEAR)
     out[ys, xs] = up[ys, xs]
@@ -197,11 +199,12 @@ def _upsampled_copy(crop: np.ndarray, hole: np.ndarray, small_hole: np.ndarray, 
 
 
 def patch_fill(rgb: np.ndarray, hole: np.ndarray, margin_k: float = 1.0, hole_px: int = PATCH_HOLE_PX,
-               method: str = "exemplar") -> np.ndarray:
+               method: str = "exemplar", source: np.ndarray | None = None) -> np.ndarray:
     """Exemplar (or xphoto shift-map) fill of ``hole`` on a crop around each part.
 
     A part with more than ``hole_px`` pixels is filled at a scale that brings it there, and
-    the patch offsets found are then copied at full resolution.
+    the patch offsets found are then copied at full resolution. ``source`` (exemplar only)
+    limits where patches may come from (see :func:`exemplar_fill_with_sources`).
     """
     import cv2
 
@@ -215,11 +218,16 @@ def patch_fill(rgb: np.ndarray, hole: np.ndarray, margin_k: float = 1.0, hole_px
         s = min(1.0, math.sqrt(hole_px / max(1, int(hm.sum()))))
         small: np.ndarray = crop
         small_hole: np.ndarray = hm.astype(np.uint8)
+        allowed = None if source is None else source[y0:y1, x0:x1]
+        small_src = allowed
         if s < 1:
             size = (max(8, round(cw * s)), max(8, round(ch * s)))
             small = cv2.resize(crop, size, interpolation=cv2.INTER_AREA)
             small_hole = cv2.resize(small_hole, size, interpolation=cv2.INTER_NEAREST)
             small_hole = cv2.dilate(small_hole, np.ones((3, 3), np.uint8))
+            if allowed is not None:  # a downscaled source pixel must be wholly inside the source
+                small_src = cv2.erode(cv2.resize(allowed.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST),
+                                      np.ones((3, 3), np.uint8)).astype(bool)
         if method == "shiftmap":
             src = cv2.cvtColor(small, cv2.COLOR_RGB2BGR)
             src[small_hole > 0] = 0
@@ -230,9 +238,9 @@ def patch_fill(rgb: np.ndarray, hole: np.ndarray, margin_k: float = 1.0, hole_px
             if s < 1:
                 filled = cv2.resize(filled, (cw, ch), interpolation=cv2.INTER_LINEAR)
         else:
-            filled, sy, sx = exemplar_fill_with_sources(small, small_hole.astype(bool))
+            filled, sy, sx = exemplar_fill_with_sources(small, small_hole.astype(bool), source=small_src)
             if s < 1:
-                filled = _upsampled_copy(crop, hm, small_hole.astype(bool), sy, sx, filled)
+                filled = _upsampled_copy(crop, hm, small_hole.astype(bool), sy, sx, filled, allowed)
         region = out[y0:y1, x0:x1]
         region[hm] = filled[hm]
     return out

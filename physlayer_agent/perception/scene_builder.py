@@ -32,6 +32,7 @@ Progress = Callable[[str, float, str], None] | None
 
 
 _SOURCES = {"proposal": "proposed", "given_mask": "given_mask"}
+BG_ON_SUPPORTS = "background_on_supports.png"
 
 
 class _Timer:
@@ -243,6 +244,7 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     from .scale import camera_height_from_sizes
     from .scene_sheet import scene_sheet
     from .segment import propose_objects
+    from .support_fill import support_fill
     from .supports import finish_surfaces, wall_surfaces
 
     options = options or AnalyzeOptions()
@@ -421,6 +423,10 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     else:
         background = inpaint(rgb, hole, options.inpaint)
     timer.done("inpaint", 0.7)
+    # what lies under an object resting on another: that support's surface (perception
+    # makes the fill; synthesis picks it while the support stays put)
+    on_supports = support_fill(rgb, background, {o["id"]: o["mask"] for o in objs}, graph.held_by, hole, order)
+    timer.done("support fill", 0.72)
     normals = normals_from_depth(depth_map, focal)
     shading, albedo = shading_albedo(rgb)
     light = fit_light(normals, shading)
@@ -446,7 +452,8 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
                       horizon_source=horizon_source, height_m=cam_h, height_source=cam_h_source),
         depth_units=units, depth_source=depth_source, objects=scene_objects, surfaces=supports, layers=layers,
         contact_groups=graph.groups, touching=[list(p) for p in graph.touching],
-        light=light, files=SceneFiles(sheet="scene_sheet.png" if options.sheet else None),
+        light=light, files=SceneFiles(sheet="scene_sheet.png" if options.sheet else None,
+                                      background_on_supports=BG_ON_SUPPORTS if on_supports is not None else None),
     )
     masks = {o["id"]: o["mask"] for o in objs}
     if options.settle and scene.objects:
@@ -459,6 +466,8 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
 
     # -- write (scene.json last) -----------------------------------------------------------
     pngs = {"image.png": rgb, "background.png": background, "albedo.png": albedo}
+    if on_supports is not None:
+        pngs[BG_ON_SUPPORTS] = on_supports
     pngs.update({f"masks/{oid}.png": m.astype(np.uint8) * 255 for oid, m in masks.items()})
     for i, m in surface_masks.items():
         pngs[f"masks/surface_{options.surfaces[i].source}_{i + 1}.png"] = m.astype(np.uint8) * 255

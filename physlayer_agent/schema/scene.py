@@ -217,6 +217,11 @@ class SceneFiles(Model):
         default=False,
         description="True: the background replaces the whole photo in every frame with motion (an imported "
         "scene's inpainting also removed shadows and outlines); false: it only fills the holes moved objects leave.")
+    background_on_supports: str | None = Field(
+        default=None,
+        description="The background where each object resting on another object has its hole over that support "
+        "filled from the support's own pixels (a saucer under a cup); used while the support stays put. None: "
+        "no object rests on another.")
     normals: str | None = "normals.npy"
     albedo: str | None = "albedo.png"
     shading: str | None = "shading.npy"

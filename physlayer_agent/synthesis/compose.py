@@ -12,7 +12,7 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from .cutout import Canvas, Layer
+from .cutout import Canvas, Layer, on_still_supports
 from .placement import FrameOps, Placement
 from .relight import base_shading, shading_ratio
 
@@ -83,20 +83,24 @@ class _Cache:
         self.canvas, self.layers = canvas, layers
         self.s_old = base_shadings(layers, placement)
         self.planes: dict[int, list[np.ndarray]] = {}
-        self._hole: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._hole: dict[tuple[int, bool], tuple[np.ndarray, np.ndarray]] = {}
         self._ident: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
-    def hole(self, li: int) -> tuple[np.ndarray, np.ndarray]:
-        """(1 - h, background * h) for the hole of layer ``li``, 3 channels."""
+    def hole(self, li: int, erased: list[int]) -> tuple[np.ndarray, np.ndarray]:
+        """(1 - h, background * h) for the hole of layer ``li``, 3 channels. While none of the
+        layers it rests on is erased in this frame (``erased``: moved or removed), the
+        background is the one with its supports' surface under it; else what lies below them."""
         import cv2
 
-        if li not in self._hole:
-            lay = self.layers[li]
+        lay = self.layers[li]
+        on = on_still_supports(self.canvas, lay, erased)
+        if (li, on) not in self._hole:
             x0, y0, x1, y1 = lay.hole_rect
             h3 = cv2.cvtColor(lay.hole, cv2.COLOR_GRAY2RGB)
-            bg = self.canvas.background[y0:y1, x0:x1].astype(np.float32)
-            self._hole[li] = (1.0 - h3, bg * h3)
-        return self._hole[li]
+            src = self.canvas.on_supports if on and self.canvas.on_supports is not None else self.canvas.background
+            bg = src[y0:y1, x0:x1].astype(np.float32)
+            self._hole[(li, on)] = (1.0 - h3, bg * h3)
+        return self._hole[(li, on)]
 
     def identity(self, li: int) -> tuple[np.ndarray, np.ndarray]:
         if li not in self._ident:
@@ -153,7 +157,7 @@ def _compose_one(canvas: Canvas, layers: list[Layer], placement: Placement, ops:
             kind, (x0, y0, x1, y1), item = seq[i]
             roi = work[y0 - Y0:y1 - Y0, x0 - X0:x1 - X0]
             if kind == "hole":
-                keep, fill = cache.hole(item)
+                keep, fill = cache.hole(item, ops.holes)
                 cv2.multiply(roi, keep, dst=roi)
                 cv2.add(roi, fill, dst=roi)
                 continue

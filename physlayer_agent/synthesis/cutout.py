@@ -13,7 +13,7 @@ import numpy as np
 
 from .inputs import RenderInputs
 
-__all__ = ["Layer", "Canvas", "build_canvas", "build_layers", "FEATHER_PX"]
+__all__ = ["Layer", "Canvas", "build_canvas", "build_layers", "on_still_supports", "FEATHER_PX"]
 
 FEATHER_PX = 0.7  # sigma of the alpha edge blur, output px: soft but not blurry
 HOLE_GROW_PX = 2  # the hole covers the object's anti-aliased rim in the photo
@@ -35,6 +35,9 @@ class Canvas:
     # (PhysGen's inpainting also removed shadows and outlines) starts them from the
     # background outside the objects' masks, as PhysGen composites.
     stage: np.ndarray | None = None
+    # The background where an object resting on another has the support's surface under it
+    # (perception's support fill); a hole uses it while the object's supports stay put.
+    on_supports: np.ndarray | None = None
 
     def to_out(self, x: float, y: float) -> np.ndarray:
         return np.array([(x + 0.5) * self.sx - 0.5, (y + 0.5) * self.sy - 0.5])
@@ -58,6 +61,7 @@ class Layer:
     alpha_centroid: np.ndarray  # (2,) output px: where the cut-out's alpha mass sits at t=0
     hole: np.ndarray | None = None  # hxw float32 erase alpha (scene objects), same crop as premul
     hole_rect: tuple[int, int, int, int] | None = None  # x0, y0, x1, y1 in the frame
+    supports: tuple[int, ...] = ()  # indices of the layers this one rests on (scene held_by)
 
     @property
     def h(self) -> int:
@@ -72,6 +76,13 @@ class Layer:
         """Integer frame rectangle of the crop at t=0 (photo cut-outs)."""
         x0, y0 = int(round(self.offset[0])), int(round(self.offset[1]))
         return x0, y0, x0 + self.w, y0 + self.h
+
+
+def on_still_supports(canvas: Canvas, lay: Layer, erased: list[int]) -> bool:
+    """Whether the hole of ``lay`` shows its supports' surface (perception's support fill):
+    it rests on other layers and none of them is erased in this frame (``erased``: the layers
+    moved or removed); otherwise the hole shows what lies below them all."""
+    return canvas.on_supports is not None and bool(lay.supports) and not set(lay.supports) & set(erased)
 
 
 def _resize(img: np.ndarray, w: int, h: int) -> np.ndarray:
@@ -97,7 +108,9 @@ def build_canvas(inputs: RenderInputs, width: int, height: int) -> Canvas:
         n = _resize(np.asarray(inputs.normals, np.float32), width, height)
         normals = n / np.maximum(np.linalg.norm(n, axis=2, keepdims=True), 1e-6)
     photo, background = _resize(inputs.photo, width, height), _resize(inputs.background, width, height)
-    return Canvas(width, height, width / W, height / H, photo, background, normals, _stage(inputs, photo, background))
+    on_supports = _resize(inputs.on_supports, width, height) if inputs.on_supports is not None else None
+    return Canvas(width, height, width / W, height / H, photo, background, normals, _stage(inputs, photo, background),
+                  on_supports)
 
 
 def _stage(inputs: RenderInputs, photo: np.ndarray, background: np.ndarray) -> np.ndarray | None:
@@ -231,4 +244,8 @@ def build_layers(inputs: RenderInputs, canvas: Canvas) -> list[Layer]:
                            obj.depth, gone)
         if lay is not None:
             layers.append(lay)
+    index = {lay.id: lay.index for lay in layers}
+    for obj in inputs.scene.objects:
+        if obj.id in index:
+            layers[index[obj.id]].supports = tuple(index[s] for s in obj.held_by if s in index and s != obj.id)
     return layers

@@ -34,6 +34,8 @@ class RenderInputs:
     sprites: dict[str, np.ndarray] = field(default_factory=dict)  # inserted id -> RGBA uint8
     sprite_kinds: dict[str, str] = field(default_factory=dict)  # inserted id -> sphere | box | cylinder
     source: str = "memory"  # where the inputs came from, for messages
+    # the background with holes over a resting object's support filled from that support
+    on_supports: np.ndarray | None = None
 
     @property
     def size(self) -> tuple[int, int]:
@@ -140,6 +142,10 @@ def load_inputs(run: RunDir) -> RenderInputs:
     photo = read_rgb(run.file(scene.image.path))
     bg_path = run.file(scene.files.background) if scene.files.background else None
     background = read_rgb(bg_path) if bg_path is not None and bg_path.exists() else photo.copy()
+    sup = scene.files.background_on_supports
+    on_supports = read_rgb(run.file(sup)) if sup and run.exists(sup) else None
+    if on_supports is not None and on_supports.shape != background.shape:
+        on_supports = None  # a stale file from another photo: the plain background serves
     tracks = {t.id: t for t in traj.tracks}
     masks: dict[str, np.ndarray] = {}
     for obj in scene.objects:
@@ -168,6 +174,7 @@ def load_inputs(run: RunDir) -> RenderInputs:
 
             sprites[tr.id] = make_sprite(spec, run).rgba
     inputs = RenderInputs(scene=scene, trajectory=traj, photo=photo, background=background, masks=masks,
-                          plan=plan, normals=normals, sprites=sprites, sprite_kinds=kinds, source=str(run.path))
+                          plan=plan, normals=normals, sprites=sprites, sprite_kinds=kinds, source=str(run.path),
+                          on_supports=on_supports)
     inputs.validate()
     return inputs

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..errors import UserError
 from .compose import Composed
-from .cutout import Canvas, Layer
+from .cutout import Canvas, Layer, on_still_supports
 from .placement import Placement
 from .relight import MIN_SHADING, RATIO_RANGE
 
@@ -44,6 +44,7 @@ def compose_torch(canvas: Canvas, layers: list[Layer], placement: Placement, dev
         photo = tt(canvas.photo).permute(2, 0, 1).float()
         stage = photo if canvas.stage is None else tt(canvas.stage).permute(2, 0, 1).float()
         bg = tt(canvas.background).permute(2, 0, 1).float()
+        bg_sup = bg if canvas.on_supports is None else tt(canvas.on_supports).permute(2, 0, 1).float()
         premul = {l.index: tt(l.premul).permute(2, 0, 1).contiguous() for l in layers}  # 4,h,w
         holes = {l.index: tt(l.hole) for l in layers if l.hole is not None}
         normals = {l.index: tt(l.normals) for l in layers if l.normals is not None}
@@ -98,7 +99,8 @@ def compose_torch(canvas: Canvas, layers: list[Layer], placement: Placement, dev
                 for li in ops.holes:
                     x0, y0, x1, y1 = layers[li].hole_rect
                     a = holes[li]
-                    img[:, y0:y1, x0:x1] += a * (bg[:, y0:y1, x0:x1] - img[:, y0:y1, x0:x1])
+                    under = bg_sup if on_still_supports(canvas, layers[li], ops.holes) else bg
+                    img[:, y0:y1, x0:x1] += a * (under[:, y0:y1, x0:x1] - img[:, y0:y1, x0:x1])
                 for sh in ops.shadows:
                     x0, y0, x1, y1 = sh.rect
                     img[:, y0:y1, x0:x1] *= 1.0 - tt(sh.alpha)

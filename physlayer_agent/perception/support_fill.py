@@ -1,0 +1,98 @@
+"""What lies under a resting object: its support's surface, not the table under everything.
+
+The background (inpaint.py) has every object removed, so the hole of a cup moved off its
+saucer would show the table in the middle of the saucer. For each object resting on
+another object (the support graph's ``held_by``), the part of its hole that lies over the
+support -- the support's outline completed by its convex hull, since the resting object
+hid part of it -- is filled again from the support's own pixels only. Supports are done
+first (bottom up), so a stack fills each level from the one below it.
+
+The result is a second background; synthesis uses it for a hole while the object's
+supports stay put, and the plain background where a support moves or is removed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .inpaint import dilate_hole, patch_fill
+
+__all__ = ["support_fill", "completed_outline"]
+
+SOURCE_ERODE_PX = 3  # the support's rim next to other objects (shadows, anti-aliasing) is no source
+ELLIPSE_INSIDE = 0.97  # share of the support's mask an ellipse fit must hold to complete it
+ELLIPSE_GROWTH = 1.25  # ...and at most this much area against the convex hull
+FILL_HOLE_PX = 1000  # the support fill works at this hole size (a support's surface is plain)
+MIN_SOURCE_PX = 200  # a support with less of its surface showing is too little to copy from
+
+
+def completed_outline(mask: np.ndarray) -> np.ndarray:
+    """The support's outline with what lay on it filled in: its convex hull, grown to the
+    ellipse through the hull's corners where that fits (a plate or saucer seen from above,
+    whose far rim the cup hid; the hull alone would cut it off along a straight chord)."""
+    import cv2
+
+    pts = cv2.findNonZero(mask.astype(np.uint8))
+    out = np.zeros(mask.shape, np.uint8)
+    if pts is None:
+        return out.astype(bool)
+    hull = cv2.convexHull(pts)
+    cv2.fillConvexPoly(out, hull, 1)
+    if len(hull) >= 5:
+        ell = np.zeros_like(out)
+        cv2.ellipse(ell, cv2.fitEllipse(hull), 1, -1)
+        inside = float(ell[mask].mean()) if mask.any() else 0.0
+        # an ellipse fits if it holds the mask and adds little beyond the hull
+        if inside >= ELLIPSE_INSIDE and ell.sum() <= ELLIPSE_GROWTH * out.sum():
+            out |= ell
+    return out.astype(bool)
+
+
+def _parts(masks: dict[str, np.ndarray], held_by: dict[str, list[str]], hole: np.ndarray,
+           order: list[str]) -> list[tuple[str, np.ndarray]]:
+    """(support id, the hole to fill from it) for each object support, bottom up."""
+    h, w = hole.shape
+    r = 2 * max(3, int(round(0.008 * max(h, w))))  # the hole's rims and contact shadows go too
+    taken = np.zeros_like(hole)
+    parts: dict[str, np.ndarray] = {}
+    for oid in order:
+        for sid in held_by.get(oid, []):
+            if sid not in masks or sid == oid or oid not in masks:
+                continue
+            part = hole & dilate_hole(masks[oid], r) & completed_outline(masks[sid]) & ~taken
+            if part.any():
+                taken |= part
+                parts[sid] = parts.get(sid, np.zeros_like(hole)) | part
+    # supports lower in the stack first: what rests on them is filled from them afterwards
+    rank = {oid: i for i, oid in enumerate(order)}
+    return sorted(parts.items(), key=lambda kv: rank.get(kv[0], -1))
+
+
+def support_fill(rgb: np.ndarray, background: np.ndarray, masks: dict[str, np.ndarray], held_by: dict[str, list[str]],
+                 hole: np.ndarray, order: list[str]) -> np.ndarray | None:
+    """``background`` (``rgb`` with every object removed) with each
+    resting object's hole over its object support refilled from
+    that support's own pixels; None when no object rests on another (nothing differs).
+
+    ``hole``: what inpainting replaced (the objects, their rims and shadows); ``order``: the
+    object ids bottom up (supports before what rests on them).
+    """
+    import cv2
+
+    parts = _parts(masks, held_by, hole, order)
+    if not parts:
+        return None
+    out = background.copy()
+    k = np.ones((2 * SOURCE_ERODE_PX + 1,) * 2, np.uint8)
+    for sid, part in parts:
+        own = masks[sid].astype(np.uint8)
+        # the support's visible surface, away from the other objects, their rims and shadows
+        others = cv2.dilate((hole & ~masks[sid]).astype(np.uint8), k).astype(bool)
+        source = cv2.erode(own, k).astype(bool) & ~others & ~part
+        if int(source.sum()) < MIN_SOURCE_PX:
+            continue
+        work = background.copy()
+        work[source] = rgb[source]  # the background lost the support too: put its pixels back
+        filled = patch_fill(work, part, margin_k=0.5, hole_px=FILL_HOLE_PX, source=source)
+        out[part] = filled[part]
+    return out
