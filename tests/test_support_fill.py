@@ -119,3 +119,29 @@ def test_coffee_spoon_removed_shows_saucer_red_not_wood(tmp_path):
     got = last[where].astype(float).mean(0)
     assert np.linalg.norm(got - red) < 0.5 * np.linalg.norm(got - wood), (got, red, wood)
     assert got[1] < 0.45 * got[0]  # red: little green
+
+
+def test_a_hole_shows_the_support_fill_only_while_its_support_stays():
+    """Layer 1 rests on layer 0: its hole shows the support fill unless layer 0 is erased in
+    the same frame (moved or removed), when the background below both shows."""
+    from physlayer_agent.synthesis.compose import _Cache
+    from physlayer_agent.synthesis.cutout import Canvas, Layer
+
+    h, w = 20, 30
+    photo = np.full((h, w, 3), 50, np.uint8)
+    table = np.full((h, w, 3), 100, np.uint8)
+    saucer = np.full((h, w, 3), 200, np.uint8)
+    canvas = Canvas(w, h, 1.0, 1.0, photo, table, None, None, saucer)
+
+    def layer(i: int, supports: tuple[int, ...]) -> Layer:
+        z = np.zeros(2)
+        return Layer(f"o{i}", i, "scene", False, 1.0, z, z, np.zeros((h, w, 4), np.float32), None, np.zeros((1, 2)),
+                     z, np.ones((h, w), np.float32), (0, 0, w, h), supports)
+
+    layers = [layer(0, ()), layer(1, (0,))]
+    cache = _Cache(canvas, layers, None)
+    assert cache.hole(1, [1])[1].mean() == 200  # the saucer stays: its surface shows
+    assert cache.hole(1, [0, 1])[1].mean() == 100  # the saucer moves too: the table shows
+    assert cache.hole(0, [0])[1].mean() == 100  # the saucer's own hole: the table
+    plain = Canvas(w, h, 1.0, 1.0, photo, table, None, None, None)
+    assert _Cache(plain, layers, None).hole(1, [1])[1].mean() == 100  # no support fill: as before

@@ -131,13 +131,14 @@ def exemplar_fill(rgb: np.ndarray, hole: np.ndarray, patch: int = 9, search: int
 
 def exemplar_fill_with_sources(rgb: np.ndarray, hole: np.ndarray, patch: int = 9, search: int = 80,
                                band: float | None = None,
-                               source: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                               source: np.ndarray | None = None,
+                               rounds: int = REFINE_ROUNDS) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`exemplar_fill` plus, per hole pixel, the (row, column) it was copied from
     (-1 outside the hole). Sources lie within ``band`` px of the hole (default: 3 patches or
     half the hole's equivalent side, whichever is more): what surrounds the hole is what
     lies behind it, not a face further up the picture. ``source`` (HxW bool), if given,
     holds the only pixels patches may come from (a support's own surface under the hole);
-    without a patch wholly inside it the hole keeps its pixels."""
+    without a patch wholly inside it the hole keeps its pixels. ``rounds``: voting rounds."""
     import cv2
 
     r = patch // 2
@@ -204,7 +205,7 @@ def exemplar_fill_with_sources(rgb: np.ndarray, hole: np.ndarray, patch: int = 9
         conf[py - r:py + r + 1, px - r:px + r + 1][fill] = c[k]
         todo[py - r:py + r + 1, px - r:px + r + 1] = False
     hole_p = cv2.copyMakeBorder(hole.astype(np.uint8), r, r, r, r, cv2.BORDER_CONSTANT, value=0).astype(bool)
-    for _ in range(REFINE_ROUNDS):
+    for _ in range(rounds):
         img, vy, vx = _vote(img, hole_p, src_ok, patch, VOTE_SEARCH)
         voted = vy >= 0  # a caller copying offsets at full size copies the repaired ones
         src_y[voted], src_x[voted] = vy[voted], vx[voted]

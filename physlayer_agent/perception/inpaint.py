@@ -199,16 +199,17 @@ def _upsampled_copy(crop: np.ndarray, hole: np.ndarray, small_hole: np.ndarray, 
 
 
 def patch_fill(rgb: np.ndarray, hole: np.ndarray, margin_k: float = 1.0, hole_px: int = PATCH_HOLE_PX,
-               method: str = "exemplar", source: np.ndarray | None = None) -> np.ndarray:
+               method: str = "exemplar", source: np.ndarray | None = None, rounds: int | None = None) -> np.ndarray:
     """Exemplar (or xphoto shift-map) fill of ``hole`` on a crop around each part.
 
     A part with more than ``hole_px`` pixels is filled at a scale that brings it there, and
     the patch offsets found are then copied at full resolution. ``source`` (exemplar only)
-    limits where patches may come from (see :func:`exemplar_fill_with_sources`).
+    limits where patches may come from, ``rounds`` the voting rounds (default: the exemplar's
+    own; see :func:`exemplar_fill_with_sources`).
     """
     import cv2
 
-    from .exemplar import exemplar_fill_with_sources
+    from .exemplar import REFINE_ROUNDS, exemplar_fill_with_sources
 
     out = rgb.copy()
     for x0, y0, x1, y1 in _hole_crops(hole, margin_k):
@@ -238,7 +239,8 @@ def patch_fill(rgb: np.ndarray, hole: np.ndarray, margin_k: float = 1.0, hole_px
             if s < 1:
                 filled = cv2.resize(filled, (cw, ch), interpolation=cv2.INTER_LINEAR)
         else:
-            filled, sy, sx = exemplar_fill_with_sources(small, small_hole.astype(bool), source=small_src)
+            filled, sy, sx = exemplar_fill_with_sources(small, small_hole.astype(bool), source=small_src,
+                                                        rounds=REFINE_ROUNDS if rounds is None else rounds)
             if s < 1:
                 filled = _upsampled_copy(crop, hm, small_hole.astype(bool), sy, sx, filled, allowed)
         region = out[y0:y1, x0:x1]

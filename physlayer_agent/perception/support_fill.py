@@ -22,7 +22,8 @@ __all__ = ["support_fill", "completed_outline"]
 SOURCE_ERODE_PX = 3  # the support's rim next to other objects (shadows, anti-aliasing) is no source
 ELLIPSE_INSIDE = 0.97  # share of the support's mask an ellipse fit must hold to complete it
 ELLIPSE_GROWTH = 1.25  # ...and at most this much area against the convex hull
-FILL_HOLE_PX = 1000  # the support fill works at this hole size (a support's surface is plain)
+FILL_HOLE_PX = 1600  # the support fill works at this hole size (less than the main fill: a support is plain)
+FILL_ROUNDS = 1  # one voting round repairs the greedy fill's copied highlight blocks
 MIN_SOURCE_PX = 200  # a support with less of its surface showing is too little to copy from
 
 
@@ -32,11 +33,11 @@ def completed_outline(mask: np.ndarray) -> np.ndarray:
     whose far rim the cup hid; the hull alone would cut it off along a straight chord)."""
     import cv2
 
-    pts = cv2.findNonZero(mask.astype(np.uint8))
+    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
     out = np.zeros(mask.shape, np.uint8)
-    if pts is None:
+    if not contours:
         return out.astype(bool)
-    hull = cv2.convexHull(pts)
+    hull = cv2.convexHull(np.concatenate(contours))
     cv2.fillConvexPoly(out, hull, 1)
     if len(hull) >= 5:
         ell = np.zeros_like(out)
@@ -46,6 +47,15 @@ def completed_outline(mask: np.ndarray) -> np.ndarray:
         if inside >= ELLIPSE_INSIDE and ell.sum() <= ELLIPSE_GROWTH * out.sum():
             out |= ell
     return out.astype(bool)
+
+
+def _local_mean(rgb: np.ndarray, source: np.ndarray, sigma: float = 20.0) -> np.ndarray:
+    """The mean colour of the ``source`` pixels near each pixel (normalised convolution)."""
+    import cv2
+
+    w = cv2.GaussianBlur(source.astype(np.float32), (0, 0), sigma)
+    acc = cv2.GaussianBlur(rgb.astype(np.float32) * source[..., None], (0, 0), sigma)
+    return np.clip(acc / np.maximum(w, 1e-4)[..., None], 0, 255).astype(np.uint8)
 
 
 def _parts(masks: dict[str, np.ndarray], held_by: dict[str, list[str]], hole: np.ndarray,
@@ -93,6 +103,13 @@ def support_fill(rgb: np.ndarray, background: np.ndarray, masks: dict[str, np.nd
             continue
         work = background.copy()
         work[source] = rgb[source]  # the background lost the support too: put its pixels back
-        filled = patch_fill(work, part, margin_k=0.5, hole_px=FILL_HOLE_PX, source=source)
+        # The rest of the support's outline that is not its own surface (rims, shadows, other
+        # holes) gets the support's local mean colour, so patches are matched against the
+        # support, not against the table's fill (which would call for its brightest,
+        # table-like highlights).
+        around = completed_outline(masks[sid]) & ~source & ~part
+        work[around] = _local_mean(rgb, source)[around]
+        filled = patch_fill(work, part, margin_k=0.5, hole_px=FILL_HOLE_PX, source=source,
+                            rounds=FILL_ROUNDS)
         out[part] = filled[part]
     return out
