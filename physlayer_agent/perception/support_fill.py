@@ -50,12 +50,18 @@ def completed_outline(mask: np.ndarray) -> np.ndarray:
 
 
 def _local_mean(rgb: np.ndarray, source: np.ndarray, sigma: float = 20.0) -> np.ndarray:
-    """The mean colour of the ``source`` pixels near each pixel (normalised convolution)."""
+    """The mean colour of the ``source`` pixels near each pixel (normalised convolution),
+    at a quarter of the resolution: it is smooth anyway."""
     import cv2
 
-    w = cv2.GaussianBlur(source.astype(np.float32), (0, 0), sigma)
-    acc = cv2.GaussianBlur(rgb.astype(np.float32) * source[..., None], (0, 0), sigma)
-    return np.clip(acc / np.maximum(w, 1e-4)[..., None], 0, 255).astype(np.uint8)
+    h, w = source.shape
+    size = (max(1, w // 4), max(1, h // 4))
+    src = cv2.resize(source.astype(np.float32), size, interpolation=cv2.INTER_AREA)
+    col = cv2.resize(rgb.astype(np.float32) * source[..., None], size, interpolation=cv2.INTER_AREA)
+    wgt = cv2.GaussianBlur(src, (0, 0), sigma / 4)
+    acc = cv2.GaussianBlur(col, (0, 0), sigma / 4)
+    mean = np.clip(acc / np.maximum(wgt, 1e-4)[..., None], 0, 255).astype(np.uint8)
+    return cv2.resize(mean, (w, h), interpolation=cv2.INTER_LINEAR)
 
 
 def _parts(masks: dict[str, np.ndarray], held_by: dict[str, list[str]], hole: np.ndarray,
