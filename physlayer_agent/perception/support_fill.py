@@ -22,8 +22,9 @@ __all__ = ["support_fill", "completed_outline"]
 SOURCE_ERODE_PX = 3  # the support's rim next to other objects (shadows, anti-aliasing) is no source
 ELLIPSE_INSIDE = 0.97  # share of the support's mask an ellipse fit must hold to complete it
 ELLIPSE_GROWTH = 1.25  # ...and at most this much area against the convex hull
-FILL_HOLE_PX = 1600  # the support fill works at this hole size (less than the main fill: a support is plain)
+FILL_HOLE_PX = 1000  # the support fill's working hole size (1600 copies fewer highlights, at 2x the time)
 FILL_ROUNDS = 1  # one voting round repairs the greedy fill's copied highlight blocks
+MIN_PART_PX = 150  # a hole over a support smaller than this (a stray rim in a side view) keeps its fill
 MIN_SOURCE_PX = 200  # a support with less of its surface showing is too little to copy from
 
 
@@ -64,9 +65,10 @@ def _local_mean(rgb: np.ndarray, source: np.ndarray, sigma: float = 20.0) -> np.
     return cv2.resize(mean, (w, h), interpolation=cv2.INTER_LINEAR)
 
 
-def _parts(masks: dict[str, np.ndarray], held_by: dict[str, list[str]], hole: np.ndarray,
-           order: list[str]) -> list[tuple[str, np.ndarray]]:
-    """(support id, the hole to fill from it) for each object support, bottom up."""
+def _parts(masks: dict[str, np.ndarray], held_by: dict[str, list[str]], hole: np.ndarray, order: list[str],
+           outlines: dict[str, np.ndarray]) -> list[tuple[str, np.ndarray]]:
+    """(support id, the hole to fill from it) for each object support, bottom up;
+    ``outlines`` collects the supports' completed outlines."""
     h, w = hole.shape
     r = 2 * max(3, int(round(0.008 * max(h, w))))  # the hole's rims and contact shadows go too
     taken = np.zeros_like(hole)
@@ -75,13 +77,25 @@ def _parts(masks: dict[str, np.ndarray], held_by: dict[str, list[str]], hole: np
         for sid in held_by.get(oid, []):
             if sid not in masks or sid == oid or oid not in masks:
                 continue
-            part = hole & dilate_hole(masks[oid], r) & completed_outline(masks[sid]) & ~taken
-            if part.any():
+            if sid not in outlines:
+                outlines[sid] = completed_outline(masks[sid])
+            # the support's own pixels are redrawn from the photo while it stays: not part
+            part = hole & dilate_hole(masks[oid], r) & outlines[sid] & ~masks[sid] & ~taken
+            if int(part.sum()) >= MIN_PART_PX:
                 taken |= part
                 parts[sid] = parts.get(sid, np.zeros_like(hole)) | part
     # supports lower in the stack first: what rests on them is filled from them afterwards
     rank = {oid: i for i, oid in enumerate(order)}
     return sorted(parts.items(), key=lambda kv: rank.get(kv[0], -1))
+
+
+def _crop(part: np.ndarray, k: float = 0.5) -> tuple[slice, slice]:
+    """The part's box grown by ``k`` of its longer side: room for the source patches."""
+    ys, xs = np.nonzero(part)
+    m = int(max(16, k * max(np.ptp(ys) + 1, np.ptp(xs) + 1))) + 2 * SOURCE_ERODE_PX
+    h, w = part.shape
+    return (slice(max(0, int(ys.min()) - m), min(h, int(ys.max()) + 1 + m)),
+            slice(max(0, int(xs.min()) - m), min(w, int(xs.max()) + 1 + m)))
 
 
 def support_fill(rgb: np.ndarray, background: np.ndarray, masks: dict[str, np.ndarray], held_by: dict[str, list[str]],
@@ -91,31 +105,34 @@ def support_fill(rgb: np.ndarray, background: np.ndarray, masks: dict[str, np.nd
     that support's own pixels; None when no object rests on another (nothing differs).
 
     ``hole``: what inpainting replaced (the objects, their rims and shadows); ``order``: the
-    object ids bottom up (supports before what rests on them).
+    object ids bottom up (supports before what rests on them). Works on a crop around each
+    support's part.
     """
     import cv2
 
-    parts = _parts(masks, held_by, hole, order)
+    outlines: dict[str, np.ndarray] = {}
+    parts = _parts(masks, held_by, hole, order, outlines)
     if not parts:
         return None
     out = background.copy()
     k = np.ones((2 * SOURCE_ERODE_PX + 1,) * 2, np.uint8)
-    for sid, part in parts:
-        own = masks[sid].astype(np.uint8)
+    for sid, full_part in parts:
+        c = _crop(full_part)
+        part, own, hl = full_part[c], masks[sid][c], hole[c]
         # the support's visible surface, away from the other objects, their rims and shadows
-        others = cv2.dilate((hole & ~masks[sid]).astype(np.uint8), k).astype(bool)
-        source = cv2.erode(own, k).astype(bool) & ~others & ~part
+        others = cv2.dilate((hl & ~own).astype(np.uint8), k).astype(bool)
+        source = cv2.erode(own.astype(np.uint8), k).astype(bool) & ~others & ~part
         if int(source.sum()) < MIN_SOURCE_PX:
             continue
-        work = background.copy()
-        work[source] = rgb[source]  # the background lost the support too: put its pixels back
+        work = background[c].copy()
+        work[source] = rgb[c][source]  # the background lost the support too: put its pixels back
         # The rest of the support's outline that is not its own surface (rims, shadows, other
         # holes) gets the support's local mean colour, so patches are matched against the
         # support, not against the table's fill (which would call for its brightest,
         # table-like highlights).
-        around = completed_outline(masks[sid]) & ~source & ~part
-        work[around] = _local_mean(rgb, source)[around]
+        around = outlines[sid][c] & ~source & ~part
+        work[around] = _local_mean(rgb[c], source)[around]
         filled = patch_fill(work, part, margin_k=0.5, hole_px=FILL_HOLE_PX, source=source,
                             rounds=FILL_ROUNDS)
-        out[part] = filled[part]
+        out[c][part] = filled[part]
     return out
