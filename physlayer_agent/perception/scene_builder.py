@@ -425,8 +425,11 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
         background = inpaint(rgb, hole, options.inpaint)
     timer.done("inpaint", 0.7)
     # what lies under an object resting on another: that support's surface (perception
-    # makes the fill; synthesis picks it while the support stays put)
-    on_supports = support_fill(rgb, background, {o["id"]: o["mask"] for o in objs}, graph.held_by, hole, order)
+    # makes the fill; synthesis picks it while the support stays put). Seen from above a
+    # resting object hides its support; from the side it stands above it, before the wall.
+    on_supports = None
+    if options.view == "top":
+        on_supports = support_fill(rgb, background, {o["id"]: o["mask"] for o in objs}, graph.held_by, hole, order)
     timer.done("support fill", 0.72)
     normals = normals_from_depth(depth_map, focal)
     shading, albedo = shading_albedo(rgb)

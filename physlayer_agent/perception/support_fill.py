@@ -7,8 +7,11 @@ support -- the support's outline completed by its convex hull, since the resting
 hid part of it -- is filled again from the support's own pixels only. Supports are done
 first (bottom up), so a stack fills each level from the one below it.
 
-The result is a second background; synthesis uses it for a hole while the object's
-supports stay put, and the plain background where a support moves or is removed.
+It is for photos seen from above, where a resting object hides its support; seen from the
+side an object stands above its support and hides the wall behind it (analyze calls this
+for top views only). The result is a second background; synthesis uses it for a hole
+while the object's supports stay put, and the plain background where a support moves or
+is removed.
 """
 
 from __future__ import annotations
