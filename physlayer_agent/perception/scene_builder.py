@@ -34,6 +34,7 @@ Progress = Callable[[str, float, str], None] | None
 
 
 _SOURCES = {"proposal": "proposed", "given_mask": "given_mask"}
+BG_ON_SUPPORTS = "background_on_supports.png"
 
 
 class _Timer:
@@ -301,8 +302,10 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     timer.done("supports", 0.56, f"{len(supports)} surface(s)")
 
     # -- background, intrinsics ------------------------------------------------------------
-    background = _background(rgb, objs, inp.lama, options)
+    background, hole = _background(rgb, objs, inp.lama, options)
     timer.done("inpaint", 0.7)
+    on_supports = _background_on_supports(rgb, background, hole, objs, graph, options.view)
+    timer.done("support fill", 0.72)
     normals = normals_from_depth(depth_map, focal)
     shading, albedo = shading_albedo(rgb)
     light = fit_light(normals, shading)
@@ -316,7 +319,8 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
                       horizon_source=horizon_source, height_m=cam_h, height_source=cam_h_source),
         depth_units=units, depth_source=depth_source, objects=[_scene_object(o, graph) for o in objs],
         surfaces=supports, layers=layers, contact_groups=graph.groups, touching=[list(p) for p in graph.touching],
-        light=light, files=SceneFiles(sheet="scene_sheet.png" if options.sheet else None),
+        light=light, files=SceneFiles(sheet="scene_sheet.png" if options.sheet else None,
+                                      background_on_supports=BG_ON_SUPPORTS if on_supports is not None else None),
     )
     masks = {o["id"]: o["mask"] for o in objs}
     if options.settle and scene.objects:
@@ -331,6 +335,8 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
 
     # -- write (scene.json last) -----------------------------------------------------------
     pngs = {"image.png": rgb, "background.png": background, "albedo.png": albedo}
+    if on_supports is not None:
+        pngs[BG_ON_SUPPORTS] = on_supports
     pngs.update({f"masks/{oid}.png": m.astype(np.uint8) * 255 for oid, m in masks.items()})
     for i, m in inp.surface_masks.items():
         pngs[f"masks/surface_{options.surfaces[i].source}_{i + 1}.png"] = m.astype(np.uint8) * 255
@@ -534,14 +540,28 @@ def _surfaces(objs: list[dict], graph, candidates, options: AnalyzeOptions, meas
                            shape, options.view, walls)
 
 
-def _background(rgb: np.ndarray, objs: list[dict], lama, options: AnalyzeOptions) -> np.ndarray:
-    """The photo without the objects: their holes (rims and contact shadows too) filled."""
+def _background(rgb: np.ndarray, objs: list[dict], lama, options: AnalyzeOptions) -> tuple[np.ndarray, np.ndarray]:
+    """The photo without the objects: their holes (rims and contact shadows too) filled; and
+    that hole."""
     from .inpaint import fill_region, inpaint
 
     hole = fill_region(rgb, [o["mask"] for o in objs])  # rims and contact shadows go too
     if lama is not None and hole.any():
-        return lama(rgb, hole)
-    return inpaint(rgb, hole, options.inpaint)
+        return lama(rgb, hole), hole
+    return inpaint(rgb, hole, options.inpaint), hole
+
+
+def _background_on_supports(rgb: np.ndarray, background: np.ndarray, hole: np.ndarray, objs: list[dict],
+                            graph, view: str) -> np.ndarray | None:
+    """What lies under an object resting on another: that support's surface. Perception makes
+    the fill; synthesis picks it while the support stays put. Seen from above a resting object
+    hides its support; from the side it stands above it, in front of the wall: top views only."""
+    from .support_fill import support_fill
+
+    if view != "top":
+        return None
+    order = _bottom_up(graph.held_by, [o["id"] for o in objs])
+    return support_fill(rgb, background, {o["id"]: o["mask"] for o in objs}, graph.held_by, hole, order)
 
 
 def _scene_object(o: dict, graph) -> SceneObject:
