@@ -94,6 +94,8 @@ def build_control(pl: Planner, stem: str, sense: L.VerbSense, patients: list[Obj
     exps = [e for m in moves for e in m.expectations]
     leave = leave or any(m.leaves for m in moves)
     sim = SimSettings(px_per_m=round(pl.ppm(patients[0]), 3), allow_leave_frame=leave)
+    if pl.hold:  # a steady push presses a pile together: finer sub-steps keep contacts from sinking in
+        sim = sim.model_copy(update={"substeps": 2 * sim.substeps})
     plan = AnimationPlan(
         instruction=pl.text,
         task_type=TaskType.control,
@@ -184,6 +186,9 @@ class Motion:
         ux, uy = d[0] / planar, d[1] / planar
         if "off" in how:
             need = S.edge_clearance(o, self.sup, 1.0 if ux > 0 else -1.0) if self.side and self.sup else None
+            gap = self._clear_ahead(ux, uy, max(need or 0.0, vis))
+            if gap is not None and gap < 0.5 * min(o.w, o.h):
+                self.pl.blocked.add(o.id)  # a pile to shove off the end: a kick bounces back
             self.leaves = True  # it falls off its support: wherever it lands is fine
             return max(vis, 1.25 * need) if need is not None else max(vis, 1.2 * max(o.w, o.h))
         if aim is not None:
@@ -199,7 +204,9 @@ class Motion:
             room = gap  # stop before the next thing rather than knock it over (an adjacent one gets pushed)
         elif gap is not None and gap < 0.5 * min(o.w, o.h):
             self.pl.blocked.add(o.id)  # something touches it on that side: a shove may not do
-        return max(min(vis, 0.8 * room), min(vis, visible))
+        # "a bit" / "slightly" still has to be seen: never less than the visible move where
+        # there is room for it
+        return max(min(max(vis, visible), 0.8 * room), min(vis, visible))
 
     def _clear_ahead(self, ux: float, uy: float, reach: float) -> float | None:
         """Pixels to the nearest object of the same layer in the way, if any."""
@@ -345,12 +352,18 @@ class Motion:
             if u is not o and u.id not in riding and u.layer == o.layer and u.movable
             and _in_path(o, u, ux, uy, d_m * self.ppm) and _ahead_of(o, u, ux, uy)
         ]
-        for u in ahead:  # the pile stops in the picture (what is shoved off its shelf falls)
-            room_u = S.room_ahead(sv, u, ux, uy, None, stay_on=False)
+        for u in ahead:  # the pile stops in the picture, and on its shelf unless shoved off it
+            stay = self.side and not self.leaves and not self.leave_asked
+            sup_u = S.support_of(sv, u) if self.side else None
+            if not stay and sup_u is not None and S.falls_off_first(sv, u, ux, sup_u):
+                continue  # shoved off its shelf's end inside the picture: it falls there
+            room_u = S.room_ahead(sv, u, ux, uy, sup_u if stay else None, stay_on=stay)
             d_m = min(d_m, max(0.8 * room_u, 4.0) / self.ppm)
         loads = [(self.p.mass_kg, mu)] + [(self.pl.physics(u).mass_kg, self._friction_of(u)) for u in ahead]
         self.pl.travel[o.id] = d_m * self.ppm  # what the checks should expect of the pile
-        f = HOLD_MARGIN * sum(m * mu_u * S.G for m, mu_u in loads)
+        # a repair that found the pile short pushes harder (the margin over its friction sets
+        # how fast it gathers pace: distance ~ margin, as a shove's ~ speed^2)
+        f = (1 + (HOLD_MARGIN - 1) * max(k, 1.0)) * sum(m * mu_u * S.G for m, mu_u in loads)
         T = HOLD_S
         v = k * d_m / T
         if self.f > 1.01:  # "hard": a brisk shove (the verb's speed band), over in less time
@@ -365,6 +378,10 @@ class Motion:
                 duration_s=round(T, 4),
             )
         )
+        if self.side and not rolls(o):
+            # the hand keeps it upright: a force at its centre of mass against a heavy thing
+            # would tip it back and let it climb over what it pushes
+            self.actions.append(Action(object_id=o.id, kind=ActionKind.spin, amount=0.0, duration_s=round(T, 4)))
         for i in range(max(1, round(T / PACE_S))):
             self.actions.append(
                 Action(
