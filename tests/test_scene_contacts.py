@@ -257,3 +257,22 @@ def test_a_held_object_stays_held_while_something_slides_on_top_of_it():
     base, top = traj.path("base"), traj.path("top")
     assert top[-1].x - top[0].x > 10
     assert (base[-1].x, base[-1].y, base[-1].angle) == pytest.approx((base[0].x, base[0].y, 0.0), abs=1e-6)
+
+
+def test_a_shelf_edge_behind_an_object_is_an_occlusion_not_a_wall():
+    """A shelf edge that crosses a photographed object's outline (the shelf runs behind the
+    motorcycle) does not hold or block it, and is no penetration; what stands on the shelf
+    still stands on it."""
+    H, W = 240, 320
+    tall, cup = np.zeros((H, W), bool), np.zeros((H, W), bool)
+    tall[80:200, 60:120] = True  # stands on the table, the shelf edge at y=120 runs behind it
+    cup[100:120, 200:230] = True  # stands on the shelf
+    b = SceneBuilder(W, H).mask("tall", tall).mask("cup", cup)
+    s = _scene(b, [_line("table", 0, 320, 200, kind="table"), _line("shelf", 40, 300, 120)],
+               {"tall": ["table"], "cup": ["shelf"]})
+    plan = control_plan(["tall"], [phys("tall", v=(1.0, 0.0, 0.0)), phys("cup")], steps=40)
+    res = simulate(s, plan, b.masks)
+    assert not [v for v in res.report.violations if v.check == "penetration"], res.report.violations
+    pt, pc = res.trajectory.path("tall"), res.trajectory.path("cup")
+    assert pt[-1].x - pt[0].x > 20  # slid along the table, the shelf edge did not stop it
+    assert abs(pt[-1].y - pt[0].y) < 2 and abs(pc[-1].y - pc[0].y) < 2  # neither fell nor was lifted

@@ -39,6 +39,7 @@ from .shapes import Geometry
 __all__ = ["SimBody", "World"]
 
 GHOST_MIN_PX = 0.5  # touching (or a sliver of overlap) is a contact, not an occlusion
+EDGE_KINDS = ("shelf", "table")  # surfaces that may run behind (or in front of) a photographed object
 SIDE_CONTACT_PX = 5.0  # a side-by-side overlap up to this is a contact with overlapping outlines, deeper an occlusion
 LAND_DROP_PX = 8.0  # a fall from higher than this onto a held body is a landing, not a settling
 CLEAR_PX = 0.1  # pymunk's collision slop: pieces that meet this close are touching, not overlapping
@@ -309,6 +310,27 @@ class World:
             if side and all(d <= SIDE_CONTACT_PX and beside for _, d, beside in found):
                 continue
             self.ghost.update(pp for pp, _, _ in found)
+        self._ghost_crossed_surfaces()
+
+    def _ghost_crossed_surfaces(self) -> None:
+        """A photographed object whose outline crosses a surface it does not stand on, deeper
+        than a contact (a shelf edge running behind the motorcycle), is in front of or behind
+        that surface: the pair is an occlusion, ghosted like two overlapping objects. Only the
+        edges of furniture (shelves, tables) run behind things; a floor or ground line through
+        an object is a perception error the checks must see. What stands on a surface is never
+        ghosted from it."""
+        edges = {s.id for s in self.setup.scene.surfaces if str(s.kind) in EDGE_KINDS}
+        for sb in self.bodies.values():
+            if sb.spec.source != "scene" or sb.spec.static:
+                continue
+            for shp in sb.shapes:
+                for info in self.space.shape_query(shp):
+                    other = self.owner.get(info.shape)
+                    if other not in edges or other in sb.spec.held_by:
+                        continue
+                    deep = max((abs(p.distance) for p in info.contact_point_set.points), default=0.0)
+                    if deep > SIDE_CONTACT_PX:
+                        self.ghost.add(frozenset((shp, info.shape)))
 
     def ghost_overlaps_of(self, sb: SimBody) -> None:
         """Ghost the pieces of ``sb`` that overlap any body at t0 (seen from above, a thing

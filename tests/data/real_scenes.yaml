@@ -234,7 +234,7 @@ cases:
   # -- inserts added with the insert fixes (p2-insert), written before they were run ------
   - {id: moto-drop-tennis-basin, scene: motorcycle, kind: outcome, text: drop a tennis ball on the white basin, task: insert,
      outcome: {$new: {lands_on: white basin}, cardboard box: still},
-     verdict: right, verdict_note: "dropped under the top shelf, lands on the basin's rounded top, rolls off its right end onto the shelf and stops there", verdict_commit: 69d7ddd}
+     verdict: [LEFT-FRAME], verdict_note: "re-judged after the merges: the ball first lands on the motorcycle's mirror in front of the basin (the basin's mask touches the motorcycle's, so they share a layer), rolls right along it and falls out at the right edge; the checks fail (lands_on, left_frame)", verdict_commit: 95e132f}
   - {id: astronaut-drop-golf-shuttle, scene: astronaut, kind: outcome, text: drop a golf ball on the shuttle model, task: insert,
      outcome: {$new: {lands_on: shuttle model}, astronaut: still},
      verdict: [NONSENSE], appearance: [GHOST], verdict_note: "after the side-view scene work (a local floor under the model, held bodies pressed from above stay): the golf ball drops 18 px onto the right booster's rounded nose and stays perched on its tip; the model shifts 3 px", verdict_commit: ab183e4}
