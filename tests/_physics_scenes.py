@@ -73,3 +73,26 @@ def plan_dict(task="control", targets=("a",), **over) -> dict:
         d["control"] = {"actions": []}
     d.update(over)
     return d
+
+
+def surface_line(sid, x0, x1, y, layers=(), kind="shelf") -> dict:
+    """A horizontal surface of the scene (a shelf by default) from x0 to x1 at row y."""
+    return {"id": sid, "kind": kind, "segment": {"a": {"x": x0, "y": y}, "b": {"x": x1, "y": y}, "radius": 2.0},
+            "layers": list(layers), "friction": 0.8, "elasticity": 0.0}
+
+
+def scene_with(b: SceneBuilder, surfaces, held, layers=None, touching=()) -> Scene:
+    """``b``'s scene with these surfaces, what holds each object (``held``: id -> ids), the
+    touching pairs and, given depths (id -> depth), its layers."""
+    s = b.scene()
+    s.surfaces = [Scene.model_validate({"image": {"path": "i", "width": 1, "height": 1},
+                                        "camera": {"focal_px": 1, "horizon_row": 0}, "surfaces": [x]}).surfaces[0]
+                  for x in surfaces]
+    for o in s.objects:
+        o.held_by = held.get(o.id, [])
+    s.touching = [list(p) for p in touching]
+    if layers:
+        from physlayer_agent.layering import assign_layers
+
+        s.layers = assign_layers(layers)
+    return s

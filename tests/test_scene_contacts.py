@@ -10,26 +10,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from _physics_scenes import SceneBuilder, control_plan, phys
+from _physics_scenes import scene_with as _scene
+from _physics_scenes import surface_line as _line
 
 from physlayer_agent.physics import simulate
 from physlayer_agent.physics.contacts import collision_masks, split_pair
 from physlayer_agent.schema.scene import Scene
-
-
-def _line(sid, x0, x1, y, layers=(), kind="shelf"):
-    return {"id": sid, "kind": kind, "segment": {"a": {"x": x0, "y": y}, "b": {"x": x1, "y": y}, "radius": 2.0},
-            "layers": list(layers), "friction": 0.8, "elasticity": 0.0}
-
-
-def _scene(b: SceneBuilder, surfaces, held, touching=()) -> Scene:
-    s = b.scene()
-    s.surfaces = [Scene.model_validate({"image": {"path": "i", "width": 1, "height": 1},
-                                        "camera": {"focal_px": 1, "horizon_row": 0}, "surfaces": [x]}).surfaces[0]
-                  for x in surfaces]
-    for o in s.objects:
-        o.held_by = held.get(o.id, [])
-    s.touching = [list(p) for p in touching]
-    return s
 
 
 def _row(H=240, W=320):

@@ -15,6 +15,8 @@ import cv2
 import numpy as np
 import pytest
 from _physics_scenes import SceneBuilder, control_plan, phys
+from _physics_scenes import scene_with as _scene
+from _physics_scenes import surface_line as _line
 
 from physlayer_agent.cli import main
 from physlayer_agent.errors import UserError
@@ -156,23 +158,8 @@ def test_the_image_bottom_is_the_guessed_floor_and_an_object_in_the_air_is_held_
 
 
 # -- the settle and each repair (numpy masks) --------------------------------------------------
-def _scene(b: SceneBuilder, surfaces, held, layers=None) -> Scene:
-    s = b.scene()
-    s.surfaces = [Scene.model_validate({"image": {"path": "i", "width": 1, "height": 1},
-                                        "camera": {"focal_px": 1, "horizon_row": 0}, "surfaces": [x]}).surfaces[0]
-                  for x in surfaces]
-    for o in s.objects:
-        o.held_by = held.get(o.id, [])
-    if layers:
-        from physlayer_agent.layering import assign_layers
-
-        s.layers = assign_layers(layers)
-    return s
 
 
-def _line(sid, x0, x1, y, layers=(), kind="shelf"):
-    return {"id": sid, "kind": kind, "segment": {"a": {"x": x0, "y": y}, "b": {"x": x1, "y": y}, "radius": 2.0},
-            "layers": list(layers), "friction": 0.8, "elasticity": 0.0}
 
 
 def _masks(b):
