@@ -328,8 +328,10 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
 
         scene.settle = settle_scene(scene, masks)
         timer.done("settle", 0.83, "at rest" if scene.settle.passed else "still moving after repairs")
-    for so in scene.objects:  # after the settle, which may separate outlines
-        so.top_profile = top_profile(masks[so.id], (so.box.x0, so.box.y0, so.box.x1, so.box.y1))
+    for so in scene.objects:  # after the settle, which may separate outlines; ~2 px a band, so a small
+        # thing dropped on a big one finds where it can rest (a booster's nose is 10 px wide)
+        bands = max(24, min(256, math.ceil(so.box.width / 2)))
+        so.top_profile = top_profile(masks[so.id], (so.box.x0, so.box.y0, so.box.x1, so.box.y1), bands)
     sheet = scene_sheet(rgb, scene, masks, depth_map, background) if options.sheet else None
     timer.done("sheet", 0.85)
 

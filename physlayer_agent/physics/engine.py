@@ -51,6 +51,8 @@ class Diagnostics:
     touched: set = field(default_factory=set)
     released: list[tuple[str, int]] = field(default_factory=list)  # held bodies let go: (id, step)
     lift: dict[str, float] = field(default_factory=dict)  # px a body started lifted clear of a t0 overlap
+    round: set[str] = field(default_factory=set)  # bodies whose collision shape is a circle (they roll)
+    rolling: dict[str, float] = field(default_factory=dict)  # rolling-resistance coefficient per body
 
 
 def sample_steps(steps: int, frames: int | None, physgen: bool = False) -> list[int]:
@@ -168,6 +170,9 @@ def _diagnostics(setup: Setup, world: World, schedule: Schedule) -> Diagnostics:
         diag.moments[sb.spec.id] = sb.moment0
         diag.radius[sb.spec.id] = math.sqrt(max(sb.geometry.area, 1.0) / math.pi)
         diag.contact0[sb.spec.id] = sb.spec.contact0
+        diag.rolling[sb.spec.id] = sb.spec.rolling
+        if sb.geometry.kind == "circle":
+            diag.round.add(sb.spec.id)
         if sb.spec.static:
             diag.static.add(sb.spec.id)
     return diag

@@ -23,6 +23,9 @@ differ between ``--frames 16`` and the smooth default).
   ends inside the target's outline), and it ends in the
   picture (its centre), at rest (<= 2 % of S per second), unless asked to leave; a target
   more than twice as heavy as what is dropped on it moves <= 1 % of S and turns <= 10 deg;
+  a round one at rest on an object rests where it can (:mod:`.rest`, on the object's top
+  profile as it lies at the end): not on a slope steeper than its rolling resistance holds,
+  not balanced on a peak, not wedged in a notch of the outline;
 * ``verb_speed`` -- a push does not leave the picture within 0.3 s; its launch speed stays at
   or under 3 S/s, "gently" at or under 0.6 S/s, and "hard" reaches at least 0.6 S/s (so a
   gentle push is always slower than a hard one).
@@ -78,6 +81,7 @@ class _Ctx:
     inserted: set[str]
     static: set[str]
     units_per_m: float
+    diag: object = None
     out: list[Violation] = field(default_factory=list)
 
     def inside(self, s: ObjectState) -> bool:
@@ -102,7 +106,7 @@ def outcome_checks(scene: Scene, intent: Intent, traj: Trajectory, diagnostics=N
              removed={t.id for t in traj.tracks if t.removed},
              inserted={t.id for t in traj.tracks if t.source == "inserted"},
              static=set(diagnostics.static) if diagnostics is not None else set(),
-             units_per_m=diagnostics.units_per_m if diagnostics is not None else 1.0)
+             units_per_m=diagnostics.units_per_m if diagnostics is not None else 1.0, diag=diagnostics)
     _bystanders(c)
     _flung_out(c)
     _through_surfaces(c)
@@ -627,7 +631,8 @@ def _insert(c: _Ctx) -> None:
         if not c.intent.leave_ok:
             left = _leave_time(c, path)
             if left is None:
-                _at_rest_in_view(c, oid, path)
+                if _at_rest_in_view(c, oid, path):
+                    _rests_stably(c, oid, path)
             else:
                 c.add(CheckName.lands_on, oid, left, f"left the picture at {left[1]:.2f} s",
                       "comes to rest in the picture (the instruction does not say off/out/away)",
@@ -672,21 +677,86 @@ def _target_kept(c: _Ctx, oid: str, target: str) -> None:
               f"its stem): make {target!r} static or heavier, or drop {oid!r} onto its flat top", limit, "px")
 
 
-def _at_rest_in_view(c: _Ctx, oid: str, path: Path) -> None:
+def _at_rest_in_view(c: _Ctx, oid: str, path: Path) -> bool:
     """An inserted object ends where the user sees it (its centre in the picture: a ball that
-    lands on a cat whose head fills the frame top stays unseen above it), at rest."""
+    lands on a cat whose head fills the frame top stays unseen above it), at rest. True when
+    it ends at rest in the picture."""
     i, t, last = path[-1]
     if not c.inside(last):
         c.add(CheckName.lands_on, oid, (i, t), f"ends at ({last.x:.0f}, {last.y:.0f}) px, outside the picture",
               f"ends in the picture, 0..{c.traj.width} x 0..{c.traj.height} px",
               f"{oid!r} comes to rest where nobody sees it: drop it where it lands in the picture "
               "(insert.position, a target lower in the frame)", None, "px")
-        return
+        return False
     speed = math.hypot(last.vx, last.vy)
     if t >= 2 * VISIBLE_S and speed > REST_FRAC * c.S:
         c.add(CheckName.lands_on, oid, (i, t), round(speed, 1), f"at rest at the end: <= {REST_FRAC * c.S:.3g} px/s "
               "(2% of the image per second)", f"{oid!r} is still moving at the end ({speed:.0f} px/s): it balances "
               "or rolls on its target; lower its elasticity or drop it on a flatter part", REST_FRAC * c.S, "px/s")
+        return False
+    return t >= 2 * VISIBLE_S
+
+
+def _rests_stably(c: _Ctx, oid: str, path: Path) -> None:
+    """A round inserted object at rest on an object rests where a real one could: the top
+    profile under it (of the objects of its layer, as they lie at the end) is no steeper
+    than its rolling resistance holds, no peak it balances on, no notch it is wedged in."""
+    from .rest import judge, nearest_flat
+
+    d = c.diag
+    if c.scene.view != "side" or c.traj.gravity_px_s2 <= 0 or d is None or oid not in getattr(d, "round", ()):
+        return
+    i, t, last = path[-1]
+    r = d.radius.get(oid, 0.0) * (last.scale or 1.0)
+    found = _support_under(c, oid, last, r)
+    if r <= 0 or found is None:
+        return
+    surface, support, (dx, _) = found
+    rolling = d.rolling.get(oid, 0.0) + d.rolling.get(support, 0.0)
+    rest = judge(surface, last.x, r, rolling)
+    if rest.ok or abs(rest.seat - last.y) > max(3.0, 0.5 * r):
+        return  # it rests, or not on these tops (against a side, on something else)
+    box = next(o.box for o in c.scene.objects if o.id == support)
+    flat = nearest_flat(surface, last.x, r, rolling, box.x0 + dx, box.x1 + dx)
+    where = (f"the nearest spot flat under it is at x={flat - dx:.0f} px (photo)" if flat is not None
+             else f"{support!r} has no spot flat under it: drop it on something else, or let it roll off")
+    what = {"slope": "on a slope", "peak": "balanced on a peak", "wedged": "wedged in a notch of the outline"}
+    c.add(CheckName.lands_on, oid, (i, t), f"at rest {what.get(rest.kind, rest.kind)} of {support!r}, "
+          f"{rest.slope_deg:.0f} deg under it", f"rests where the support under it is within {rest.allowed_deg:.0f} "
+          "deg of flat (its rolling resistance, to a pixel), carried from below",
+          f"{oid!r} could not stay there (a real one rolls off): {where}; move insert.position.x there",
+          round(rest.allowed_deg, 1), "deg",
+          None if flat is None else Vec3(x=1.0 if flat >= last.x else -1.0, y=0.0, z=0.0))
+
+
+def _support_under(c: _Ctx, oid: str, last: ObjectState, r: float):
+    """The tops of the objects in ``oid``'s layer as they lie at the end (moved with their
+    centres; a turned one keeps no top profile), laid over each other, and the one highest
+    under it; None when it rests on a surface line or on none of them."""
+    from .rest import Surface
+
+    for s in getattr(c.scene, "surfaces", []):
+        holds = s.kind not in ("wall", "frame") and s.horizontal and (not s.layers or last.layer in s.layers)
+        ys = s.y_at(last.x) if holds else None
+        if ys is not None and abs(ys - s.segment.radius - (last.y + r)) <= max(2.0, 0.3 * r):
+            return None  # on a floor, table or shelf line: flat by construction
+    tops, best = [], None
+    for o in c.scene.objects:
+        path = c.paths.get(o.id)
+        if o.id == oid or not path or not o.top_profile or o.id in c.removed:
+            continue
+        s0, s1 = path[0][2], path[-1][2]
+        if s1.layer != last.layer or abs(s1.angle - s0.angle) > 0.05 or not s1.visible:
+            continue
+        shift = (s1.x - s0.x, s1.y - s0.y)
+        top = Surface.from_profile(list(o.top_profile), o.box.x0, o.box.x1, *shift)
+        row = top.seat(last.x, r)
+        if not math.isnan(row) and (best is None or row < best[0]):
+            best = (row, o.id, shift)
+        tops.append(top)
+    if best is None:
+        return None
+    return tops[0].under(tops[1:]), best[1], best[2]
 
 
 # -- the intent from the instruction -------------------------------------------------------

@@ -268,39 +268,70 @@ class Insertion:
         return max((r for r in rows if r < top - 2), default=0.0)
 
     def _drop_column(self, anchor: Obj, size: float) -> tuple[float, float]:
-        """Where over ``anchor`` to drop: the column of its visible upper surface (the mask's
-        top, not its box) that is flat across the dropped thing's width, has room above it
-        inside the picture, and is near the middle; and the row it lands on there. Columns
-        with another object on top are left out (a ball dropped 'on the book' lands on the
-        book, not on the block lying on it)."""
+        """Where over ``anchor`` to drop: a column of its visible upper surface (the mask's
+        top, not its box) where the thing can rest -- flat across its footprint within its
+        rolling resistance (:mod:`..physics.rest`), not a peak it would balance on or a notch
+        it would wedge in -- with room above it inside the picture, near the middle; and the
+        row it lands on there. Where nothing is flat, a column it rolls off from towards the
+        picture's middle, off any peak (a drop right on an apex stays balanced only in a
+        perfectly symmetric simulation). Columns with another object on top are left out (a
+        ball dropped 'on the book' lands on the book, not on the block lying on it)."""
         x_clear = self._clear_column(anchor, size)
         prof = self._profile(anchor)
         if not prof or not self.sv.side:
             return x_clear, anchor.box[1]
-        n, (x0, _, x1, _) = len(prof), anchor.box
-        band = (x1 - x0) / n
-        half = max(1, round(size / 2 / band))  # bands under the dropped thing
+        from ..physics.rest import Surface
+
+        x0, x1 = anchor.box[0], anchor.box[2]
+        own = Surface.from_profile(prof, x0, x1)
+        r = size / 2
         blocked = self._blocked(anchor, size)
+        lo, hi = (x0 + r, x1 - r) if x1 - x0 > size else (x0, x1)
         best: tuple[float, float, float] | None = None
-        for i in range(n):
-            # its whole width over the target, where the target is the wider
-            if (i - half < 0 or i + half >= n) and n > 2 * half + 1:
+        for k in range(int(math.floor(lo)), int(math.ceil(hi)) + 1):
+            x = k + 0.5
+            if any(a < x < b for a, b in blocked):
                 continue
-            under = [prof[j] for j in range(max(0, i - half), min(n, i + half + 1)) if prof[j] >= 0]
-            x = x0 + (i + 0.5) * band
-            if len(under) <= half or prof[i] < 0 or any(lo < x < hi for lo, hi in blocked):
+            seat = own.seat(x, r)
+            if math.isnan(seat) or self._covered(anchor, x, size, seat + r):
                 continue
-            top, bumps = min(under), max(under) - min(under)  # it lands on the highest point
-            if self._covered(anchor, x, size, top):
-                continue
+            top = seat + r
             fall = min(top - size, 0.5 * size)  # half a size of fall in the picture is seen; more is no better
             # a landing at the frame's edge is out of sight: any seen one is better
-            cost = bumps / size + abs(x - (x0 + x1) / 2) / max(x1 - x0, 1.0) - fall / size + (10.0 if fall < 0 else 0.0)
+            cost = (self._rest_cost(own, x, r) + abs(x - (x0 + x1) / 2) / max(x1 - x0, 1.0) - fall / size
+                    + (10.0 if fall < 0 else 0.0))
             if best is None or cost < best[0]:
                 best = (cost, x, top)
         if best is None:
             return x_clear, anchor.box[1]
         return best[1], best[2]
+
+    def _rest_cost(self, own, x: float, r: float) -> float:
+        """How badly a thing dropped at ``x`` rests on the target's top ``own``: 0 where it is
+        flat under it, more where it rolls to a rest, rolls off (less towards the picture's
+        middle than out at its edge) or stops balanced or wedged."""
+        from ..physics.rest import PEAK, WEDGED, flat_under, judge, roll
+
+        rolling = self._rolling()
+        if flat_under(own, x, r, rolling):
+            return 0.0
+        lo, hi = own.x0, own.x0 + len(own.rows)
+        kind, end = roll(own, x, r, rolling, lo, hi)
+        if kind == "off":
+            edge = min(end, self.sv.W - end)  # rolling off next to the frame's edge: soon out of the picture
+            # landing on a face, clear of the apex: it rolls off at once, not after teetering
+            return 2.0 + (1.0 if edge < 3 * self.size else 0.0) + (1.0 if judge(own, x, r, rolling).kind == PEAK else 0.0)
+        if kind in (PEAK, WEDGED) or not flat_under(own, end, r, rolling):
+            return 4.0  # it would stop perched or wedged where nothing real holds it
+        return 1.0 + min(1.0, abs(end - x) / max(4 * r, 1.0))
+
+    def _rolling(self) -> float:
+        """The rolling resistance a landing spot must hold against: a ball's and its target's;
+        a flat-bottomed thing holds on what its friction holds."""
+        if self._primitive() != "sphere":
+            return 0.3
+        target = materials.rolling_resistance(self.anchor.material if self.anchor is not None else None)
+        return materials.rolling_resistance(self.thing.material) + target
 
     def _covered(self, anchor: Obj, x: float, size: float, top: float) -> bool:
         """Whether another object of the anchor's layer (the one the dropped thing falls in)
