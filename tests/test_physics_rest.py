@@ -47,7 +47,8 @@ def test_a_slope_rests_only_within_what_rolling_resistance_and_a_pixel_hold():
     limit = allowed_deg(r, 0.05)
     assert limit == pytest.approx(math.degrees(math.atan(0.05 + 1 / r)), abs=1e-6)
     for deg, kind in ((0.5 * limit, FLAT), (2.0 * limit, SLOPE)):
-        s = surface(lambda x, k=math.tan(math.radians(deg)): 300.0 + k * x, 0, 400)
+        k = math.tan(math.radians(deg))
+        s = surface(lambda x, k=k: 300.0 + k * x, 0, 400)
         assert judge(s, 200.0, r, 0.05).kind == kind, deg
 
 
@@ -144,3 +145,29 @@ def test_the_planner_drops_where_a_ball_can_rest_and_off_an_apex_where_none_is()
     assert abs(p.insert.position.x - 320.5) >= 3.0
     end = simulate(b.scene(), p, b.masks).trajectory.path("new_ball")[-1]
     assert end.y > 399.5 - p.insert.size_px and abs(end.x - 320.0) > 100
+
+
+def test_a_ball_on_a_shelf_may_roll_when_a_lighter_ball_lands_on_its_shoulder():
+    """A round target held by the shelf alone rolls when hit (nothing else holds it): not the
+    'shoved target' a rocket on its pad would be. The dropped ball rolls off it (a ball's
+    top is no landing spot) and the planner sends it towards the picture's middle."""
+    b = SceneBuilder(W, H).disk("big_ball", 120, 380, 20, label="big ball", material="rubber")
+    b.ground("shelf", y=400.5, kind="shelf", x0=0.0, x1=600.0)
+    b.objects[0]["held_by"], b.objects[0]["shape"] = ["shelf"], "round"
+    bx = b.objects[0]["box"]
+    b.objects[0]["top_profile"] = top_profile(b.masks["big_ball"] > 0, (bx["x0"], bx["y0"], bx["x1"], bx["y1"]), n=40)
+    p = plan_instruction(b.scene(), "drop a marble on the big ball").plan
+    assert p.insert.position.x > 120.5  # off its top, on the side away from the frame's near edge
+    result = simulate(b.scene(), p, b.masks)
+    on_shelf = [s for s in result.trajectory.path(p.insert.object_id) if abs(s.y - (400.0 - p.insert.size_px / 2)) < 2]
+    assert on_shelf and on_shelf[0].x > 140  # rolled off it to the right, onto the shelf
+    assert not [v for v in result.report.violations if v.check == "lands_on" and v.object_id == "big_ball"]
+
+
+def test_the_colour_word_picks_which_book_it_lands_on():
+    from physlayer_agent.physics.outcome import intent_for
+
+    b = SceneBuilder(W, H).box("red_book", 100, 370, 300, 400, label="red book")
+    b.box("blue_book", 120, 340, 260, 370, label="blue book").ground("floor", y=400.5, kind="floor")
+    assert intent_for(b.scene(), "drop a rock on the red book").lands_on == "red_book"
+    assert intent_for(b.scene(), "drop a rock on the blue book").lands_on == "blue_book"

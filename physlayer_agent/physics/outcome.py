@@ -36,13 +36,16 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 from ..schema.checks import CheckName, Violation
 from ..schema.common import Vec3
 from ..schema.intent import Intent
 from ..schema.scene import Scene
 from ..schema.trajectory import ObjectState, Trajectory
+
+if TYPE_CHECKING:
+    from .engine import Diagnostics
 
 __all__ = ["outcome_checks", "compound_checks", "clauses", "intent_for", "CHECKS", "BYSTANDER_FRAC", "MOTION_FRAC",
            "VISIBLE_S", "PUSH_LEAVE_S"]
@@ -81,7 +84,7 @@ class _Ctx:
     inserted: set[str]
     static: set[str]
     units_per_m: float
-    diag: object = None
+    diag: Diagnostics | None = None
     out: list[Violation] = field(default_factory=list)
 
     def inside(self, s: ObjectState) -> bool:
@@ -665,6 +668,8 @@ def _target_kept(c: _Ctx, oid: str, target: str) -> None:
         return
     if mass.get(oid, 0.0) >= KNOCK_MASS_RATIO * mass.get(target, 0.0):
         return  # a brick on a box may well push it over
+    if _rolls_free(c, target):
+        return  # a ball on a shelf rolls off a little when something lands on its shoulder
     d, at = _displacement(tpath)
     k = max(range(len(tpath)), key=lambda j: abs(tpath[j][2].angle - tpath[0][2].angle))
     turn = math.degrees(abs(tpath[k][2].angle - tpath[0][2].angle))
@@ -675,6 +680,14 @@ def _target_kept(c: _Ctx, oid: str, target: str) -> None:
               f"{KEPT_TURN_DEG:g} deg for a target {mass.get(oid, 0.0):g} kg against its {mass.get(target, 0.0):g} kg",
               f"{target!r} is shoved or knocked over by the much lighter {oid!r}: it stands on something (its pad, "
               f"its stem): make {target!r} static or heavier, or drop {oid!r} onto its flat top", limit, "px")
+
+
+def _rolls_free(c: _Ctx, oid: str) -> bool:
+    """A round body held by surfaces alone (a ball on a shelf): nothing but rolling
+    resistance keeps it in place, so any hit sets it rolling."""
+    held = _held_by(c.scene).get(oid, [])
+    surfaces = {s.id for s in getattr(c.scene, "surfaces", [])}
+    return c.diag is not None and oid in c.diag.round and bool(held) and set(held) <= surfaces
 
 
 def _at_rest_in_view(c: _Ctx, oid: str, path: Path) -> bool:
@@ -828,7 +841,7 @@ def intent_for(scene: Scene, instruction: str, plan=None) -> Intent:
     lands = None
     if task == "insert":
         on = _after(words, ("on", "onto", "into", "top", "over", "above"))
-        cands = _resolve(scene, on) if on else []
+        cands = _described(scene, _resolve(scene, on), on) if on else []
         lands = _nearest(scene, cands, plan)
     if task == "insert":
         targets = [new_id] if new_id else []
@@ -874,6 +887,16 @@ def _task_and_targets(scene: Scene, instruction: str, plan, sense) -> tuple:
     if ref is None:
         return ("remove" if sense and sense.mode == "remove" else None), [], new_id
     return str(ref.task_type), list(ref.targets), new_id
+
+
+def _described(scene: Scene, cands: list[str], words: list[str]) -> list[str]:
+    """Of the objects a noun names, those whose label also has the phrase's other words ("the
+    red book" of a red and a blue one); all of them when none has."""
+    labels = {o.id: set(_WORD.findall(o.label.lower())) | set(o.id.lower().split("_")) for o in scene.objects}
+    named = [k for k in cands if set(words[:3]) & labels.get(k, set()) - {"the", "a", "an"}]
+    best = max((len(set(words[:3]) & labels[k]) for k in named), default=0)
+    narrowed = [k for k in named if len(set(words[:3]) & labels[k]) == best]
+    return narrowed if 0 < len(narrowed) < len(cands) else cands
 
 
 def _nearest(scene: Scene, cands: list[str], plan) -> str | None:

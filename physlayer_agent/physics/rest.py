@@ -16,7 +16,8 @@ Seen from the side, a ball of radius ``r`` lowered at column ``x`` onto an upper
   around them, so that is no rest either.
 
 A landing spot should be better than a rest: :func:`flat_under` asks the surface to be flat
-across the whole footprint (what a planner drops onto), where a ball near a box's edge still
+across the footprint and a radius or two beyond (what a planner drops onto: a drop a little
+off still rests, and a ball's top is no landing spot), where a ball near a box's edge still
 rests (what the checks accept).
 
 >>> flat = Surface.from_profile([20.0] * 10, 0.0, 40.0)   # a flat top at row 20
@@ -34,7 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Surface", "Rest", "judge", "flat_under", "nearest_flat", "roll", "FLAT", "SLOPE", "PEAK", "WEDGED", "RESOLUTION_PX"]
+__all__ = ["Surface", "Rest", "judge", "flat_under", "relief", "flat_tolerance", "landing_reach", "nearest_flat",
+           "roll", "allowed_deg", "FLAT", "SLOPE", "PEAK", "WEDGED", "RESOLUTION_PX"]
 
 FLAT, SLOPE, PEAK, WEDGED = "flat", "slope", "peak", "wedged"
 RESOLUTION_PX = 1.0  # a mask's top row is good to a pixel
@@ -158,17 +160,36 @@ def _balanced(s: Surface, x: float, r: float, hold: float) -> bool:
     return min(ends) > hold and carried[-1] - carried[0] + 1 < 2 * r - 1
 
 
-def flat_under(s: Surface, x: float, r: float, rolling: float) -> bool:
-    """Whether the surface is flat across the ball's whole footprint at ``x`` (within its
-    rolling resistance and a pixel): a landing spot, not just a rest."""
-    w = _step(r)
-    lo, hi = int(math.floor(x - w)) - s.x0, int(math.ceil(x + w)) - s.x0
+def landing_reach(r: float) -> float:
+    """Half the width a landing spot must be flat across: the footprint and up to two radii
+    more, so that a drop a little off still rests, and a ball's top (a dome that looks flat
+    under a marble's footprint) is no landing spot."""
+    return _step(r) + min(2 * r, 12.0)
+
+
+def relief(s: Surface, x: float, reach: float) -> float:
+    """How far the surface within ``reach`` of ``x`` rises and falls (px; inf where it has
+    an end there)."""
+    lo, hi = int(math.floor(x - reach)) - s.x0, int(math.ceil(x + reach)) - s.x0
     if lo < 0 or hi > len(s.rows):
-        return False
+        return math.inf
     rows = s.rows[lo:hi]
     if not rows.size or np.isnan(rows).any():
-        return False
-    return float(rows.max() - rows.min()) <= RESOLUTION_PX + rolling * 2 * w
+        return math.inf
+    return float(rows.max() - rows.min())
+
+
+def flat_tolerance(reach: float, rolling: float) -> float:
+    """The relief (px) a span of half-width ``reach`` may have and still be flat: a pixel,
+    and the rise its rolling resistance holds across it."""
+    return RESOLUTION_PX + rolling * 2 * reach
+
+
+def flat_under(s: Surface, x: float, r: float, rolling: float) -> bool:
+    """Whether the surface is flat around the ball at ``x`` (across :func:`landing_reach`,
+    within its rolling resistance and a pixel) and it rests there: a landing spot."""
+    reach = landing_reach(r)
+    return relief(s, x, reach) <= flat_tolerance(reach, rolling) and judge(s, x, r, rolling).ok
 
 
 def _deg(drop: float, d: float) -> float:

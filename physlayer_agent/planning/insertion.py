@@ -283,7 +283,8 @@ class Insertion:
         from ..physics.rest import Surface
 
         x0, x1 = anchor.box[0], anchor.box[2]
-        own = Surface.from_profile(prof, x0, x1)
+        seen = Surface.from_profile(prof, x0, x1)
+        felt = self._round_top(anchor) or seen  # what the simulation's outline has there
         r = size / 2
         blocked = self._blocked(anchor, size)
         lo, hi = (x0 + r, x1 - r) if x1 - x0 > size else (x0, x1)
@@ -292,13 +293,13 @@ class Insertion:
             x = k + 0.5
             if any(a < x < b for a, b in blocked):
                 continue
-            seat = own.seat(x, r)
+            seat = felt.seat(x, r)
             if math.isnan(seat) or self._covered(anchor, x, size, seat + r):
                 continue
             top = seat + r
             fall = min(top - size, 0.5 * size)  # half a size of fall in the picture is seen; more is no better
             # a landing at the frame's edge is out of sight: any seen one is better
-            cost = (self._rest_cost(own, x, r) + abs(x - (x0 + x1) / 2) / max(x1 - x0, 1.0) - fall / size
+            cost = (self._rest_cost(seen, felt, x, r) + abs(x - (x0 + x1) / 2) / max(x1 - x0, 1.0) - fall / size
                     + (10.0 if fall < 0 else 0.0))
             if best is None or cost < best[0]:
                 best = (cost, x, top)
@@ -306,24 +307,48 @@ class Insertion:
             return x_clear, anchor.box[1]
         return best[1], best[2]
 
-    def _rest_cost(self, own, x: float, r: float) -> float:
-        """How badly a thing dropped at ``x`` rests on the target's top ``own``: 0 where it is
-        flat under it, more where it rolls to a rest, rolls off (less towards the picture's
-        middle than out at its edge) or stops balanced or wedged."""
-        from ..physics.rest import PEAK, WEDGED, flat_under, judge, roll
+    def _rest_cost(self, seen, felt, x: float, r: float) -> float:
+        """How badly a thing dropped at ``x`` rests on the target: under 0.5 where it is flat
+        under it both as the picture shows its top (``seen``) and as the simulation's outline
+        has it (``felt``: a round thing's circle), the flatter the less; more where it rolls
+        to a rest, rolls off (less towards the picture's middle than out at its edge) or
+        stops balanced or wedged."""
+        from ..physics.rest import PEAK, WEDGED, flat_tolerance, flat_under, judge, landing_reach, relief, roll
 
         rolling = self._rolling()
-        if flat_under(own, x, r, rolling):
-            return 0.0
-        lo, hi = own.x0, own.x0 + len(own.rows)
-        kind, end = roll(own, x, r, rolling, lo, hi)
+
+        def flat(at: float) -> bool:
+            return flat_under(felt, at, r, rolling) and flat_under(seen, at, r, rolling)
+
+        if flat(x):
+            reach = landing_reach(r)
+            return 0.5 * relief(seen, x, reach) / flat_tolerance(reach, rolling)  # the flattest spot first
+        kind, end = roll(felt, x, r, rolling, felt.x0, felt.x0 + len(felt.rows))
         if kind == "off":
-            edge = min(end, self.sv.W - end)  # rolling off next to the frame's edge: soon out of the picture
+            # towards the picture's middle, where it has room to stop in sight, not out at the edge
+            half = self.sv.W / 2
+            edge = 0.5 * (1.0 - min(end, self.sv.W - end, half) / half) + (1.0 if end < 3 * self.size or
+                                                                             self.sv.W - end < 3 * self.size else 0.0)
             # landing on a face, clear of the apex: it rolls off at once, not after teetering
-            return 2.0 + (1.0 if edge < 3 * self.size else 0.0) + (1.0 if judge(own, x, r, rolling).kind == PEAK else 0.0)
-        if kind in (PEAK, WEDGED) or not flat_under(own, end, r, rolling):
+            teeter = 1.0 if judge(felt, x, r, rolling).kind == PEAK else 0.0
+            return 2.0 + edge + teeter
+        if kind in (PEAK, WEDGED) or not flat(end):
             return 4.0  # it would stop perched or wedged where nothing real holds it
         return 1.0 + min(1.0, abs(end - x) / max(4 * r, 1.0))
+
+    def _round_top(self, anchor: Obj):
+        """A round target's upper surface as the simulation has it: the circle of its area at
+        its centroid (physics/shapes.py makes a round mask one), not the mask's flattened top."""
+        from ..physics.rest import Surface
+
+        scene = self.sv.scene
+        o = next((o for o in scene.objects if o.id == anchor.id), None) if scene is not None else None
+        if o is None or o.shape != "round" or o.area_px <= 0:
+            return None
+        R, cx, cy = math.sqrt(o.area_px / math.pi), o.centroid.x, o.centroid.y
+        xs = [x0 + 0.5 for x0 in range(int(math.floor(cx - R)), int(math.ceil(cx + R)))]
+        rows = [cy - math.sqrt(max(0.0, R * R - (x - cx) ** 2)) for x in xs]
+        return Surface.from_profile(rows, xs[0] - 0.5, xs[-1] + 0.5)
 
     def _rolling(self) -> float:
         """The rolling resistance a landing spot must hold against: a ball's and its target's;
