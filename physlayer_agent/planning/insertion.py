@@ -298,9 +298,11 @@ class Insertion:
                 continue
             top = seat + r
             fall = min(top - size, 0.5 * size)  # half a size of fall in the picture is seen; more is no better
-            # a landing at the frame's edge is out of sight: any seen one is better
+            # a landing at the frame's edge is out of sight: any seen one is better; one near the
+            # target's top is 'on' it, not one down at its foot
+            low = (top - anchor.box[1]) / max(anchor.box[3] - anchor.box[1], 1.0)
             cost = (self._rest_cost(seen, felt, x, r) + abs(x - (x0 + x1) / 2) / max(x1 - x0, 1.0) - fall / size
-                    + (10.0 if fall < 0 else 0.0))
+                    + 0.5 * low + (10.0 if fall < 0 else 0.0))
             if best is None or cost < best[0]:
                 best = (cost, x, top)
         if best is None:
