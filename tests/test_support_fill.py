@@ -60,8 +60,12 @@ def test_hole_over_a_support_is_filled_from_the_support_and_other_holes_are_unch
     plate_mean = plate_tex.reshape(-1, 3).mean(0)
     wood_mean = wood.reshape(-1, 3).mean(0)
     got = out[under].astype(float).mean(0)
-    # the fill's mean colour is the plate's (within 20 levels), far from the table's
-    assert np.abs(got - truth[under].mean(0)).max() < 20, (got, truth[under].mean(0))
+    # the fill's mean colour is the plate's as it shows around the hole (within 20 levels; the
+    # fill continues the surface's shading from there), far from the table's
+    ring = masks["plate"] & ~cv2.dilate(under.astype(np.uint8), np.ones((13, 13), np.uint8)).astype(bool)
+    ring &= cv2.dilate(under.astype(np.uint8), np.ones((41, 41), np.uint8)).astype(bool)
+    assert np.abs(got - rgb[ring].mean(0)).max() < 20, (got, rgb[ring].mean(0))
+    assert np.abs(got - truth[under].mean(0)).max() < 25, (got, truth[under].mean(0))
     assert np.linalg.norm(got - plate_mean) < 0.4 * np.linalg.norm(got - wood_mean)
     # the everything-removed background showed the table there: that is what changed
     assert np.linalg.norm(background[under].mean(0) - plate_mean) > np.linalg.norm(got - plate_mean) + 30
@@ -145,3 +149,31 @@ def test_a_hole_shows_the_support_fill_only_while_its_support_stays():
     assert cache.hole(0, [0])[1].mean() == 100  # the saucer's own hole: the table
     plain = Canvas(w, h, 1.0, 1.0, photo, table, None, None, None)
     assert _Cache(plain, layers, None).hole(1, [1])[1].mean() == 100  # no support fill: as before
+
+
+def test_support_fill_on_the_real_saucer_continues_its_shading_without_blocks():
+    """Object-shaped holes cut into the coffee saucer's visible surface (hand-drawn truth
+    masks), where the photo is the truth: the fill is the saucer's shading plus its grain.
+    Copying whole patches gave blocks of different shading and holes filled from the cup's
+    shadow on the bright side (9.1 dB there, 15.3 dB mean)."""
+    rgb = G.photo("coffee")
+    h, w = rgb.shape[:2]
+    truth = G.masks_of("coffee", G.load()["coffee"], (h, w))
+    saucer, cup, spoon = truth["saucer"], truth["cup"], truth["spoon"]
+    background = cv2.inpaint(rgb, (saucer | cup | spoon).astype(np.uint8), 3, cv2.INPAINT_TELEA)
+    hole_all = saucer | cup | spoon
+    scores = []
+    for cx, cy, ax, ay in [(130, 200, 14, 30), (130, 290, 20, 16), (200, 330, 30, 12), (280, 350, 35, 10),
+                           (440, 260, 12, 28), (445, 180, 10, 20), (160, 250, 16, 16)]:
+        thing = np.zeros((h, w), np.uint8)
+        cv2.ellipse(thing, (cx, cy), (ax, ay), 0, 0, 360, 1, -1)
+        thing = thing.astype(bool)
+        masks = {"saucer": saucer & ~thing, "cup": cup & ~thing, "thing": thing}
+        out = support_fill(rgb, background, masks, {"thing": ["saucer"], "cup": ["saucer"], "saucer": []},
+                           hole_all | thing, ["saucer", "cup", "thing"])
+        assert out is not None
+        under = thing & saucer
+        mse = ((out[under].astype(float) - rgb[under].astype(float)) ** 2).mean()
+        scores.append(10 * np.log10(255 ** 2 / mse))
+    print("\nsupport fill PSNR per hole on the real saucer:", np.round(scores, 1))
+    assert np.mean(scores) >= 22.0 and min(scores) >= 20.0  # 26.4 and 23.7 now

@@ -40,7 +40,7 @@ class JobOptions(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    view: Literal["side", "top"] = "side"
+    view: Literal["side", "top", "auto"] = "auto"
     horizon: float | None = None
     fov: float = Field(default=60.0, ge=1, le=170)
     focal: float | None = Field(default=None, gt=0)

@@ -46,7 +46,9 @@ def add_perception_arguments(p) -> None:
     p.add_argument("--focal", type=float, metavar="PX", help="focal length in pixels (overrides --fov)")
     p.add_argument("--camera-height", type=float, metavar="M", help="camera height above the supporting plane, m "
                    "(default: from objects of a standard size such as a mug or a person, else 1)")
-    p.add_argument("--view", choices=["side", "top"], default="side", help="side (gravity down the image) or top")
+    p.add_argument("--view", choices=["side", "top", "auto"], default="auto",
+                   help="side (gravity down the image), top (looking down on a table), or auto (default): side "
+                   "unless an object lies inside another's outline and would drop through it seen from the side")
     p.add_argument("--supports", metavar="FILE.json", help="support geometry to use instead of the estimate "
                    "(a JSON list of {id, kind, segment: {a: {x, y}, b: {x, y}}, layers})")
     p.add_argument("--surface", dest="surfaces", action="append", default=[],
@@ -107,7 +109,10 @@ def run(args: argparse.Namespace) -> int:
     if scene.contact_groups:
         print("contact groups: " + "; ".join(", ".join(g) for g in scene.contact_groups))
     from ..perception.settle import settle_summary
+    from .animate import view_line
 
+    if scene.view_source != "given":
+        print(view_line(scene))
     line = settle_summary(scene.settle)
     if line:
         print("settle (t=0): " + line)

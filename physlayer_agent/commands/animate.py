@@ -110,18 +110,26 @@ def run(args: argparse.Namespace) -> int:
     return code
 
 
-def _settle_line(run_dir: str) -> str | None:
-    """The t=0 settle of the run's scene, for people (None when there is no scene)."""
+def _scene_lines(run_dir: str) -> list[str]:
+    """The estimated view and the t=0 settle of the run's scene, for people."""
     from ..perception.settle import settle_summary
     from ..schema.scene import Scene
 
     path = Path(run_dir) / "scene.json"
     if not path.is_file():
-        return None
+        return []
     try:
-        return settle_summary(Scene.model_validate_json(path.read_text()).settle)
+        scene = Scene.model_validate_json(path.read_text())
     except ValueError:
-        return None
+        return []
+    lines = [view_line(scene)] if scene.view_source != "given" else []
+    settle = settle_summary(scene.settle)
+    return lines + ([f"settle (t=0): {settle}"] if settle else [])
+
+
+def view_line(scene) -> str:
+    other = "side" if str(scene.view) == "top" else "top"
+    return f"view: {scene.view} ({scene.view_source}; --view {other} to change)"
 
 
 def print_summary(summary, as_json: bool) -> None:
@@ -130,9 +138,8 @@ def print_summary(summary, as_json: bool) -> None:
         return
     checks = "passed" if summary.checks_passed else f"FAILED ({len(summary.violations)} violation(s))"
     print(f"task: {summary.task_type} {', '.join(summary.targets)} -- {summary.instruction!r}")
-    settle = _settle_line(summary.run_dir)
-    if settle:
-        print(f"settle (t=0): {settle}")
+    for line in _scene_lines(summary.run_dir):
+        print(line)
     if summary.grounded:
         print(f"objects named by the planner (no --object given): {', '.join(summary.grounded)}")
     print(f"attempts: {summary.attempts}; physics checks {checks}")

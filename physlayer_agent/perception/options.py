@@ -116,7 +116,7 @@ class AnalyzeOptions:
     focal_px: float | None = None
     camera_height_m: float | None = None  # None: from objects of a standard size, else 1 m
     z_max: float = 100.0
-    view: str = "side"
+    view: str = "auto"  # auto: side unless the side view cannot stand (perception/view.py)
     max_pixels: int = DEFAULT_MAX_PIXELS
     max_proposals: int = 3
     work_side: int = 192
@@ -136,8 +136,8 @@ class AnalyzeOptions:
             raise UserError(f"--horizon {self.horizon_row!r}: must be a finite row number")
         if self.camera_height_m is not None and not (self.camera_height_m > 0 and math.isfinite(self.camera_height_m)):
             raise UserError(f"camera height {self.camera_height_m!r} m: must be > 0")
-        if self.view not in ("side", "top"):
-            raise UserError(f"--view {self.view!r}: allowed side, top")
+        if self.view not in ("side", "top", "auto"):
+            raise UserError(f"--view {self.view!r}: allowed side, top, auto")
         if self.inpaint not in ("patch", "shiftmap", "telea", "ns", "fsr"):
             raise UserError(f"--inpaint {self.inpaint!r}: allowed patch, shiftmap, telea, ns, fsr")
         if self.max_pixels < 1:

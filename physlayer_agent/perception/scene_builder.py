@@ -241,13 +241,97 @@ class _Inputs:
     lama: Any
 
 
+@dataclass
+class _Common:
+    """What analyze computed before the view matters: the photo, the objects, the camera,
+    the depth inputs and the background."""
+
+    rgb: np.ndarray
+    inp: Any
+    objs: list[dict]
+    union: np.ndarray
+    options: AnalyzeOptions
+    camera: tuple[float, str, float | None]  # focal px, its source, fov
+    depth: tuple[np.ndarray | None, str, str]  # measured depth or None, its source, units
+    background: np.ndarray
+    hole: np.ndarray
+    shading: np.ndarray
+    timer: _Timer
+
+
+@dataclass
+class _Model:
+    scene: Scene
+    masks: dict[str, np.ndarray]  # after the settle (which may separate outlines)
+    unsettled: dict[str, float]  # what moved at t=0 before any repair, px
+    depth_map: np.ndarray
+    normals: np.ndarray
+    on_supports: np.ndarray | None
+
+
+def _physical_model(c: _Common, view: str) -> _Model:
+    """Surfaces, the support graph, depths, layers and the t=0 settle, seen from ``view``."""
+    import dataclasses
+
+    from .intrinsics import fit_light, normals_from_depth
+
+    rgb, objs, union, timer = c.rgb, c.objs, c.union, c.timer
+    options = dataclasses.replace(c.options, view=view)
+    h, w = rgb.shape[:2]
+    (focal, focal_source, fov), (depth_map, depth_source, units) = c.camera, c.depth
+    horizon, horizon_source = _horizon(rgb, options, [o["contact"] for o in objs], depth_map, focal, union)
+    has_measured = depth_map is not None
+    graph, candidates = _support_graph(rgb, objs, union, options, horizon, has_measured, depth_map,
+                                       c.inp.surface_masks)
+    n_held = sum(1 for v in graph.held_by.values() if v)
+    timer.done("supports", 0.55, f"{n_held} held, {len(graph.surfaces)} surface(s)")
+    depth_map, cam_h, cam_h_source = _object_depths(objs, graph, options, depth_map, depth_source, (h, w), focal,
+                                                     horizon)
+    timer.done("depth", 0.6, f"{depth_source}, horizon {horizon:.0f} ({horizon_source})")
+
+    # layers (contact groups kept together) and the surfaces they use
+    layers = assign_layers_grouped({o["id"]: o["depth"] for o in objs}, graph.groups)
+    layer_by_id = {oid: l.index for l in layers for oid in l.object_ids}
+    for o in objs:
+        o["layer"] = layer_by_id[o["id"]]
+    timer.done("layers", 0.62, f"{len(layers)} layer(s)")
+    measured = depth_map if depth_source != "ground_plane" else None
+    supports = _surfaces(objs, graph, candidates, options, measured, union, layers, layer_by_id, (h, w))
+    timer.done("supports", 0.66, f"{len(supports)} surface(s)")
+    on_supports = _background_on_supports(rgb, c.background, c.hole, objs, graph, view)
+    timer.done("support fill", 0.7)
+    normals = normals_from_depth(depth_map, focal)
+    light = fit_light(normals, c.shading)
+    timer.done("intrinsics", 0.72)
+
+    scene = Scene(
+        image=ImageInfo(path="image.png", width=w, height=h, source=c.inp.source),
+        view=View(view),
+        camera=Camera(focal_px=focal, focal_source=focal_source, fov_deg=fov, horizon_row=float(horizon),
+                      horizon_source=horizon_source, height_m=cam_h, height_source=cam_h_source),
+        depth_units=units, depth_source=depth_source, objects=[_scene_object(o, graph) for o in objs],
+        surfaces=supports, layers=layers, contact_groups=graph.groups, touching=[list(p) for p in graph.touching],
+        light=light, files=SceneFiles(sheet="scene_sheet.png" if options.sheet else None,
+                                      background_on_supports=BG_ON_SUPPORTS if on_supports is not None else None),
+    )
+    masks = {o["id"]: o["mask"].copy() for o in objs}  # the settle may trim them; a second view starts afresh
+    unsettled: dict[str, float] = {}
+    if options.settle and scene.objects:
+        from .settle import settle_scene
+
+        scene.settle = settle_scene(scene, masks)
+        unsettled = dict(scene.settle.moved_px)
+        timer.done("settle", 0.83, "at rest" if scene.settle.passed else "still moving after repairs")
+    return _Model(scene, masks, unsettled, depth_map, normals, on_supports)
+
+
 def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = None, progress: Progress = None) -> Scene:
     """Segment, estimate depth, layers, supports, inpaint and intrinsics; write the run folder.
 
     ``image``: a path or an HxWx3 array. ``out``: a RunDir (or a path for one). Raises
     UserError/InputFileError for bad inputs before anything is written.
     """
-    from .intrinsics import fit_light, normals_from_depth, shading_albedo
+    from .intrinsics import shading_albedo
     from .scene_sheet import scene_sheet
     from .support_graph import top_profile
 
@@ -270,64 +354,37 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     objs = _describe(rgb, segs, proposed=not options.objects)
     timer.done("describe", 0.4)
 
-    # -- camera and depth ------------------------------------------------------------------
+    # -- camera, depth inputs, the background (none of them depends on the view) -------------
     focal, focal_source, fov = _focal(options, w)
     union = np.zeros((h, w), bool)
     for o in objs:
         union |= o["mask"]
     if inp.user_depth is not None:
-        depth_map, depth_source, units = inp.user_depth, "file", "m"
+        depth_in, depth_source, units = inp.user_depth, "file", "m"
     elif inp.depth_model is not None:
-        depth_map, depth_source, units = inp.depth_model.predict(rgb), f"onnx:{inp.depth_model.name}", "relative"
+        depth_in, depth_source, units = inp.depth_model.predict(rgb), f"onnx:{inp.depth_model.name}", "relative"
     else:
-        depth_map, depth_source, units = None, "ground_plane", "m"
-    horizon, horizon_source = _horizon(rgb, options, [o["contact"] for o in objs], depth_map, focal, union)
-    # -- surfaces and the support graph -----------------------------------------------------
-    has_measured = inp.user_depth is not None or inp.depth_model is not None
-    graph, candidates = _support_graph(rgb, objs, union, options, horizon, has_measured, depth_map, inp.surface_masks)
-    n_held = sum(1 for v in graph.held_by.values() if v)
-    timer.done("supports", 0.45, f"{n_held} held, {len(graph.surfaces)} surface(s)")
-    depth_map, cam_h, cam_h_source = _object_depths(objs, graph, options, depth_map, depth_source, (h, w), focal,
-                                                     horizon)
-    timer.done("depth", 0.5, f"{depth_source}, horizon {horizon:.0f} ({horizon_source})")
-
-    # -- layers (contact groups kept together) and the surfaces they use ---------------------
-    layers = assign_layers_grouped({o["id"]: o["depth"] for o in objs}, graph.groups)
-    layer_by_id = {oid: l.index for l in layers for oid in l.object_ids}
-    for o in objs:
-        o["layer"] = layer_by_id[o["id"]]
-    timer.done("layers", 0.52, f"{len(layers)} layer(s)")
-    measured = depth_map if depth_source != "ground_plane" else None
-    supports = _surfaces(objs, graph, candidates, options, measured, union, layers, layer_by_id, (h, w))
-    timer.done("supports", 0.56, f"{len(supports)} surface(s)")
-
-    # -- background, intrinsics ------------------------------------------------------------
+        depth_in, depth_source, units = None, "ground_plane", "m"
     background, hole = _background(rgb, objs, inp.lama, options)
-    timer.done("inpaint", 0.7)
-    on_supports = _background_on_supports(rgb, background, hole, objs, graph, options.view)
-    timer.done("support fill", 0.72)
-    normals = normals_from_depth(depth_map, focal)
+    timer.done("inpaint", 0.45)
     shading, albedo = shading_albedo(rgb)
-    light = fit_light(normals, shading)
-    timer.done("intrinsics", 0.8)
+    timer.done("intrinsics", 0.5)
 
-    # -- the Scene -------------------------------------------------------------------------
-    scene = Scene(
-        image=ImageInfo(path="image.png", width=w, height=h, source=inp.source),
-        view=View(options.view),
-        camera=Camera(focal_px=focal, focal_source=focal_source, fov_deg=fov, horizon_row=float(horizon),
-                      horizon_source=horizon_source, height_m=cam_h, height_source=cam_h_source),
-        depth_units=units, depth_source=depth_source, objects=[_scene_object(o, graph) for o in objs],
-        surfaces=supports, layers=layers, contact_groups=graph.groups, touching=[list(p) for p in graph.touching],
-        light=light, files=SceneFiles(sheet="scene_sheet.png" if options.sheet else None,
-                                      background_on_supports=BG_ON_SUPPORTS if on_supports is not None else None),
-    )
-    masks = {o["id"]: o["mask"] for o in objs}
-    if options.settle and scene.objects:
-        from .settle import settle_scene
+    # -- the physical model: surfaces, supports, depth, layers, the t=0 settle ------------------
+    common = _Common(rgb, inp, objs, union, options, (focal, focal_source, fov), (depth_in, depth_source, units),
+                     background, hole, shading, timer)
+    model = _physical_model(common, "side" if options.view == "auto" else options.view)
+    if options.view == "auto":
+        from .view import top_view_reason
 
-        scene.settle = settle_scene(scene, masks)
-        timer.done("settle", 0.83, "at rest" if scene.settle.passed else "still moving after repairs")
+        reason = top_view_reason(model.scene, model.unsettled, {o["id"]: o["mask"] for o in objs})
+        if reason is not None:
+            model = _physical_model(common, "top")  # the side view cannot stand: seen from above
+            model.scene.view_source = f"estimated: {reason}"
+        else:
+            model.scene.view_source = "estimated: no object would drop through another's outline seen from the side"
+    scene, masks, depth_map, on_supports = model.scene, model.masks, model.depth_map, model.on_supports
+    normals = model.normals
     for so in scene.objects:  # after the settle, which may separate outlines
         so.top_profile = top_profile(masks[so.id], (so.box.x0, so.box.y0, so.box.x1, so.box.y1))
     sheet = scene_sheet(rgb, scene, masks, depth_map, background) if options.sheet else None

@@ -4,7 +4,8 @@ The background (inpaint.py) has every object removed, so the hole of a cup moved
 saucer would show the table in the middle of the saucer. For each object resting on
 another object (the support graph's ``held_by``), the part of its hole that lies over the
 support -- the support's outline completed by its convex hull, since the resting object
-hid part of it -- is filled again from the support's own pixels only. Supports are done
+hid part of it -- is filled again from the support's own pixels only: its shading carried
+across from the rim and its grain copied from its surface. Supports are done
 first (bottom up), so a stack fills each level from the one below it.
 
 It is for photos seen from above, where a resting object hides its support; seen from the
@@ -25,8 +26,8 @@ __all__ = ["support_fill", "completed_outline"]
 SOURCE_ERODE_PX = 3  # the support's rim next to other objects (shadows, anti-aliasing) is no source
 ELLIPSE_INSIDE = 0.97  # share of the support's mask an ellipse fit must hold to complete it
 ELLIPSE_GROWTH = 1.25  # ...and at most this much area against the convex hull
-FILL_HOLE_PX = 1000  # the support fill's working hole size (1600 copies fewer highlights, at 2x the time)
-FILL_ROUNDS = 1  # one voting round repairs the greedy fill's copied highlight blocks
+FILL_HOLE_PX = 1000  # the grain fill's working hole size
+FILL_ROUNDS = 1  # one voting round evens the copied grain
 MIN_PART_PX = 150  # a hole over a support smaller than this (a stray rim in a side view) keeps its fill
 MIN_SOURCE_PX = 200  # a support with less of its surface showing is too little to copy from
 
@@ -101,6 +102,39 @@ def _crop(part: np.ndarray, k: float = 0.5) -> tuple[slice, slice]:
             slice(max(0, int(xs.min()) - m), min(w, int(xs.max()) + 1 + m)))
 
 
+def _two_scale_fill(work: np.ndarray, part: np.ndarray, source: np.ndarray) -> np.ndarray:
+    """``part`` of ``work`` filled as shading plus grain. A support is a smooth surface with
+    its light and shadows on it (a glossy saucer, half in the cup's shadow): copying whole
+    patches puts patches of different shading side by side (blocks). So the shading -- the
+    picture blurred at the scale of the part -- is interpolated across the part from its
+    rim (diffusion is right for smooth data), and only the grain that is left, the picture
+    minus its shading, is copied as patches from the support's own surface."""
+    import cv2
+
+    ys, xs = np.nonzero(part)
+    thin = max(1.0, min(float(np.ptp(ys)), float(np.ptp(xs))) + 1.0)
+    sigma = float(np.clip(0.15 * thin, 1.5, 6.0))  # the grain is finer than the part
+    f = work.astype(np.float32)
+    valid = (~part).astype(np.float32)
+    wgt = cv2.GaussianBlur(valid, (0, 0), sigma)
+    shading = cv2.GaussianBlur(f * valid[..., None], (0, 0), sigma) / np.maximum(wgt, 1e-3)[..., None]
+    # smooth, so interpolated at a scale where the blur is about a pixel (Telea is slow)
+    h, w = part.shape
+    k = max(1.0, sigma / 1.5)
+    size = (max(4, round(w / k)), max(4, round(h / k)))
+    small = cv2.resize(np.clip(shading, 0, 255).astype(np.uint8), size, interpolation=cv2.INTER_AREA)
+    small_part = cv2.dilate(cv2.resize(part.astype(np.uint8), size, interpolation=cv2.INTER_NEAREST),
+                            np.ones((3, 3), np.uint8))
+    small = cv2.inpaint(small, small_part, 3, cv2.INPAINT_TELEA)
+    shading_in = shading.copy()
+    shading_in[part] = cv2.resize(small, (w, h), interpolation=cv2.INTER_LINEAR).astype(np.float32)[part]
+    grain = np.clip(f - shading + 128.0, 0, 255).astype(np.uint8)
+    grain[part] = 128
+    grain_in = patch_fill(grain, part, margin_k=0.5, hole_px=FILL_HOLE_PX, source=source & (wgt > 0.99),
+                          rounds=FILL_ROUNDS).astype(np.float32) - 128.0
+    return np.clip(shading_in + grain_in, 0, 255).astype(np.uint8)
+
+
 def support_fill(rgb: np.ndarray, background: np.ndarray, masks: dict[str, np.ndarray], held_by: dict[str, list[str]],
                  hole: np.ndarray, order: list[str]) -> np.ndarray | None:
     """``background`` (``rgb`` with every object removed) with each
@@ -130,12 +164,10 @@ def support_fill(rgb: np.ndarray, background: np.ndarray, masks: dict[str, np.nd
         work = background[c].copy()
         work[source] = rgb[c][source]  # the background lost the support too: put its pixels back
         # The rest of the support's outline that is not its own surface (rims, shadows, other
-        # holes) gets the support's local mean colour, so patches are matched against the
-        # support, not against the table's fill (which would call for its brightest,
-        # table-like highlights).
+        # holes) gets the support's local mean colour, so the fill continues the support, not
+        # the table's fill.
         around = outlines[sid][c] & ~source & ~part
         work[around] = _local_mean(rgb[c], source)[around]
-        filled = patch_fill(work, part, margin_k=0.5, hole_px=FILL_HOLE_PX, source=source,
-                            rounds=FILL_ROUNDS)
+        filled = _two_scale_fill(work, part, source)
         out[c][part] = filled[part]
     return out

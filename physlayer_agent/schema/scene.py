@@ -240,6 +240,8 @@ class Scene(Model):
     version: str = SCHEMA_VERSION
     image: ImageInfo
     view: View = View.side
+    view_source: str = Field(default="given", description="given | estimated: <why> (the view was not given: "
+                             "side unless the side view cannot stand at t=0)")
     camera: Camera
     depth_units: str = Field(default="m", description="m (metric) | relative")
     depth_source: str = Field(default="ground_plane", description="ground_plane | file | onnx:<model> | imported")

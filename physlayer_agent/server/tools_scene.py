@@ -35,7 +35,9 @@ __all__ = ["register", "preview"]
 
 View = Annotated[
     Literal["side", "top"] | None,
-    Field(default=None, description=("side (default): gravity down the image; top: looking down at a table.")),
+    Field(default=None, description=("side: gravity down the image; top: looking down at a table; null (default): "
+                                      "side unless an object lies inside another's outline and would drop through "
+                                      "it seen from the side (the scene's view_source says which and why).")),
 ]
 HorizonRow = Annotated[
     float | None,
