@@ -122,7 +122,8 @@ def _scene_lines(run_dir: str) -> list[str]:
         scene = Scene.model_validate_json(path.read_text())
     except ValueError:
         return []
-    lines = [view_line(scene)] if scene.view_source != "given" else []
+    # a side view is what one expects; a top view read from the photo is worth a line
+    lines = [view_line(scene)] if scene.view_source != "given" and str(scene.view) == "top" else []
     settle = settle_summary(scene.settle)
     return lines + ([f"settle (t=0): {settle}"] if settle else [])
 

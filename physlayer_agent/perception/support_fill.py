@@ -65,7 +65,10 @@ def _local_mean(rgb: np.ndarray, source: np.ndarray, sigma: float = 20.0) -> np.
     col = cv2.resize(rgb.astype(np.float32) * source[..., None], size, interpolation=cv2.INTER_AREA)
     wgt = cv2.GaussianBlur(src, (0, 0), sigma / 4)
     acc = cv2.GaussianBlur(col, (0, 0), sigma / 4)
-    mean = np.clip(acc / np.maximum(wgt, 1e-4)[..., None], 0, 255).astype(np.uint8)
+    # far from any source pixel the local mean fades to the support's overall mean, not black
+    overall = rgb[source].reshape(-1, 3).mean(0) if source.any() else np.zeros(3)
+    eps = 0.02
+    mean = np.clip((acc + eps * overall) / (wgt + eps)[..., None], 0, 255).astype(np.uint8)
     return cv2.resize(mean, (w, h), interpolation=cv2.INTER_LINEAR)
 
 
@@ -128,7 +131,10 @@ def _two_scale_fill(work: np.ndarray, part: np.ndarray, source: np.ndarray) -> n
     small = cv2.inpaint(small, small_part, 3, cv2.INPAINT_TELEA)
     shading_in = shading.copy()
     shading_in[part] = cv2.resize(small, (w, h), interpolation=cv2.INTER_LINEAR).astype(np.float32)[part]
-    grain = np.clip(f - shading + 128.0, 0, 255).astype(np.uint8)
+    # the grain without its outliers: a speck of highlight copied into every patch is a pattern
+    g = f - shading
+    spread = float(np.median(np.abs(g[source]))) * 1.4826 + 1.0 if source.any() else 8.0
+    grain = np.clip(np.clip(g, -2.5 * spread, 2.5 * spread) + 128.0, 0, 255).astype(np.uint8)
     grain[part] = 128
     grain_in = patch_fill(grain, part, margin_k=0.5, hole_px=FILL_HOLE_PX, source=source & (wgt > 0.99),
                           rounds=FILL_ROUNDS).astype(np.float32) - 128.0
@@ -163,11 +169,11 @@ def support_fill(rgb: np.ndarray, background: np.ndarray, masks: dict[str, np.nd
             continue
         work = background[c].copy()
         work[source] = rgb[c][source]  # the background lost the support too: put its pixels back
-        # The rest of the support's outline that is not its own surface (rims, shadows, other
-        # holes) gets the support's local mean colour, so the fill continues the support, not
-        # the table's fill.
-        around = outlines[sid][c] & ~source & ~part
-        work[around] = _local_mean(rgb[c], source)[around]
+        # The rest of the crop that is not the support's own surface (rims, shadows, other
+        # holes, and the table beyond its outline) gets the support's local mean colour, so
+        # the fill continues the support, not the table's fill.
+        mean = _local_mean(rgb[c], source)
+        work[~source & ~part] = mean[~source & ~part]
         filled = _two_scale_fill(work, part, source)
         out[c][part] = filled[part]
     return out
