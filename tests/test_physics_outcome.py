@@ -278,3 +278,44 @@ def test_an_insert_that_comes_to_rest_out_of_sight_is_not_a_landing():
     report = simulate(b.scene(), plan, b.masks).report
     v = next(v for v in report.violations if v.check == "lands_on")
     assert "outside the picture" in str(v.observed)
+
+
+def _spun_box(omega, instruction="knock over the wooden box"):
+    plan = control_plan(["box"], [phys("box", 1.0, 0.8, 0.1, omega=omega)], [])
+    plan.instruction = instruction
+    return plan
+
+
+def test_knocked_over_means_turned_over_and_the_planner_rate_does_it_analytically():
+    """'Knock over' asks for a turn over the bottom edge, not a slide (a slide of 60 px passes
+    every other check). The planner's rate (planning.motion._tip_rate) is 4 x the edge rate
+    omega_e = sqrt(6 g (d - h) / 2) / d, because a spin about the centre keeps only
+    I_centre / I_edge = 1/4 of itself when the block meets the floor: that rate turns the
+    60 px cube over once; half of it rocks it and lets it fall back."""
+    from physlayer_agent.planning.motion import _tip_rate
+
+    b = floor_scene()
+    result = simulate(b.scene(), push("box", -1.2, "knock over the wooden box"), b.masks)
+    v = next(v for v in outcome(result.report) if v.check == "asked_motion")
+    assert v.object_id == "box" and v.unit == "deg" and v.limit == pytest.approx(45.0)
+    assert not [v for v in outcome(simulate(b.scene(), push("box", -1.2, "push the wooden box"), b.masks).report)
+                if v.check == "asked_motion"]  # the same slide is a fine push
+    ppm = result.trajectory.px_per_m
+    rate = _tip_rate(60 / ppm, 60 / ppm)
+    d = math.sqrt(2) * 60 / ppm
+    assert rate == pytest.approx(max(3.0, 4 * 1.05 * math.sqrt(6 * 9.81 * (d - 60 / ppm) / 2) / d))
+    tipped = simulate(b.scene(), _spun_box(-rate), b.masks)
+    end = tipped.trajectory.frames[-1].objects[0]
+    assert end.angle == pytest.approx(-math.pi / 2, abs=0.15)  # on its side, once over
+    assert not [v for v in outcome(tipped.report) if v.check == "asked_motion"]
+    rocked = simulate(b.scene(), _spun_box(-0.5 * rate), b.masks)
+    assert abs(rocked.trajectory.frames[-1].objects[0].angle) < 0.1  # it fell back
+    assert [v for v in outcome(rocked.report) if v.check == "asked_motion"]
+
+
+@pytest.mark.parametrize("text, tips", [
+    ("knock over the box", True), ("tip the box over to the right", True), ("topple the box", True),
+    ("knock the box down", True), ("push over the box", True), ("push the box over the edge", False),
+    ("roll the box over the cup", False), ("push the box", False)])
+def test_which_words_ask_for_a_tip_over(text, tips):
+    assert intent_for(floor_scene().scene(), text).tips is tips

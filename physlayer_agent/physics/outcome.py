@@ -53,6 +53,12 @@ SPEED_MAX = 3.0  # image sizes per second, any push
 GENTLE_MAX = 0.6
 HARD_MIN = 0.6
 SPIN_MIN = math.pi / 2
+TIP_MIN = math.pi / 4  # knocked over: turned at least this far, past where a box falls back
+# "knock over the box", "tip the candle over (to the right)", "topple", "knock down"; not
+# "push the cup over the edge" (over names where it goes)
+TIP_RE = re.compile(r"\btopple|\b(?:fall|fell|falls)\s+over\b|\bknock\w*\b(?:\s+\w+){0,4}?\s+down\b|"
+                    r"\b(?:knock|tip|push|bowl)\w*\s+over\b|"
+                    r"\b(?:knock|tip|push)\w*(?:\s+\w+){1,5}?\s+over\s*(?:$|[,.;!]|\b(?:and|to|onto|into|on)\b)")
 REST_FRAC = 0.02  # image sizes per second: at rest
 SPIN_DRIFT_FRAC = 0.1  # a spun object's centre stays within 10 % of the image size
 MOVE_VERBS = {"push", "pull", "roll", "throw", "lift", "flip", "bounce"}
@@ -456,11 +462,14 @@ def _control(c: _Ctx) -> None:
                 _fell(c, oid, path, MOTION_FRAC * c.S)
             continue
         elif verb in MOVE_VERBS:
-            _moved(c, oid, path)
+            if not (c.intent.tips and c.scene.view == "side"):  # knocked over: it turns, it need not travel
+                _moved(c, oid, path)
             if verb == "lift" and _launched(c.intent.instruction) and c.traj.gravity_px_s2 > 0:
                 _kept_rising(c, oid, path)
             if c.intent.off_support and c.scene.view == "side" and c.traj.gravity_px_s2 > 0:
                 _fell(c, oid, path, MOTION_FRAC * c.S)  # "off the shelf": it leaves its support
+        if c.intent.tips and c.scene.view == "side":
+            _tipped(c, oid, path)
         _visible(c, oid, path)
         if verb in PUSH_VERBS:
             _speed(c, oid, path)
@@ -529,6 +538,18 @@ def _spun(c: _Ctx, oid: str, path: Path) -> None:
               f">= {math.degrees(SPIN_MIN):.0f} deg {c.intent.spin or 'either way'}",
               f"spin {oid!r} faster or longer (control spin/torque amount; positive = clockwise)",
               math.degrees(SPIN_MIN), "deg")
+
+
+def _tipped(c: _Ctx, oid: str, path: Path) -> None:
+    """Knocked over: it turned at least 45 deg from how it stood (a box that only slid, or
+    rocked and fell back, was not knocked over)."""
+    a0 = path[0][2].angle
+    turned = max((abs(s.angle - a0) for _, _, s in path), default=0.0)
+    if turned < TIP_MIN:
+        c.add(CheckName.asked_motion, oid, path[-1][:2], round(math.degrees(turned), 1),
+              f">= {math.degrees(TIP_MIN):.0f} deg turned over", f"{oid!r} did not tip over: push it higher up or "
+              "harder so it turns over its bottom edge (control spin with the push; positive = clockwise)",
+              math.degrees(TIP_MIN), "deg")
 
 
 def _fell(c: _Ctx, oid: str, path: Path, need: float) -> bool:
@@ -765,7 +786,8 @@ def intent_for(scene: Scene, instruction: str, plan=None) -> Intent:
     return Intent(instruction=instruction, task=task, verb=sense.mode if sense else None, targets=targets,
                   direction=direction, toward=_first(_resolve(scene, toward_words)) if toward_words else None,
                   away_from=_first(_resolve(scene, away_words)) if away_words else None,
-                  spin=spin, strength=strength, leave_ok=leave, off_support=off_support, lands_on=lands)
+                  spin=spin, strength=strength, leave_ok=leave, off_support=off_support, lands_on=lands,
+                  tips=task == "control" and bool(TIP_RE.search(" ".join(words))))
 
 
 def _motion_direction(scene: Scene, instruction: str) -> Vec3 | None:

@@ -426,6 +426,9 @@ POSITIONS: dict[str, tuple[str, int]] = {
     "uppermost": ("y", -1),
     "farthest-left": ("x", -1),
 }
+# "make the cup slide", "let the ball roll": the thing after these is what moves
+CAUSATIVES = {"make", "let", "have", "get", "watch", "see", "show"}
+
 DETERMINERS = {
     "the",
     "a",

@@ -514,7 +514,7 @@ class Motion:
         if mode == "flip":
             return 2 * math.pi * f * k
         if mode == "topple":
-            return (1.0 if self.d[0] >= 0 else -1.0) * 3.0 * f * k
+            return (1.0 if self.d[0] >= 0 else -1.0) * _tip_rate(o.w / self.ppm, o.h / self.ppm) * f * k
         return 0.0
 
     # -- what the checks should see --------------------------------------------------------
@@ -539,6 +539,20 @@ class Motion:
             )
         if aim is not None:
             self.expectations.append(Expectation(kind=ExpectKind.collides, object_id=o.id, other_id=aim.id))
+
+
+def _tip_rate(w_m: float, h_m: float) -> float:
+    """The spin (rad/s, about the centre) that turns a w x h block over its bottom edge.
+
+    Turning over the edge needs, about that edge, omega_e^2 >= 6 g (d/2 - h/2) / d^2 (d the
+    diagonal: the kinetic energy must lift the centre from h/2 to d/2). A spin given about
+    the centre meets the surface at once and keeps only its angular momentum about the edge:
+    I_centre / I_edge = 1/4 of the rate. So the rate given is 4 x omega_e, with a margin for
+    the slide's friction; a fixed rate rocks a big box and lets it fall back."""
+    w_m, h_m = max(w_m, 1e-3), max(h_m, 1e-3)
+    d = math.hypot(w_m, h_m)
+    omega_e = math.sqrt(6.0 * 9.81 * (0.5 * d - 0.5 * h_m)) / d
+    return max(3.0, 4.0 * 1.05 * omega_e)
 
 
 def _in_path(o: Obj, u: Obj, ux: float, uy: float, reach: float) -> bool:

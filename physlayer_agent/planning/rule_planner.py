@@ -18,6 +18,7 @@ with two cups) it returns ``unsupported`` with the reason instead of guessing.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -98,13 +99,31 @@ class Planner:
         nps = self.p.phrases()
         stem, sense, vi = self.p.verb()
         things = [n for n in nps if n.kind == "thing"]
+        things = self._subject_first(things, vi)
         direct = [n for n in things if n.prep is None and n.start > vi] or [n for n in things if n.prep is None]
-        refs = [n for n in nps if n.prep is not None]
+        refs = [n for n in nps if n.prep is not None and n.kind != "thing"] + [n for n in things if n.prep is not None]
         if sense.mode == "remove":
             return self.remove(direct or things)
         if direct and sense.insert and self._inserts(direct[0]):
             return build_insert(self, stem, sense, direct[0], refs)
         return build_control(self, stem, sense, self.patients(direct), refs)
+
+    def _subject_first(self, things: list[NP], vi: int) -> list[NP]:
+        """'the cup slides off the saucer', 'make the cup slide off the saucer': the thing
+        before the verb does it, and one right after its particle ('off', 'out of') is where
+        it goes from -- not, as in 'knock off the spoon', the thing acted on."""
+        t = self.t
+        before = [n for n in things if n.prep is None and n.start < vi]
+        if not before or not (before[0].start <= 1 or t[0] in L.CAUSATIVES):
+            return things
+        out = []
+        for n in things:
+            lead = t[n.start - 1] if n.start > 0 else ""
+            lead = t[n.start - 2] if lead in L.DETERMINERS and n.start > 1 else lead
+            if n.prep is None and n.start > vi and lead in ("off", "out", "from"):
+                n = dataclasses.replace(n, prep="off")
+            out.append(n)
+        return out
 
     def _inserts(self, np_: NP) -> bool:
         """'drop a ball on the book' makes a new ball; 'drop the ball' moves the scene's ball."""

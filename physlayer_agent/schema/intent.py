@@ -30,5 +30,7 @@ class Intent(Model):
     leave_ok: bool = Field(default=False, description="The words allow leaving the picture (off, out, away, kick...).")
     off_support: bool = Field(default=False, description="'off the shelf/table/book': the target must leave what "
                               "holds it, so it falls (side view).")
+    tips: bool = Field(default=False, description="'knock over', 'tip over', 'push over', 'topple': the target "
+                       "must turn over (side view), not only slide.")
     lands_on: str | None = Field(default=None, description="Insert: the object (or surface) it must land on.")
     source: str = Field(default="instruction", description="instruction | corpus")

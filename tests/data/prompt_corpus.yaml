@@ -484,3 +484,7 @@ cases:
   - {id: d-car-01, scene: toy_car, split: dev, kind: plan, text: push the car to the right, task: control, targets: [car_0], direction: [1, 0, 0], outcome: {car_0: {moved: right, min_px: 15}}}
   - {id: d-car-02, scene: toy_car, split: dev, kind: plan, text: drop a brick on the box, task: insert, targets: [$new, box_0], direction: [0, 1, 0], props: {$new: {mass_kg: [1.5, 4]}}}
   - {id: d-car-03, scene: toy_car, split: dev, kind: plan, text: remove the toy, task: remove, targets: [car_0]}
+  # the thing before the verb does it; the one after 'off' is where it leaves from
+  - {id: d-coffee-16, scene: coffee, split: dev, kind: plan, text: make the cup slide off the saucer, task: control, targets: [cup_0]}
+  - {id: d-coffee-17, scene: coffee, split: dev, kind: plan, text: the spoon slides off the saucer, task: control, targets: [spoon_0]}
+  - {id: d-car-05, scene: toy_car, split: dev, kind: plan, text: let the toy car roll away from the box, task: control, targets: [car_0]}
