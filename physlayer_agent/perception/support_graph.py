@@ -9,8 +9,10 @@ it: airborne. Box overlap is never used.
 A mask under the base is not a support when it is an occluder: measured depth says it is
 much nearer, or it rises beside the object's base (the base is hidden behind it), or a
 surface line runs on behind it under the object (a bottle on a shelf behind a motorcycle
-stands on the shelf). An object whose base lies inside another's outline (that outline rises
-on both sides of it) lies on that object's face and is held by it. Top view: an object lying
+stands on the shelf), or it runs on across the surface line the object's base stands on (a
+chair back before the shelf a book stands on: it is not at the shelf's depth). An object
+whose base lies inside another's outline (that outline rises on both sides of it) lies on
+that object's face and is held by it. Top view: an object lying
 inside another's outline (a cup on its saucer) is held by it.
 
 Touching pairs are outlines that share a boundary at their sides and stand at one depth; a
@@ -273,6 +275,36 @@ class _Ctx:
     used: dict[str, Surface] = field(default_factory=dict)
 
 
+def _crosses_surface_under(c: _Ctx, a: str, b: str) -> bool:
+    """``b`` runs on across a surface line that lies right under a's base: in the columns
+    where b meets a's base, b continues well below that line. Then b is in front of (or
+    behind) the shelf a stands on, not at its depth (a chair back before a shelf, the
+    motorcycle before the shelf with the basin): an occlusion, never a support. A real
+    support stands on that line or above it (a saucer on the shelf under a cup ends at the
+    line), so it does not reach below it."""
+    cols, low = c.prof[a]
+    need = max(2, int(0.08 * len(cols)))
+    h = c.lab.shape[0]
+    under = np.zeros(len(cols), bool)
+    for k in range(1, c.tol + 1):
+        rows = np.minimum(low + k, h - 1)
+        under |= c.masks[b][rows, cols]
+    if under.sum() < need:
+        return False
+    for s in c.horizontal:
+        if not _surface_holds(c, s, cols, low, need):
+            continue
+        y = 0.5 * (s.segment.a.y + s.segment.b.y)
+        y0 = int(round(y)) + 2 * c.tol
+        y1 = min(h, y0 + max(2 * c.tol, int(0.5 * c.heights[a])))
+        if y0 >= h:
+            continue
+        below = c.masks[b][y0:y1, cols[under]].any(axis=0)
+        if below.mean() >= 0.5:
+            return True
+    return False
+
+
 def _held_by_objects(c: _Ctx, a: str) -> list[str]:
     """Objects under a's base that hold it, or the surface hidden behind one that hides it."""
     cols, low = c.prof[a]
@@ -282,6 +314,8 @@ def _held_by_objects(c: _Ctx, a: str) -> list[str]:
     for j, b in enumerate(c.ids):
         if b == a or hits[j + 1] < need or c.bottoms[b] < c.bottoms[a]:
             continue
+        if _crosses_surface_under(c, a, b):
+            continue  # an occluder across the shelf a stands on: the shelf holds a
         nearer = c.measured is not None and c.measured[b] < 0.8 * c.measured[a]
         if not nearer and _rises_beside(c.masks[b], cols, low, c.heights[a]) != 1:
             out.append(b)
@@ -295,20 +329,24 @@ def _held_by_objects(c: _Ctx, a: str) -> list[str]:
     return out
 
 
+def _surface_holds(c: _Ctx, s: Surface, cols: np.ndarray, low: np.ndarray, need: int) -> bool:
+    """Whether surface ``s``'s top edge runs right under this base (columns ``cols``,
+    lowest rows ``low``)."""
+    if s.source == "detected":
+        lo, hi = sorted((s.segment.a.x, s.segment.b.x))
+        if hi - lo < 1.3 * len(cols):
+            return False  # as short as the object: its own outline, not a surface under it
+        if min(hi, cols.max() + 1) - max(lo, cols.min()) < 0.5 * len(cols):
+            return False  # an edge beside the base (wood grain, a wall's texture), not under it
+    return _surface_hits(c.used.get(s.id, s), cols, low, c.tol) >= need
+
+
 def _held_by_surface(c: _Ctx, a: str, already: list[str]) -> str | None:
     """The most trusted surface whose top edge runs right under a's base."""
     cols, low = c.prof[a]
     need = max(2, int(0.08 * len(cols)))
     for s in c.horizontal:
-        if s.id in already:
-            continue
-        if s.source == "detected":
-            lo, hi = sorted((s.segment.a.x, s.segment.b.x))
-            if hi - lo < 1.3 * len(cols):
-                continue  # as short as the object: its own outline, not a surface under it
-            if min(hi, cols.max() + 1) - max(lo, cols.min()) < 0.5 * len(cols):
-                continue  # an edge beside the base (wood grain, a wall's texture), not under it
-        if _surface_hits(c.used.get(s.id, s), cols, low, c.tol) >= need:
+        if s.id not in already and _surface_holds(c, s, cols, low, need):
             c.used.setdefault(s.id, s)
             return s.id
     return None
