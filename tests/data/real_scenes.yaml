@@ -79,19 +79,19 @@ cases:
      verdict: right, appearance: [GHOST, SMEAR], verdict_note: "slides down over the saucer and stops on it; saucer and cup stay; dark blocks where the handle lay", verdict_commit: f2d6f38}
   - {id: moto-push-bottle-off, scene: motorcycle, kind: outcome, text: push the yellow bottle off the shelf, task: control,
      targets: [yellow_bottle], outcome: {yellow bottle: {falls: 40}, cardboard box: still},
-     verdict: right, verdict_note: "slides past the shelf's left end and falls to its layer's floor at the motorcycle's base row, beside the rear wheel (a guessed floor, no longer the picture's bottom edge)", verdict_commit: 4cbbce2}
+     verdict: right, verdict_note: "slides past the shelf's left end and falls to its layer's floor at the motorcycle's base row, beside the rear wheel (a guessed floor, no longer the picture's bottom edge) (looked at again after the support-graph occlusion fix: the basin stands at its shelf's depth behind the motorcycle and no longer lifts 1.4 px)", verdict_commit: 405ba84}
   - {id: moto-remove-box, scene: motorcycle, kind: outcome, text: remove the cardboard box, task: remove,
      targets: [cardboard_box], outcome: {cardboard box: removed, yellow bottle: still, white basin: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "the box goes, the bottle and basin stay", verdict_commit: 25406f4}
+     verdict: right, appearance: [SMEAR], verdict_note: "the box goes, the bottle and basin stay (looked at again after the support-graph occlusion fix: the basin stands at its shelf's depth behind the motorcycle and no longer lifts 1.4 px)", verdict_commit: 405ba84}
   - {id: moto-drop-ball-box, scene: motorcycle, kind: outcome, text: drop a ball on the cardboard box, task: insert,
      outcome: {$new: {lands_on: cardboard box}, yellow bottle: still},
-     verdict: right, verdict_note: "dropped from the picture's top over the box's flat top, lands and stays (rolling resistance); it rests ~3 px above the drawn top (the box's t0 lift off the shelf)", verdict_commit: 69d7ddd}
+     verdict: right, verdict_note: "dropped from the picture's top over the box's flat top, lands and stays (rolling resistance); it rests ~3 px above the drawn top (the box's t0 lift off the shelf) (looked at again after the support-graph occlusion fix: the basin stands at its shelf's depth behind the motorcycle and no longer lifts 1.4 px)", verdict_commit: 405ba84}
   - {id: moto-push-basin, scene: motorcycle, kind: outcome, text: push the white basin to the left, task: control,
      targets: [white_basin], outcome: {white basin: {moved: left, min_px: 30}},
-     verdict: right, verdict_note: "moves a short way left on its shelf", verdict_commit: 25406f4}
+     verdict: right, appearance: [BAD-MASK, SMEAR], verdict_note: "after the support-graph occlusion fix the basin is at its shelf's depth, behind the motorcycle (before it shared the motorcycle's layer and slid over its headlight): it slides 126 px left along the middle shelf and stops on it; once it moves it is hidden behind the motorcycle's over-wide mask, which covers the shelf behind the handlebar, so the video shows it vanish and a grey smeared patch where it stood", verdict_commit: 405ba84}
   - {id: moto-push-motorcycle, scene: motorcycle, kind: outcome, text: gently push the motorcycle to the right, task: control,
      targets: [motorcycle], outcome: {motorcycle: {moved: right, min_px: 30}, yellow bottle: still},
-     verdict: right, appearance: [GHOST, SMEAR], verdict_note: "rolls a little to the right; a dark silhouette stays where it stood", verdict_commit: 25406f4}
+     verdict: right, appearance: [GHOST, SMEAR], verdict_note: "rolls a little to the right; a dark silhouette stays where it stood (looked at again after the support-graph occlusion fix: the basin stands at its shelf's depth behind the motorcycle and no longer lifts 1.4 px)", verdict_commit: 405ba84}
   - {id: rocket-launch, scene: rocket, kind: outcome, text: launch the rocket, task: control, targets: [rocket],
      outcome: {rocket: {moved: up, min_px: 40}},
      verdict: right, appearance: [GHOST], verdict_note: "a steady burn: it lifts off slowly, speeds up and leaves through the top; a faint copy stays on the pad", verdict_commit: 4cbbce2}
@@ -234,7 +234,7 @@ cases:
   # -- inserts added with the insert fixes (p2-insert), written before they were run ------
   - {id: moto-drop-tennis-basin, scene: motorcycle, kind: outcome, text: drop a tennis ball on the white basin, task: insert,
      outcome: {$new: {lands_on: white basin}, cardboard box: still},
-     verdict: [LEFT-FRAME], verdict_note: "re-judged after the merges: the ball first lands on the motorcycle's mirror in front of the basin (the basin's mask touches the motorcycle's, so they share a layer), rolls right along it and falls out at the right edge; the checks fail (lands_on, left_frame)", verdict_commit: 95e132f}
+     verdict: right, appearance: [BAD-MASK], verdict_note: "after the support-graph occlusion fix (the motorcycle runs on across the middle shelf's line, so it is not what holds the basin): the basin is held by the shelf alone, at the shelf's depth in the back layer, and the ball is put in that layer, not on the motorcycle's mirror; it drops 18 px onto the basin's top, bounces, rolls right off it (the mask's top falls 2 px to the right), lands on the middle shelf and stops near its right end; the whole time it is hidden behind the motorcycle's over-wide mask (it covers the shelf behind the handlebar), so the video shows nothing move", verdict_commit: 405ba84}
   - {id: astronaut-drop-golf-shuttle, scene: astronaut, kind: outcome, text: drop a golf ball on the shuttle model, task: insert,
      outcome: {$new: {lands_on: shuttle model}, astronaut: still},
      verdict: [NONSENSE], appearance: [GHOST], verdict_note: "after the side-view scene work (a local floor under the model, held bodies pressed from above stay): the golf ball drops 18 px onto the right booster's rounded nose and stays perched on its tip; the model shifts 3 px", verdict_commit: ab183e4}
@@ -265,7 +265,7 @@ cases:
   # -- new side-view runs (issue 11, side-view part), written before the settle tuning -----
   - {id: moto-push-box-off, scene: motorcycle, kind: outcome, text: push the cardboard box off the shelf, task: control,
      targets: [cardboard_box], outcome: {cardboard box: {falls: 40}, white basin: still},
-     verdict: right, verdict_note: "slides right off the shelf's end and out of the picture as it starts to fall (the shelf ends 41 px before the edge)", verdict_commit: 4cbbce2}
+     verdict: right, verdict_note: "slides right off the shelf's end and out of the picture as it starts to fall (the shelf ends 41 px before the edge) (looked at again after the support-graph occlusion fix: the basin stands at its shelf's depth behind the motorcycle and no longer lifts 1.4 px)", verdict_commit: 405ba84}
   - {id: row-push-last-left, scene: row, kind: outcome, text: push the rightmost block to the left, task: control,
      targets: [block_3], outcome: {block 3: {moved: left, min_px: 10}},
      verdict: right, verdict_note: "block 3 shoves blocks 2 and 1 left along the table and stops short of them", verdict_commit: 4cbbce2}
