@@ -192,3 +192,25 @@ def test_a_drop_is_not_aimed_where_a_neighbour_of_its_layer_reaches_higher():
     p = plan_instruction(b.scene(), "drop a ball on the box").plan
     r = p.insert.size_px / 2
     assert p.insert.position.x - r > 300 and p.insert.position.x + r <= 400
+
+
+def test_a_throw_from_near_the_top_edge_stays_in_the_picture_and_hits():
+    """A bottle on a high shelf: the ball is thrown from the far side at about its height, near
+    the picture's top. A 0.6 s lob would rise vy0^2/2g = g T^2/8 = 0.44 m above the start and
+    leave through the top; the flight is shortened until the arc's top stays in the picture."""
+    from physlayer_agent.planning.insertion import G, _flight_under_top
+
+    t = _flight_under_top(0.6, 0.0, 0.1)
+    assert G * t * t / 8 <= 0.1 < G * (t / 0.85) ** 2 / 8  # the longest of the tried times that fits
+    assert _flight_under_top(0.6, 3.0, 0.0) == 0.6  # thrown down onto it: the arc never rises
+    b = SceneBuilder(W, H).box("bottle", 420, 40, 440, 100, label="yellow bottle")
+    b.ground("shelf", y=99.5, kind="shelf", x0=360, x1=640).ground("floor", y=479.5, kind="floor")
+    _obj(b, "bottle")["held_by"] = ["shelf"]
+    _with_profiles(b)
+    p = plan_instruction(b.scene(), "throw a ball at the yellow bottle").plan
+    assert p is not None and p.insert is not None
+    traj, report = _sim(b.scene(), p, b.masks)
+    ys = [s.y for f in traj.frames for s in f.objects if s.id == p.insert.object_id]
+    assert min(ys) >= 0, min(ys)  # never above the picture
+    ball = [v for v in report.violations if v.object_id == p.insert.object_id]
+    assert not [v for v in ball if v.check in ("left_frame", "collision")], ball

@@ -81,6 +81,20 @@ def _hex(rgb: tuple[int, int, int]) -> str:
     return "#{:02x}{:02x}{:02x}".format(*rgb)
 
 
+def _flight_under_top(flight: float, dy_m: float, room_m: float) -> float:
+    """The flight time (s) of a throw that drops ``dy_m`` (down positive) on the way, shortened
+    until the arc's top stays ``room_m`` or less above the start: a slow lob thrown from near the
+    picture's top edge would leave through it. With vy0 = dy/T - g T/2 the arc rises
+    vy0^2 / 2g above the start when vy0 points up."""
+    def rise(t: float) -> float:
+        vy0 = dy_m / t - 0.5 * G * t
+        return vy0 * vy0 / (2 * G) if vy0 < 0 else 0.0
+
+    while flight > 0.15 and rise(flight) > max(room_m, 0.0):
+        flight *= 0.85
+    return flight
+
+
 def build_insert(pl: Planner, stem: str, sense: L.VerbSense, np_: NP, refs: list[NP]) -> OfflineResult:
     return Insertion(pl, stem, sense, np_, refs).plan()
 
@@ -215,6 +229,8 @@ class Insertion:
         dist = math.hypot(dx, dy)
         # side view: a quick throw; top view: nothing slows it, so it arrives mid-animation
         flight = (0.6 if sv.side else 0.5 * SimSettings().steps * SimSettings().dt) / self.pl.adverb()
+        if sv.side:
+            flight = _flight_under_top(flight, dy / self.ppm, (y - 1.5 * size) / self.ppm)
         v = dist / self.ppm / flight * self.pl.strength
         vx, vy = v * dx / dist, v * dy / dist
         if sv.side:  # aim high enough that gravity brings it onto the target
