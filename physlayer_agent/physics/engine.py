@@ -126,14 +126,11 @@ def run_world(setup: Setup, progress=None, probe_every: int = PENETRATION_EVERY)
     report_every = max(1, sim.steps // 20)
     for step in range(1, sim.steps + 1):
         world.new_step(step)
-        _substeps(world, schedule, dynamic, friction, (step - 1) * dt, h, n_sub, ppm, ppm2)
+        _substeps(world, schedule, dynamic, friction, (step - 1) * dt, h, n_sub, ppm, ppm2, rolling)
         if world.held:
             diag.released.extend((oid, step) for oid in world.release_held(start))
         if world.planar is not None:
             world.planar.step()
-        for sb in rolling:
-            if sb.alive:
-                world.roll_resist(sb, world.setup.gravity_px_s2, dt)
         probe = step % probe_every == 0 or step == sim.steps
         for sb in dynamic:
             if sb.alive:
@@ -179,8 +176,11 @@ def _diagnostics(setup: Setup, world: World, schedule: Schedule) -> Diagnostics:
 
 
 def _substeps(world: World, schedule: Schedule, dynamic: list[SimBody], friction: dict[str, float], base_t: float,
-              h: float, n_sub: int, ppm: float, ppm2: float) -> None:
-    """One step: in each sub-step the active actions, depth beside pymunk, then pymunk."""
+              h: float, n_sub: int, ppm: float, ppm2: float, rolling: list[SimBody] | None = None) -> None:
+    """One step: in each sub-step the active actions, depth beside pymunk, then pymunk, then
+    the rolling resistance of round bodies. Braked once a step instead, a ball on a slope its
+    resistance holds would creep on by what gravity moved it within the step (a ball on a
+    flower's petals crept 8 px in 5 s)."""
     has_actions = schedule.pending(base_t)
     moving_z = [sb for sb in dynamic if sb.alive and sb.depth_active]
     for j in range(n_sub):
@@ -191,6 +191,9 @@ def _substeps(world: World, schedule: Schedule, dynamic: list[SimBody], friction
             az = fz.get(sb.spec.id, 0.0) / sb.spec.mass if fz else 0.0
             sb.depth.step(az, h, friction.get(sb.spec.id, 0.0) if az == 0.0 else 0.0)
         world.space.step(h)
+        for sb in rolling or ():
+            if sb.alive:
+                world.roll_resist(sb, world.setup.gravity_px_s2, h)
 
 
 def _apply_actions(world: World, schedule: Schedule, t: float, h: float, ppm: float, ppm2: float,

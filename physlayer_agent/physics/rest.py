@@ -16,9 +16,8 @@ Seen from the side, a ball of radius ``r`` lowered at column ``x`` onto an upper
   around them, so that is no rest either.
 
 A landing spot should be better than a rest: :func:`flat_under` asks the surface to be flat
-across the footprint and a radius or two beyond (what a planner drops onto: a drop a little
-off still rests, and a ball's top is no landing spot), where a ball near a box's edge still
-rests (what the checks accept).
+across the footprint and a little beyond (what a planner drops onto: a drop a little off
+still rests), where a ball near a box's edge still rests (what the checks accept).
 
 >>> flat = Surface.from_profile([20.0] * 10, 0.0, 40.0)   # a flat top at row 20
 >>> judge(flat, 20.0, 3.0, 0.01).kind, flat_under(flat, 20.0, 3.0, 0.01)
@@ -161,10 +160,9 @@ def _balanced(s: Surface, x: float, r: float, hold: float) -> bool:
 
 
 def landing_reach(r: float) -> float:
-    """Half the width a landing spot must be flat across: the footprint and up to two radii
-    more, so that a drop a little off still rests, and a ball's top (a dome that looks flat
-    under a marble's footprint) is no landing spot."""
-    return _step(r) + min(2 * r, 12.0)
+    """Half the width a landing spot must be flat across: the footprint and up to half a
+    radius more (3 px at most), so that a drop a little off, or a bounce, still rests."""
+    return _step(r) + min(0.5 * r, 3.0)
 
 
 def relief(s: Surface, x: float, reach: float) -> float:

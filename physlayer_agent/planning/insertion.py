@@ -116,6 +116,7 @@ class Insertion:
         self.new_id = self._new_id(self.thing.name.split()[-1] if self.cutout is None else np_.noun)
         self.exps: list[Expectation] = []
         self.vel = (0.0, 0.0, 0.0)
+        self._circle: tuple[float, float] | None = None  # a round target's (centre x, radius)
 
     # -- what --------------------------------------------------------------------------
     def _thing(self) -> materials.Thing:
@@ -335,7 +336,14 @@ class Insertion:
 
         rolling = self._rolling()
 
+        circle = self._circle
+
         def flat(at: float) -> bool:
+            if circle is not None:  # on a round thing it is held where its slope is within its rolling
+                # resistance, a drop's margin in from there (a marble on a ball's top: nowhere)
+                cx, R = circle
+                if abs(at - cx) + landing_reach(r) - r > (R + r) * rolling:
+                    return False
             return flat_under(felt, at, r, rolling) and flat_under(seen, at, r, rolling)
 
         if flat(x):
@@ -364,6 +372,7 @@ class Insertion:
         if o is None or o.shape != "round" or o.area_px <= 0:
             return None
         R, cx, cy = math.sqrt(o.area_px / math.pi), o.centroid.x, o.centroid.y
+        self._circle = (cx, R)
         xs = [x0 + 0.5 for x0 in range(int(math.floor(cx - R)), int(math.ceil(cx + R)))]
         rows = [cy - math.sqrt(max(0.0, R * R - (x - cx) ** 2)) for x in xs]
         return Surface.from_profile(rows, xs[0] - 0.5, xs[-1] + 0.5)
