@@ -171,3 +171,46 @@ def test_the_colour_word_picks_which_book_it_lands_on():
     b.box("blue_book", 120, 340, 260, 370, label="blue book").ground("floor", y=400.5, kind="floor")
     assert intent_for(b.scene(), "drop a rock on the red book").lands_on == "red_book"
     assert intent_for(b.scene(), "drop a rock on the blue book").lands_on == "blue_book"
+
+
+def _ball_on(b, x, y, steps=150):
+    """A stone ball (rolling resistance 0.25) put on something at (x, y); its path."""
+    plan = AnimationPlan.model_validate({
+        "task_type": "insert", "targets": ["new_ball"],
+        "objects": [{**phys("new_ball", 0.2, 0.6, 0.1), "material": "stone"},
+                    *[phys(o["id"], 10.0, 0.6, 0.1, static=True) for o in b.objects]],
+        "insert": {"object_id": "new_ball", "label": "ball", "sprite": "primitive", "primitive": "sphere",
+                   "size_px": 16.0, "position": {"x": x, "y": y}},
+        "simulation": {"steps": steps}})
+    plan.instruction = "drop a ball"
+    traj = simulate(b.scene(), plan, b.masks).trajectory
+    return [(f.time_s, s) for f in traj.frames for s in f.objects if s.id == "new_ball"]
+
+
+@pytest.mark.parametrize("deg, stays", [(15.0, True), (30.0, False)])
+def test_rolling_resistance_holds_a_ball_on_a_slope_only_within_it(deg, stays):
+    """Stone on wood: c = 0.25 + 0.005. The brake slows a rolling body by c g (the flat-floor
+    test above); gravity drives a rolling disc (I = m r^2 / 2) down a slope at 2/3 g sin(theta),
+    so it holds while 2/3 sin(theta) < c: up to 22.5 deg. Braked in every sub-step, a held ball
+    does not creep (braked once a step it crept by what gravity moved it within the step)."""
+    b = SceneBuilder(W, H)
+    yy, xx = np.mgrid[0:H, 0:W]
+    b.mask("ramp", (yy >= 300 - np.tan(math.radians(deg)) * (xx - 100)) & (yy < 400) & (xx > 100) & (xx < 500),
+           label="ramp", material="wood")
+    b.ground("floor", y=399.5, kind="floor")
+    x = 400.0
+    top = 300 - math.tan(math.radians(deg)) * (x - 100)
+    path = _ball_on(b, x, top - 8 / math.cos(math.radians(deg)) - 1.0)
+    settled = [s for t, s in path if t >= 1.0]
+    moved = math.hypot(settled[-1].x - settled[0].x, settled[-1].y - settled[0].y)
+    assert (moved < 0.5) == stays, moved
+
+
+def test_a_ball_on_a_corner_past_its_centre_rolls_off():
+    """A corner is no face to press into: the stone ball whose centre is just past the book's
+    end (its box ends at x = 400) rolls off it, though the contact's slope there (~7 deg) is
+    well within its rolling resistance: without the corner rule it stayed perched."""
+    b = SceneBuilder(W, H).box("book", 200, 370, 400, 400, label="book", material="paper")
+    b.ground("floor", y=399.5, kind="floor")
+    _, end = _ball_on(b, 401.0, 360.0)[-1]
+    assert end.y > 385 and end.x > 405  # on the floor beside the book

@@ -160,9 +160,10 @@ def _balanced(s: Surface, x: float, r: float, hold: float) -> bool:
 
 
 def landing_reach(r: float) -> float:
-    """Half the width a landing spot must be flat across: the footprint and up to half a
-    radius more (3 px at most), so that a drop a little off, or a bounce, still rests."""
-    return _step(r) + min(0.5 * r, 3.0)
+    """Half the width a landing spot must be flat across: the footprint and a radius more
+    (6 px at most), so that a drop a little off, or a bounce, still rests there, and the top
+    is seen to be flat (a plateau just the ball's width on a rocket's nose is no landing)."""
+    return _step(r) + min(r, 6.0)
 
 
 def relief(s: Surface, x: float, reach: float) -> float:

@@ -399,13 +399,16 @@ class World:
     def roll_resist(self, sb: SimBody, g_px_s2: float, dt: float) -> None:
         """Rolling resistance on a round body resting on something: it slows by ``c g`` per
         second, with ``c`` the body's and its support's coefficients together, so a ball that
-        lands on a flat top comes to rest instead of rolling forever (pymunk has none)."""
+        lands on a flat top comes to rest instead of rolling forever (pymunk has none). A
+        contact on a corner of the support (a book's end) is no face the ball presses into:
+        it gives none, so a ball whose centre is past the edge rolls off it."""
         me, c = sb.body, [0.0]
 
         def visit(arb) -> None:
             first = arb.shapes[0].body is me
-            if (arb.normal.y if first else -arb.normal.y) > 0.5:
-                other = self.bodies.get(self.owner.get(arb.shapes[1] if first else arb.shapes[0], ""))
+            shape = arb.shapes[1] if first else arb.shapes[0]
+            if (arb.normal.y if first else -arb.normal.y) > 0.5 and not _on_corner(arb, shape, first):
+                other = self.bodies.get(self.owner.get(shape, ""))
                 c[0] = max(c[0], sb.spec.rolling + (other.spec.rolling if other is not None else ROLL_SURFACE))
 
         me.each_arbiter(visit)
@@ -588,6 +591,29 @@ class World:
     def new_step(self, index: int) -> None:
         self.step_index = index
         self._event_pairs_this_step.clear()
+
+
+def _on_corner(arb, shape, first: bool) -> bool:
+    """Whether the contact lies on a corner of polygon ``shape``: at one of its vertices, with
+    a normal along neither edge's normal there."""
+    import pymunk
+
+    if not isinstance(shape, pymunk.Poly):
+        return False
+    pts = arb.contact_point_set.points
+    if not pts:
+        return False
+    p = pts[0].point_b if first else pts[0].point_a
+    n = arb.normal if first else -arb.normal
+    verts = [shape.body.local_to_world(v) for v in shape.get_vertices()]
+    k = len(verts)
+    for i, v in enumerate(verts):
+        if (p - v).length > shape.radius + 0.75:
+            continue
+        edges = (verts[i] - verts[i - 1], verts[(i + 1) % k] - verts[i])
+        # the outward normal of an edge is perpendicular to it; a face contact's normal is one of them
+        return all(e.length > 0 and abs(n.dot(e.normalized())) > 0.09 for e in edges)
+    return False
 
 
 def _pressing(normal, first: bool, velocity, speed: float) -> bool:
