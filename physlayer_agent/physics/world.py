@@ -598,14 +598,13 @@ def _on_corner(arb, shape, first: bool) -> bool:
     a normal along neither edge's normal there."""
     import pymunk
 
-    if not isinstance(shape, pymunk.Poly):
-        return False
+    body = shape.body if isinstance(shape, pymunk.Poly) else None
     pts = arb.contact_point_set.points
-    if not pts:
+    if body is None or not pts:
         return False
     p = pts[0].point_b if first else pts[0].point_a
     n = arb.normal if first else -arb.normal
-    verts = [shape.body.local_to_world(v) for v in shape.get_vertices()]
+    verts = [body.local_to_world(v) for v in shape.get_vertices()]
     k = len(verts)
     for i, v in enumerate(verts):
         if (p - v).length > shape.radius + 0.75:
