@@ -85,7 +85,7 @@ cases:
      verdict: right, appearance: [SMEAR], verdict_note: "the box goes, the bottle and basin stay (looked at again after the support-graph occlusion fix: the basin stands at its shelf's depth behind the motorcycle and no longer lifts 1.4 px)", verdict_commit: 405ba84}
   - {id: moto-drop-ball-box, scene: motorcycle, kind: outcome, text: drop a ball on the cardboard box, task: insert,
      outcome: {$new: {lands_on: cardboard box}, yellow bottle: still},
-     verdict: right, verdict_note: "dropped from the picture's top over the box's flat top, lands and stays (rolling resistance); it rests ~3 px above the drawn top (the box's t0 lift off the shelf) (looked at again after the support-graph occlusion fix: the basin stands at its shelf's depth behind the motorcycle and no longer lifts 1.4 px)", verdict_commit: 405ba84}
+     verdict: right, verdict_note: "dropped from the picture's top over the box's flat top, lands and stays (rolling resistance); it rests ~3 px above the drawn top (the box's t0 lift off the shelf) (looked at again after the support-graph occlusion fix: the basin stands at its shelf's depth behind the motorcycle and no longer lifts 1.4 px)", verdict_commit: 1fc9fae}
   - {id: moto-push-basin, scene: motorcycle, kind: outcome, text: push the white basin to the left, task: control,
      targets: [white_basin], outcome: {white basin: {moved: left, min_px: 30}},
      verdict: right, appearance: [BAD-MASK, SMEAR], verdict_note: "after the support-graph occlusion fix the basin is at its shelf's depth, behind the motorcycle (before it shared the motorcycle's layer and slid over its headlight): it slides 126 px left along the middle shelf and stops on it; once it moves it is hidden behind the motorcycle's over-wide mask, which covers the shelf behind the handlebar, so the video shows it vanish and a grey smeared patch where it stood", verdict_commit: 405ba84}
@@ -100,7 +100,7 @@ cases:
      verdict: right, appearance: [GHOST], verdict_note: "the tall rocket tips over to the left onto the pad; a faint copy of its top stays in the sky", verdict_commit: 25406f4}
   - {id: rocket-drop-ball, scene: rocket, kind: outcome, text: drop a ball on the rocket, task: insert,
      outcome: {$new: {lands_on: rocket}},
-     verdict: right, appearance: [BAD-MASK], verdict_note: "a 6 px ball (the rocket is ~40 m) drops onto the rocket and stays; the rocket is not moved; it passes the nose tip, which the mask misses, and rests on the cone's face", verdict_commit: 69d7ddd}
+     verdict: [NONSENSE, LEFT-FRAME], appearance: [BAD-MASK], verdict_note: "looked at closely: the mask misses the nose cone, so the ball falls through it; before, it stopped on the cone's face (a steep face: that was no rest); now the mask's top has no flat spot wide enough, so it hits the fairing's shoulder, glances off and rolls out at the right. The checks fail", verdict_commit: 1fc9fae}
   - {id: coins-push-big, scene: coins, kind: outcome, text: push the biggest coin to the left, task: control, targets: [big_coin],
      outcome: {big coin: {moved: left, min_px: 20}, top coin: still},
      verdict: right, appearance: [GHOST], verdict_note: "slides left, nudges the small coin, both stop (table friction); a faint copy stays where it lay", verdict_commit: f2d6f38}
@@ -124,7 +124,7 @@ cases:
      verdict: right, appearance: [SMEAR], verdict_note: "slides down between the rows and stops short of the round coin", verdict_commit: f2d6f38}
   - {id: astronaut-drop-ball, scene: astronaut, kind: outcome, text: drop a ball on the astronaut, task: insert,
      outcome: {$new: {lands_on: astronaut}},
-     verdict: right, appearance: [SMEAR], verdict_note: "lands on her hair and stays; she no longer jumps sideways at the start", verdict_commit: 69d7ddd}
+     verdict: right, appearance: [SMEAR, BAD-MASK], verdict_note: "lands on the flat of her hair's top (the planner picks the flattest spot) and stays still; it sinks ~6 px into the hair's fringe, which the mask misses", verdict_commit: 1fc9fae}
   - {id: astronaut-remove-shuttle, scene: astronaut, kind: outcome, text: remove the shuttle model, task: remove,
      targets: [shuttle_model], outcome: {shuttle model: removed, astronaut: still},
      verdict: right, appearance: [SMEAR], verdict_note: "the model goes, she stays", verdict_commit: 25406f4}
@@ -136,13 +136,13 @@ cases:
      verdict: right, appearance: [SMEAR], verdict_note: "the whole cat shifts right", verdict_commit: 25406f4}
   - {id: chelsea-drop-ball, scene: chelsea, kind: outcome, text: drop a tennis ball on the cat, task: insert,
      outcome: {$new: {lands_on: cat}},
-     verdict: [FROZEN], verdict_note: "the cat's top is the picture's top edge everywhere: the tennis ball lands above the frame and is never seen (the planner notes it; the checks say it ends outside the picture)", verdict_commit: 69d7ddd}
+     verdict: [FROZEN], verdict_note: "the cat's top is the picture's top edge everywhere: the tennis ball lands above the frame and is never seen (the planner notes it; the checks say it ends outside the picture)", verdict_commit: 1fc9fae}
   - {id: china-drop-rock, scene: china, kind: outcome, text: drop a rock on the temple, task: insert,
      outcome: {$new: {lands_on: temple}},
-     verdict: right, appearance: [SMEAR], verdict_note: "a small rock (the temple is ~20 m) falls past the spire onto the roof and stays; a pale line runs along the mask's top", verdict_commit: 69d7ddd}
+     verdict: [NONSENSE], appearance: [SMEAR], verdict_note: "looked at closely: the rock falls past the finial through the top roof tier (outside the case's box, which cuts the temple at y=80) and stops on the steep upper roof's tiles, held by the cut line of the mask; a rock there would tumble down the roof. The checks cannot see it (the mask's top is flat there): fix the box or the mask", verdict_commit: 1fc9fae}
   - {id: flower-drop-ball, scene: flower, kind: outcome, text: drop a ball on the flower, task: insert,
      outcome: {$new: {lands_on: flower}},
-     verdict: right, verdict_note: "lands on the top of the dahlia and stays there (petals soak up the bounce); the flower does not move", verdict_commit: 69d7ddd}
+     verdict: right, verdict_note: "lands on the flat crown of the top petal and stays (petals hold it); the flower does not move", verdict_commit: 1fc9fae}
   - {id: flower-remove, scene: flower, kind: outcome, text: remove the flower, task: remove, targets: [flower],
      outcome: {flower: removed},
      verdict: right, appearance: [SMEAR], verdict_note: "the flower goes; the hole is a radial blur", verdict_commit: 25406f4}
@@ -155,7 +155,7 @@ cases:
      verdict: right, appearance: [SMEAR], verdict_note: "the middle block drops to the floor and the top block drops onto it", verdict_commit: 25406f4}
   - {id: stack-drop-ball, scene: stack, kind: outcome, text: drop a ball on the top block, task: insert,
      outcome: {$new: {lands_on: top block}, ball: still},
-     verdict: right, verdict_note: "the ball lands on the top block and stays", verdict_commit: 69d7ddd}
+     verdict: right, verdict_note: "the ball lands on the top block and stays", verdict_commit: 1fc9fae}
   - {id: stack-roll-ball, scene: stack, kind: outcome, text: roll the ball to the right, task: control, targets: [ball],
      outcome: {ball: {moved: right, min_px: 30}, bottom block: still, top block: still},
      verdict: right, verdict_note: "rolls right and stops by the wall", verdict_commit: 25406f4}
@@ -176,7 +176,7 @@ cases:
      verdict: right, verdict_note: "block 4 (its centre of mass at block 2's edge) tips off to the left onto the floor; block 6 stays on block 5", verdict_commit: 4cbbce2}
   - {id: pyramid-drop-ball, scene: pyramid, kind: outcome, text: drop a ball on the top block, task: insert,
      outcome: {$new: {lands_on: block 6}, block 1: still},
-     verdict: right, verdict_note: "lands on the top block and stays", verdict_commit: 69d7ddd}
+     verdict: right, verdict_note: "lands on the top block and stays", verdict_commit: 1fc9fae}
   - {id: pyramid-push-base, scene: pyramid, kind: outcome, text: push the rightmost block to the right, task: control, targets: [block_3],
      outcome: {block 3: {moved: right, min_px: 20}, block 1: still},
      verdict: right, verdict_note: "the corner block slides out; the blocks it held tumble down to the right", verdict_commit: 25406f4}
@@ -206,7 +206,7 @@ cases:
      verdict: right, verdict_note: "rolls left into the book and nudges it", verdict_commit: 25406f4}
   - {id: bookball-drop-on-book, scene: book_ball, kind: outcome, text: drop a rubber ball on the book, task: insert,
      outcome: {$new: {lands_on: book}, ball: still},
-     verdict: right, verdict_note: "lands on the book and stays", verdict_commit: 69d7ddd}
+     verdict: right, verdict_note: "lands on the book and stays", verdict_commit: 1fc9fae}
   - {id: candle-remove-blue, scene: candle_books, kind: outcome, text: remove the blue book, task: remove, targets: [blue_book],
      outcome: {blue book: removed, candle: {falls: 15}, red book: still},
      verdict: right, appearance: [SMEAR], verdict_note: "the candle drops onto the red book, topples and lies on it", verdict_commit: 4cbbce2}
@@ -234,28 +234,28 @@ cases:
   # -- inserts added with the insert fixes (p2-insert), written before they were run ------
   - {id: moto-drop-tennis-basin, scene: motorcycle, kind: outcome, text: drop a tennis ball on the white basin, task: insert,
      outcome: {$new: {lands_on: white basin}, cardboard box: still},
-     verdict: right, appearance: [BAD-MASK], verdict_note: "after the support-graph occlusion fix (the motorcycle runs on across the middle shelf's line, so it is not what holds the basin): the basin is held by the shelf alone, at the shelf's depth in the back layer, and the ball is put in that layer, not on the motorcycle's mirror; it drops 18 px onto the basin's top, bounces, rolls right off it (the mask's top falls 2 px to the right), lands on the middle shelf and stops near its right end; the whole time it is hidden behind the motorcycle's over-wide mask (it covers the shelf behind the handlebar), so the video shows nothing move", verdict_commit: 405ba84}
+     verdict: right, appearance: [BAD-MASK], verdict_note: "after the support-graph occlusion fix (the motorcycle runs on across the middle shelf's line, so it is not what holds the basin): the basin is held by the shelf alone, at the shelf's depth in the back layer, and the ball is put in that layer, not on the motorcycle's mirror; it drops 18 px onto the basin's top, bounces, rolls right off it (the mask's top falls 2 px to the right), lands on the middle shelf and stops near its right end; the whole time it is hidden behind the motorcycle's over-wide mask (it covers the shelf behind the handlebar), so the video shows nothing move", verdict_commit: 1fc9fae}
   - {id: astronaut-drop-golf-shuttle, scene: astronaut, kind: outcome, text: drop a golf ball on the shuttle model, task: insert,
      outcome: {$new: {lands_on: shuttle model}, astronaut: still},
-     verdict: [NONSENSE], appearance: [GHOST], verdict_note: "after the side-view scene work (a local floor under the model, held bodies pressed from above stay): the golf ball drops 18 px onto the right booster's rounded nose and stays perched on its tip; the model shifts 3 px", verdict_commit: ab183e4}
+     verdict: [LEFT-FRAME], verdict_note: "the model's visible top has no flat spot for it (the booster's nose, the tank cut by the frame): dropped on the booster's right shoulder, it glances off as a golf ball would and falls out of the picture at the right; the model stays (before: wedged on the nose in the notch against the tank, now caught by the rest check)", verdict_commit: 1fc9fae}
   - {id: rocket-drop-apple, scene: rocket, kind: outcome, text: drop an apple on the rocket, task: insert,
      outcome: {$new: {lands_on: rocket}, rocket: still},
-     verdict: right, appearance: [BAD-MASK], verdict_note: "a small apple drops onto the rocket and stays; the rocket is not moved; like the ball it passes the nose tip (not in the mask) and rests on the cone's face", verdict_commit: 69d7ddd}
+     verdict: [NONSENSE, LEFT-FRAME], appearance: [BAD-MASK], verdict_note: "looked at closely: the mask misses the nose cone, so the apple falls through it; before, it stopped on the cone's face (a steep face: that was no rest); now the mask's top has no flat spot wide enough, so it hits the fairing's shoulder, glances off and rolls out at the right. The checks fail", verdict_commit: 1fc9fae}
   - {id: flower-drop-pebble, scene: flower, kind: outcome, text: drop a pebble on the flower, task: insert,
      outcome: {$new: {lands_on: flower}, flower: still},
-     verdict: right, verdict_note: "the pebble lands on top of the flower and stays", verdict_commit: 69d7ddd}
+     verdict: right, verdict_note: "the pebble lands on the flat crown of the top petal and stays", verdict_commit: 1fc9fae}
   - {id: china-drop-tennis, scene: china, kind: outcome, text: drop a tennis ball on the temple, task: insert,
      outcome: {$new: {lands_on: temple}, temple: still},
-     verdict: right, appearance: [SMEAR], verdict_note: "a small ball falls past the spire onto the roof ridge and stays", verdict_commit: 69d7ddd}
+     verdict: [NONSENSE], appearance: [SMEAR], verdict_note: "looked at closely: the ball falls past the finial through the top roof tier (outside the case's box, which cuts the temple at y=80) and stops on the steep upper roof's tiles, held by the cut line of the mask; a tennis ball there would roll down the roof. The checks cannot see it (the mask's top is flat there): fix the box or the mask", verdict_commit: 1fc9fae}
   - {id: candle-drop-rock-red, scene: candle_books, kind: outcome, text: drop a rock on the red book, task: insert,
      outcome: {$new: {lands_on: red book}, candle: still},
-     verdict: right, verdict_note: "the rock lands on the red book's free right end (the blue book covers the rest), tumbles off onto the table; the books and candle stay", verdict_commit: 69d7ddd}
+     verdict: right, verdict_note: "the rock lands on the red book's free right end (the blue book covers the rest) and tumbles off onto the table; the books and candle stay", verdict_commit: 1fc9fae}
   - {id: row-drop-brick, scene: row, kind: outcome, text: drop a brick on the middle block, task: insert,
      outcome: {$new: {lands_on: block 2}, block 1: still},
-     verdict: right, verdict_note: "the brick lands on the middle block and stays; the blocks give a few px under it", verdict_commit: 69d7ddd}
+     verdict: right, verdict_note: "the brick lands on the middle block and stays; the blocks give a few px under it", verdict_commit: 1fc9fae}
   - {id: balls-drop-marble, scene: balls_shelf, kind: outcome, text: drop a marble on the leftmost ball, task: insert,
      outcome: {$new: {lands_on: ball 1}, ball 3: still},
-     verdict: [LEFT-FRAME], verdict_note: "the marble lands on the top of the ball, rolls off it, along the shelf and out of the picture at the left", verdict_commit: 69d7ddd}
+     verdict: right, verdict_note: "a ball's top holds nothing: the marble lands on the right shoulder of ball 1, bounces off to the right onto the shelf and stops against ball 2; ball 1 rolls 11 px left from the hit", verdict_commit: 1fc9fae}
   - {id: coffee-drop-sugar, scene: coffee, kind: outcome, text: drop a sugar cube on the saucer, task: insert,
      outcome: {$new: {lands_on: saucer}, cup: still},
      verdict: right, verdict_note: "the sugar cube is put on the saucer's free rim below the cup and stays; nothing moves", verdict_commit: 69d7ddd}
