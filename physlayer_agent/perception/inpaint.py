@@ -175,26 +175,37 @@ def _hole_crops(hole: np.ndarray, margin_k: float) -> list[tuple[int, int, int, 
 def _upsampled_copy(crop: np.ndarray, hole: np.ndarray, small_hole: np.ndarray, sy: np.ndarray, sx: np.ndarray,
                     small_fill: np.ndarray, source: np.ndarray | None = None) -> np.ndarray:
     """Full-resolution fill from a fill found at a smaller scale: each hole pixel copies the
-    full-resolution pixel at the offset its low-resolution pixel was copied from (so texture
-    comes back sharp); where that lands in the hole, the upsampled low-resolution fill."""
+    full-resolution pixels at the offsets of the four low-resolution pixels around it,
+    weighted bilinearly (so texture comes back sharp where they agree, and where two copied
+    patches meet they cross-fade over one low-resolution cell instead of leaving a block
+    edge); where no copy lands outside the hole, the upsampled low-resolution fill."""
     import cv2
 
     ch, cw = hole.shape
     sh, sw = small_hole.shape
     ys, xs = np.nonzero(hole)
-    ly = np.clip(((ys + 0.5) * sh / ch).astype(int), 0, sh - 1)
-    lx = np.clip(((xs + 0.5) * sw / cw).astype(int), 0, sw - 1)
-    qy, qx = sy[ly, lx], sx[ly, lx]
-    ty = np.round(ys + (qy - ly) * ch / sh).astype(int)
-    tx = np.round(xs + (qx - lx) * cw / sw).astype(int)
-    ok = (qy >= 0) & (ty >= 0) & (ty < ch) & (tx >= 0) & (tx < cw)
-    ok[ok] &= ~hole[ty[ok], tx[ok]]
-    if source is not None:
-        ok[ok] &= source[ty[ok], tx[ok]]
+    fy = np.clip((ys + 0.5) * sh / ch - 0.5, 0, sh - 1)
+    fx = np.clip((xs + 0.5) * sw / cw - 0.5, 0, sw - 1)
+    y0, x0 = np.floor(fy).astype(int), np.floor(fx).astype(int)
+    acc = np.zeros((len(ys), crop.shape[2]), np.float32)
+    wsum = np.zeros(len(ys), np.float32)
+    for dy, dx in ((0, 0), (0, 1), (1, 0), (1, 1)):
+        ly, lx = np.minimum(y0 + dy, sh - 1), np.minimum(x0 + dx, sw - 1)
+        w = (1 - np.abs(fy - ly)).clip(0, 1) * (1 - np.abs(fx - lx)).clip(0, 1)
+        qy, qx = sy[ly, lx], sx[ly, lx]
+        ty = np.round(ys + (qy - ly) * ch / sh).astype(int)
+        tx = np.round(xs + (qx - lx) * cw / sw).astype(int)
+        ok = (qy >= 0) & (ty >= 0) & (ty < ch) & (tx >= 0) & (tx < cw) & (w > 0)
+        ok[ok] &= ~hole[ty[ok], tx[ok]]
+        if source is not None:
+            ok[ok] &= source[ty[ok], tx[ok]]
+        acc[ok] += w[ok, None] * crop[ty[ok], tx[ok]].astype(np.float32)
+        wsum[ok] += w[ok]
     out = crop.copy()
     up = cv2.resize(small_fill, (cw, ch), interpolation=cv2.INTER_LINEAR)
     out[ys, xs] = up[ys, xs]
-    out[ys[ok], xs[ok]] = crop[ty[ok], tx[ok]]
+    got = wsum > 1e-6
+    out[ys[got], xs[got]] = np.clip(acc[got] / wsum[got, None] + 0.5, 0, 255).astype(crop.dtype)
     return out
 
 
