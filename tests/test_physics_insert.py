@@ -214,3 +214,28 @@ def test_a_throw_from_near_the_top_edge_stays_in_the_picture_and_hits():
     assert min(ys) >= 0, min(ys)  # never above the picture
     ball = [v for v in report.violations if v.object_id == p.insert.object_id]
     assert not [v for v in ball if v.check in ("left_frame", "collision")], ball
+
+
+@pytest.mark.parametrize("nearer, hidden", [(True, True), (False, False)])
+def test_a_thing_that_lands_behind_a_nearer_object_is_not_seen(nearer, hidden):
+    """A box on the floor and, in another layer, a tall panel whose outline covers the box's
+    top. Nearer the camera, the panel hides the ball that lands on the box for the whole
+    video -- what was asked happened, but nobody sees it; farther away, it is behind the ball."""
+    b = SceneBuilder(W, H, layers=[{"index": 0, "depth_min": 0, "depth_max": 3.0},
+                                   {"index": 1, "depth_min": 3.0, "depth_max": 9.0}])
+    b.box("box", 280, 380, 380, 440, label="box", depth=4.0, layer=1)
+    b.box("panel", 250, 200, 420, 479, label="panel", depth=2.0 if nearer else 6.0, layer=0 if nearer else 1)
+    b.ground("floor", y=439.5, kind="floor", layers=(1,)).ground("floor0", y=479.5, kind="floor", layers=(0,))
+    _obj(b, "box")["held_by"] = ["floor"]
+    _obj(b, "panel")["held_by"] = ["floor0"]
+    _obj(b, "panel")["held_static"] = True
+    _with_profiles(b)
+    plan = drop_plan("box", 330, 340, mass=0.1, size=16.0)
+    plan.insert.depth = 4.0  # the box's depth: it falls in the box's layer
+    plan.objects.append(AnimationPlan.model_validate({"task_type": "remove", "targets": ["panel"], "remove": {
+        "object_ids": ["panel"]}, "objects": [phys("panel", 5.0, 0.5, 0.2, static=True)]}).objects[0])
+    _, report = _sim(b.scene(), plan, b.masks)
+    seen = [v for v in report.violations if v.check == "stays_visible" and v.object_id == "new_ball"]
+    assert bool(seen) is hidden, report.violations
+    if hidden:
+        assert "'panel'" in seen[0].hint and seen[0].unit == "s" and float(seen[0].observed) < 1.0

@@ -67,6 +67,9 @@ def simulate(scene, plan, masks: Mapping[str, Any], sprites: Mapping[str, Any] |
     setup = prepare(scene, plan, masks, sprites, run_path)
     t1 = time.perf_counter()
     traj, diag = run_world(setup, progress)
+    import numpy as np
+
+    diag.masks = {oid: np.asarray(m) > 0 for oid, m in masks.items()}
     t2 = time.perf_counter()
     report = check(setup.scene, setup.plan, traj, diag)
     t3 = time.perf_counter()

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..schema.trajectory import Frame, ObjectState, Track, Trajectory
 from .depth import horizon_offset
@@ -51,6 +52,7 @@ class Diagnostics:
     touched: set = field(default_factory=set)
     released: list[tuple[str, int]] = field(default_factory=list)  # held bodies let go: (id, step)
     lift: dict[str, float] = field(default_factory=dict)  # px a body started lifted clear of a t0 overlap
+    masks: dict[str, Any] = field(default_factory=dict)  # scene id -> its photo mask (bool): what hides what
 
 
 def sample_steps(steps: int, frames: int | None, physgen: bool = False) -> list[int]:

@@ -84,6 +84,8 @@ class _Ctx:
     inserted: set[str]
     static: set[str]
     units_per_m: float
+    masks: dict = field(default_factory=dict)  # scene id -> photo mask (bool), when the caller has them
+    radius: dict[str, float] = field(default_factory=dict)  # equivalent radius, px
     out: list[Violation] = field(default_factory=list)
 
     def inside(self, s: ObjectState) -> bool:
@@ -108,7 +110,8 @@ def outcome_checks(scene: Scene, intent: Intent, traj: Trajectory, diagnostics=N
              removed={t.id for t in traj.tracks if t.removed},
              inserted={t.id for t in traj.tracks if t.source == "inserted"},
              static=set(diagnostics.static) if diagnostics is not None else set(),
-             units_per_m=diagnostics.units_per_m if diagnostics is not None else 1.0)
+             units_per_m=diagnostics.units_per_m if diagnostics is not None else 1.0,
+             masks=dict(getattr(diagnostics, "masks", {}) or {}), radius=dict(getattr(diagnostics, "radius", {}) or {}))
     _bystanders(c)
     _flung_out(c)
     _through_surfaces(c)
@@ -576,6 +579,50 @@ def _visible(c: _Ctx, oid: str, path: Path) -> None:
               "speed or force", VISIBLE_S, "s")
 
 
+SEEN_FRAC = 0.3  # of a thing's disc that must show for it to count as seen
+
+
+def _seen(c: _Ctx, oid: str, path: Path) -> None:
+    """An inserted thing must be seen for >= 1 s, not only be in the picture: drawn behind a
+    nearer photographed object that stays put (or behind a mask that took in the wall behind
+    it), a ball that lands where it was asked is still a video where nothing happens."""
+    import numpy as np
+
+    r = c.radius.get(oid, 0.0)
+    if not c.masks or r <= 0 or not path:
+        return
+    z = path[0][2].z
+    moved = {k for k, p in c.paths.items() if p and math.hypot(p[-1][2].x - p[0][2].x, p[-1][2].y - p[0][2].y) > 2}
+    front = [o.id for o in c.scene.objects if o.id in c.masks and o.id not in moved and o.depth < 0.95 * z]
+    if not front:
+        return
+    h, w = c.masks[front[0]].shape
+    cover = np.zeros((h, w), np.int16)
+    for k, oid2 in enumerate(front):
+        cover[c.masks[oid2]] = k + 1
+    g = np.linspace(-0.8, 0.8, 7)
+    dx, dy = np.meshgrid(g, g)
+    keep = dx * dx + dy * dy <= 0.64
+    dx, dy = dx[keep] * r, dy[keep] * r
+    seen_s, hidden_by = 0.0, dict[str, int]()
+    for (_, t, s), nxt in zip(path, path[1:] + [None], strict=True):
+        if not c.inside(s):
+            continue
+        xs = np.clip(np.round(s.x + dx).astype(int), 0, w - 1)
+        ys = np.clip(np.round(s.y + dy).astype(int), 0, h - 1)
+        hit = cover[ys, xs]
+        if 1.0 - float((hit > 0).mean()) >= SEEN_FRAC:
+            seen_s += (nxt[1] - t) if nxt is not None else 0.0
+        for k in hit[hit > 0]:
+            hidden_by[front[k - 1]] = hidden_by.get(front[k - 1], 0) + 1
+    need = min(VISIBLE_S, path[-1][1] - path[0][1])
+    if seen_s < need and hidden_by:
+        by = max(hidden_by, key=lambda k: hidden_by[k])
+        c.add(CheckName.stays_visible, oid, path[-1][:2], round(seen_s, 3), f"seen (>= {SEEN_FRAC:.0%} of it showing) "
+              f"for >= {need:.2g} s", f"{oid!r} is hidden behind {by!r}, which is nearer the camera: drop it where "
+              f"{by!r} does not cover the landing spot", need, "s")
+
+
 def _speed(c: _Ctx, oid: str, path: Path) -> None:
     left = _leave_time(c, path)
     if left is not None and left[1] < PUSH_LEAVE_S:
@@ -646,6 +693,7 @@ def _insert(c: _Ctx) -> None:
         if target:
             _target_kept(c, oid, target)
         if not c.intent.leave_ok:
+            _seen(c, oid, path)
             left = _leave_time(c, path)
             if left is None:
                 _at_rest_in_view(c, oid, path)
