@@ -239,3 +239,24 @@ def test_a_thing_that_lands_behind_a_nearer_object_is_not_seen(nearer, hidden):
     assert bool(seen) is hidden, report.violations
     if hidden:
         assert "'panel'" in seen[0].hint and seen[0].unit == "s" and float(seen[0].observed) < 1.0
+
+
+@pytest.mark.parametrize("vx, hidden", [(-2.0, True), (2.0, False)])
+def test_a_box_pushed_behind_a_nearer_panel_is_not_seen_to_move(vx, hidden):
+    """Pushed left, the box slides on behind a nearer panel that covers it wholly: nobody sees
+    the push; pushed right, into the open, it is seen."""
+    from _physics_scenes import control_plan
+
+    b = SceneBuilder(W, H, layers=[{"index": 0, "depth_min": 0, "depth_max": 3.0},
+                                   {"index": 1, "depth_min": 3.0, "depth_max": 9.0}])
+    b.box("box", 300, 400, 340, 440, label="box", depth=4.0, layer=1)
+    b.box("panel", 40, 250, 290, 479, label="panel", depth=2.0, layer=0)
+    b.ground("floor", y=439.5, kind="floor", layers=(1,)).ground("floor0", y=479.5, kind="floor", layers=(0,))
+    _obj(b, "box")["held_by"] = ["floor"]
+    _obj(b, "panel")["held_by"] = ["floor0"]
+    plan = control_plan(["box"], [phys("box", 1.0, 0.3, 0.2), phys("panel", 5.0, 0.5, 0.2, static=True)],
+                        [{"object_id": "box", "kind": "velocity", "vector": {"x": vx, "y": 0, "z": 0}}])
+    plan.instruction = f"push the box to the {'left' if vx < 0 else 'right'}"
+    _, report = _sim(b.scene(), plan, b.masks)
+    seen = [v for v in report.violations if v.check == "stays_visible" and v.object_id == "box"]
+    assert bool(seen) is hidden, report.violations

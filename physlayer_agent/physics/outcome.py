@@ -474,6 +474,8 @@ def _control(c: _Ctx) -> None:
         if c.intent.tips and c.scene.view == "side":
             _tipped(c, oid, path)
         _visible(c, oid, path)
+        if verb in MOVE_VERBS and not c.intent.leave_ok:
+            _seen(c, oid, path, after_px=2 * BYSTANDER_FRAC * c.S)
         if verb in PUSH_VERBS:
             _speed(c, oid, path)
 
@@ -582,34 +584,57 @@ def _visible(c: _Ctx, oid: str, path: Path) -> None:
 SEEN_FRAC = 0.3  # of a thing's disc that must show for it to count as seen
 
 
-def _seen(c: _Ctx, oid: str, path: Path) -> None:
-    """An inserted thing must be seen for >= 1 s, not only be in the picture: drawn behind a
-    nearer photographed object that stays put (or behind a mask that took in the wall behind
-    it), a ball that lands where it was asked is still a video where nothing happens."""
+def _footprint(c: _Ctx, oid: str):
+    """Points of ``oid``'s outline at t=0 relative to its position then: up to ~80 of its
+    photo mask, or a disc of its equivalent radius for an inserted thing (None: unknown)."""
     import numpy as np
 
+    if oid in c.masks:
+        ys, xs = np.nonzero(c.masks[oid])
+        if len(xs) == 0:
+            return None
+        pick = np.linspace(0, len(xs) - 1, min(80, len(xs))).astype(int)
+        return xs[pick].astype(float), ys[pick].astype(float)
     r = c.radius.get(oid, 0.0)
-    if not c.masks or r <= 0 or not path:
+    if r <= 0:
+        return None
+    g = np.linspace(-0.8, 0.8, 7)
+    dx, dy = np.meshgrid(g, g)
+    keep = dx * dx + dy * dy <= 0.64
+    return dx[keep] * r, dy[keep] * r
+
+
+def _seen(c: _Ctx, oid: str, path: Path, after_px: float = 0.0) -> None:
+    """What the instruction moves or adds must be seen for >= 1 s (once it has moved
+    ``after_px``), not only be in the picture: behind a nearer photographed object that stays
+    put (or a mask that took in the wall behind it), a ball that lands where it was asked, or
+    a basin pushed along its shelf, is a video where nothing is seen to happen."""
+    import numpy as np
+
+    foot = _footprint(c, oid)
+    if not c.masks or foot is None or not path:
         return
-    z = path[0][2].z
+    s0 = path[0][2]
     moved = {k for k, p in c.paths.items() if p and math.hypot(p[-1][2].x - p[0][2].x, p[-1][2].y - p[0][2].y) > 2}
-    front = [o.id for o in c.scene.objects if o.id in c.masks and o.id not in moved and o.depth < 0.95 * z]
+    front = [o.id for o in c.scene.objects if o.id in c.masks and o.id not in moved and o.id != oid
+             and o.depth < 0.95 * s0.z]
     if not front:
         return
     h, w = c.masks[front[0]].shape
     cover = np.zeros((h, w), np.int16)
     for k, oid2 in enumerate(front):
         cover[c.masks[oid2]] = k + 1
-    g = np.linspace(-0.8, 0.8, 7)
-    dx, dy = np.meshgrid(g, g)
-    keep = dx * dx + dy * dy <= 0.64
-    dx, dy = dx[keep] * r, dy[keep] * r
-    seen_s, hidden_by = 0.0, dict[str, int]()
+    fx, fy = foot
+    if oid in c.masks:  # photo points: relative to where it stood
+        fx, fy = fx - s0.x, fy - s0.y
+    seen_s, hidden_by, started = 0.0, dict[str, int](), after_px <= 0
     for (_, t, s), nxt in zip(path, path[1:] + [None], strict=True):
-        if not c.inside(s):
+        started = started or math.hypot(s.x - s0.x, s.y - s0.y) >= after_px
+        if not started or not c.inside(s):
             continue
-        xs = np.clip(np.round(s.x + dx).astype(int), 0, w - 1)
-        ys = np.clip(np.round(s.y + dy).astype(int), 0, h - 1)
+        ca, sa = math.cos(s.angle - s0.angle), math.sin(s.angle - s0.angle)
+        xs = np.clip(np.round(s.x + ca * fx - sa * fy).astype(int), 0, w - 1)
+        ys = np.clip(np.round(s.y + sa * fx + ca * fy).astype(int), 0, h - 1)
         hit = cover[ys, xs]
         if 1.0 - float((hit > 0).mean()) >= SEEN_FRAC:
             seen_s += (nxt[1] - t) if nxt is not None else 0.0
@@ -619,8 +644,8 @@ def _seen(c: _Ctx, oid: str, path: Path) -> None:
     if seen_s < need and hidden_by:
         by = max(hidden_by, key=lambda k: hidden_by[k])
         c.add(CheckName.stays_visible, oid, path[-1][:2], round(seen_s, 3), f"seen (>= {SEEN_FRAC:.0%} of it showing) "
-              f"for >= {need:.2g} s", f"{oid!r} is hidden behind {by!r}, which is nearer the camera: drop it where "
-              f"{by!r} does not cover the landing spot", need, "s")
+              f"for >= {need:.2g} s", f"{oid!r} is hidden behind {by!r}, which is nearer the camera: move it where "
+              f"{by!r} does not cover it (another landing spot or direction)", need, "s")
 
 
 def _speed(c: _Ctx, oid: str, path: Path) -> None:
