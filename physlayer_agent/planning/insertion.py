@@ -40,7 +40,8 @@ if TYPE_CHECKING:
 __all__ = ["build_insert", "ray_box"]
 
 G = 9.81
-_ON = ("on", "onto", "on top of", "at", "toward", "towards", "into", "against", "to", "over", "above", "in")
+_ON = ("on", "onto", "on top of", "at", "toward", "towards", "into", "against", "to", "over", "above", "in", "off",
+       "off of")  # "bounce a ball off the helmet": thrown at it
 _BESIDE = (
     "next to",
     "beside",

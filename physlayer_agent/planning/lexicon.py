@@ -69,6 +69,7 @@ VERBS: dict[str, VerbSense] = {
     "hit": VerbSense("push", 0.4),
     "strike": VerbSense("push", 0.45),
     "knock": VerbSense("push", 0.35),
+    "blow": VerbSense("push", 0.4),  # a gust: a push without a hand
     "flick": VerbSense("push", 0.3),
     "tap": VerbSense("push", 0.08),
     "sweep": VerbSense("push", 0.3),
@@ -426,9 +427,6 @@ POSITIONS: dict[str, tuple[str, int]] = {
     "uppermost": ("y", -1),
     "farthest-left": ("x", -1),
 }
-# "make the cup slide", "let the ball roll": the thing after these is what moves
-CAUSATIVES = {"make", "let", "have", "get", "watch", "see", "show"}
-
 DETERMINERS = {
     "the",
     "a",

@@ -101,6 +101,12 @@ class Planner:
         things = [n for n in nps if n.kind == "thing"]
         things = self._subject_first(things, vi)
         direct = [n for n in things if n.prep is None and n.start > vi] or [n for n in things if n.prep is None]
+        if not direct and sense.mode not in ("remove", "insert_only", "throw"):
+            # "blow on the spoon", "press against the box": what the action is on is what moves
+            on = [n for n in things if n.prep in ("on", "at", "against", "onto", "upon")]
+            if on:
+                direct = [dataclasses.replace(on[0], prep=None)]
+                things = [n for n in things if n is not on[0]] + direct
         refs = [n for n in nps if n.prep is not None and n.kind != "thing"] + [n for n in things if n.prep is not None]
         if sense.mode == "remove":
             return self.remove(direct or things)
@@ -114,7 +120,7 @@ class Planner:
         it goes from -- not, as in 'knock off the spoon', the thing acted on."""
         t = self.t
         before = [n for n in things if n.prep is None and n.start < vi]
-        if not before or not (before[0].start <= 1 or t[0] in L.CAUSATIVES):
+        if not before or not (before[0].start <= 1 or t[0] in L.CAUSATIVE):
             return things
         out = []
         for n in things:
@@ -140,6 +146,9 @@ class Planner:
             if len(movable) == 1 and self.has("it", "this", "that"):
                 return movable
             unknown = self.p.unknown_words()
+            if unknown and all(self.sv.is_noun(w) for w in unknown):  # named, but not as what moves
+                raise Unsupported(f"unsupported: what should move? name it after the verb, e.g. '{self.t[0]} the "
+                                  f"{unknown[0]} ...' or 'throw a ball at the {unknown[0]}'", "missing", unknown[0])
             if unknown:
                 what = " ".join(unknown)
                 raise Unsupported(

@@ -488,3 +488,7 @@ cases:
   - {id: d-coffee-16, scene: coffee, split: dev, kind: plan, text: make the cup slide off the saucer, task: control, targets: [cup_0]}
   - {id: d-coffee-17, scene: coffee, split: dev, kind: plan, text: the spoon slides off the saucer, task: control, targets: [spoon_0]}
   - {id: d-car-05, scene: toy_car, split: dev, kind: plan, text: let the toy car roll away from the box, task: control, targets: [car_0]}
+  # a gust, what an action is 'on', a ball bounced 'off' something
+  - {id: d-coffee-18, scene: coffee, split: dev, kind: plan, text: blow the spoon away, task: control, targets: [spoon_0]}
+  - {id: d-coffee-19, scene: coffee, split: dev, kind: plan, text: blow gently on the spoon, task: control, targets: [spoon_0]}
+  - {id: d-astronaut-10, scene: astronaut, split: dev, kind: plan, text: bounce a ball off the shuttle model, task: insert, targets: [$new, shuttle_0]}
