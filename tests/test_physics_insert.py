@@ -260,3 +260,19 @@ def test_a_box_pushed_behind_a_nearer_panel_is_not_seen_to_move(vx, hidden):
     _, report = _sim(b.scene(), plan, b.masks)
     seen = [v for v in report.violations if v.check == "stays_visible" and v.object_id == "box"]
     assert bool(seen) is hidden, report.violations
+
+
+def test_make_it_fall_pushes_a_thing_off_the_shelf_it_stands_on():
+    """'make the bottle fall': it stands on a shelf, so it can only fall over an edge -- the
+    planner pushes it off the nearer end and it drops to the floor (it used to wait for a fall
+    that nothing allowed, and fail three times)."""
+    b = SceneBuilder(W, H).box("bottle", 200, 140, 220, 200, label="yellow bottle")
+    b.ground("shelf", y=199.5, kind="shelf", x0=150, x1=560).ground("floor", y=479.5, kind="floor")
+    _obj(b, "bottle")["held_by"] = ["shelf"]
+    _with_profiles(b)
+    res = plan_instruction(b.scene(), "make the bottle fall")
+    assert res.plan is not None and "off shelf" in res.plan.rationale
+    traj, report = _sim(b.scene(), res.plan, b.masks)
+    ys = [s.y for f in traj.frames for s in f.objects if s.id == "bottle"]
+    assert ys[-1] - ys[0] > 200  # on the floor
+    assert report.passed, report.violations

@@ -142,9 +142,17 @@ class Motion:
         self.ppm = pl.ppm(o)
         self.f = pl.adverb()
         self.short = min(pl.sv.W, pl.sv.H)
-        d, how, aim = pl.direction(o, self.refs, self._default())
-        self.d, self.aim = d, aim
         self.sup = S.support_of(pl.sv, o)
+        pushed_off = mode == "drop" and self.side and self.sup is not None and self.sup.kind not in ("ground", "floor")
+        if pushed_off:
+            # "make the bottle fall": it stands on a shelf or a box; it falls only over an edge,
+            # so it is pushed off the nearer end of what holds it
+            mode = self.mode = "push"
+            sx = -1.0 if o.cx - self.sup.x0 < self.sup.x1 - o.cx else 1.0
+            d, how, aim = (sx, 0.0, 0.0), f"off {self.sup.id} to fall", None
+        else:
+            d, how, aim = pl.direction(o, self.refs, self._default())
+        self.d, self.aim = d, aim
         travel = self._travel(d, how, aim)
         pl.travel[o.id] = travel
         if mode == "bounce":
@@ -156,6 +164,10 @@ class Motion:
                 Action(object_id=o.id, kind=ActionKind.spin, amount=round(max(-100.0, min(100.0, spin)), 4))
             )
         self._expect(d, pl.travel.get(o.id, travel), aim)
+        if pushed_off:
+            self.expectations.append(
+                Expectation(kind=ExpectKind.falls, object_id=o.id, min_distance_px=round(max(3.0, 0.15 * o.h), 1))
+            )
         speed = math.hypot(*v[:2])
         self.summary = (
             f"{o.id} {mode} {how}"
