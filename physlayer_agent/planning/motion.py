@@ -142,14 +142,14 @@ class Motion:
         self.ppm = pl.ppm(o)
         self.f = pl.adverb()
         self.short = min(pl.sv.W, pl.sv.H)
-        self.sup = S.support_of(pl.sv, o)
-        pushed_off = mode == "drop" and self.side and self.sup is not None and self.sup.kind not in ("ground", "floor")
-        if pushed_off:
+        self.sup = sup = S.support_of(pl.sv, o)
+        pushed_off = mode == "drop" and self.side and sup is not None and sup.kind not in ("ground", "floor")
+        if pushed_off and sup is not None:
             # "make the bottle fall": it stands on a shelf or a box; it falls only over an edge,
             # so it is pushed off the nearer end of what holds it
             mode = self.mode = "push"
-            sx = -1.0 if o.cx - self.sup.x0 < self.sup.x1 - o.cx else 1.0
-            d, how, aim = (sx, 0.0, 0.0), f"off {self.sup.id} to fall", None
+            sx = -1.0 if o.cx - sup.x0 < sup.x1 - o.cx else 1.0
+            d, how, aim = (sx, 0.0, 0.0), f"off {sup.id} to fall", None
         else:
             d, how, aim = pl.direction(o, self.refs, self._default())
         self.d, self.aim = d, aim
