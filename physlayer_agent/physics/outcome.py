@@ -881,7 +881,7 @@ def _motion_direction(scene: Scene, instruction: str) -> Vec3 | None:
             continue
         if (j == i_verb + 1 and w in L.PARTICLES) or (w == "away" and t[j + 1:j + 2] == ["from"]):
             continue
-        x, y, z = L.DIRECTIONS[w]
+        x, y, z = L.on_the_table(L.DIRECTIONS[w], scene.view != "top")
         return Vec3(x=x, y=y, z=z)
     return None
 

@@ -583,6 +583,14 @@ SPIN_CW = {"clockwise", "cw"}
 # "tip over the vase", "pick up the cup": a particle right after the verb, not a preposition
 PARTICLES = {"over", "up", "down", "around", "away", "off", "back", "out", "aside"}
 
+
+def on_the_table(vec: tuple[float, float, float], side: bool) -> tuple[float, float, float]:
+    """A direction word's vector in the picture's terms. Seen from above, "away" (from the
+    camera, +z) is across the table to its far side -- up the picture -- and "closer" down
+    it; there is no depth to travel in, and moving into the table is meaningless."""
+    x, y, z = vec
+    return (x, y, z) if side else (x, y - z, 0.0)
+
 # Nouns that name the same kind of thing. A synonym ranks below an exact label: "the cup" is
 # the object labelled cup even when a mug stands beside it (resolver.py).
 SYNONYM_GROUPS: list[set[str]] = [

@@ -244,7 +244,7 @@ class Planner:
             vec[2] += 1
             found.append("background")
         if found and any(vec):
-            return (vec[0], vec[1], vec[2]), " ".join(found), None
+            return L.on_the_table((vec[0], vec[1], vec[2]), self.sv.side), " ".join(found), None
         return None
 
     def _off(self, patient: Obj, n: NP, o: Obj | None) -> tuple[Vec3, str, None] | None:
