@@ -214,3 +214,65 @@ def test_a_throw_from_near_the_top_edge_stays_in_the_picture_and_hits():
     assert min(ys) >= 0, min(ys)  # never above the picture
     ball = [v for v in report.violations if v.object_id == p.insert.object_id]
     assert not [v for v in ball if v.check in ("left_frame", "collision")], ball
+
+
+@pytest.mark.parametrize("nearer, hidden", [(True, True), (False, False)])
+def test_a_thing_that_lands_behind_a_nearer_object_is_not_seen(nearer, hidden):
+    """A box on the floor and, in another layer, a tall panel whose outline covers the box's
+    top. Nearer the camera, the panel hides the ball that lands on the box for the whole
+    video -- what was asked happened, but nobody sees it; farther away, it is behind the ball."""
+    b = SceneBuilder(W, H, layers=[{"index": 0, "depth_min": 0, "depth_max": 3.0},
+                                   {"index": 1, "depth_min": 3.0, "depth_max": 9.0}])
+    b.box("box", 280, 380, 380, 440, label="box", depth=4.0, layer=1)
+    b.box("panel", 250, 200, 420, 479, label="panel", depth=2.0 if nearer else 6.0, layer=0 if nearer else 1)
+    b.ground("floor", y=439.5, kind="floor", layers=(1,)).ground("floor0", y=479.5, kind="floor", layers=(0,))
+    _obj(b, "box")["held_by"] = ["floor"]
+    _obj(b, "panel")["held_by"] = ["floor0"]
+    _obj(b, "panel")["held_static"] = True
+    _with_profiles(b)
+    plan = drop_plan("box", 330, 340, mass=0.1, size=16.0)
+    plan.insert.depth = 4.0  # the box's depth: it falls in the box's layer
+    plan.objects.append(AnimationPlan.model_validate({"task_type": "remove", "targets": ["panel"], "remove": {
+        "object_ids": ["panel"]}, "objects": [phys("panel", 5.0, 0.5, 0.2, static=True)]}).objects[0])
+    _, report = _sim(b.scene(), plan, b.masks)
+    seen = [v for v in report.violations if v.check == "stays_visible" and v.object_id == "new_ball"]
+    assert bool(seen) is hidden, report.violations
+    if hidden:
+        assert "'panel'" in seen[0].hint and seen[0].unit == "s" and float(seen[0].observed) < 1.0
+
+
+@pytest.mark.parametrize("vx, hidden", [(-2.0, True), (2.0, False)])
+def test_a_box_pushed_behind_a_nearer_panel_is_not_seen_to_move(vx, hidden):
+    """Pushed left, the box slides on behind a nearer panel that covers it wholly: nobody sees
+    the push; pushed right, into the open, it is seen."""
+    from _physics_scenes import control_plan
+
+    b = SceneBuilder(W, H, layers=[{"index": 0, "depth_min": 0, "depth_max": 3.0},
+                                   {"index": 1, "depth_min": 3.0, "depth_max": 9.0}])
+    b.box("box", 300, 400, 340, 440, label="box", depth=4.0, layer=1)
+    b.box("panel", 40, 250, 290, 479, label="panel", depth=2.0, layer=0)
+    b.ground("floor", y=439.5, kind="floor", layers=(1,)).ground("floor0", y=479.5, kind="floor", layers=(0,))
+    _obj(b, "box")["held_by"] = ["floor"]
+    _obj(b, "panel")["held_by"] = ["floor0"]
+    plan = control_plan(["box"], [phys("box", 1.0, 0.3, 0.2), phys("panel", 5.0, 0.5, 0.2, static=True)],
+                        [{"object_id": "box", "kind": "velocity", "vector": {"x": vx, "y": 0, "z": 0}}])
+    plan.instruction = f"push the box to the {'left' if vx < 0 else 'right'}"
+    _, report = _sim(b.scene(), plan, b.masks)
+    seen = [v for v in report.violations if v.check == "stays_visible" and v.object_id == "box"]
+    assert bool(seen) is hidden, report.violations
+
+
+def test_make_it_fall_pushes_a_thing_off_the_shelf_it_stands_on():
+    """'make the bottle fall': it stands on a shelf, so it can only fall over an edge -- the
+    planner pushes it off the nearer end and it drops to the floor (it used to wait for a fall
+    that nothing allowed, and fail three times)."""
+    b = SceneBuilder(W, H).box("bottle", 200, 140, 220, 200, label="yellow bottle")
+    b.ground("shelf", y=199.5, kind="shelf", x0=150, x1=560).ground("floor", y=479.5, kind="floor")
+    _obj(b, "bottle")["held_by"] = ["shelf"]
+    _with_profiles(b)
+    res = plan_instruction(b.scene(), "make the bottle fall")
+    assert res.plan is not None and "off shelf" in res.plan.rationale
+    traj, report = _sim(b.scene(), res.plan, b.masks)
+    ys = [s.y for f in traj.frames for s in f.objects if s.id == "bottle"]
+    assert ys[-1] - ys[0] > 200  # on the floor
+    assert report.passed, report.violations

@@ -69,6 +69,7 @@ VERBS: dict[str, VerbSense] = {
     "hit": VerbSense("push", 0.4),
     "strike": VerbSense("push", 0.45),
     "knock": VerbSense("push", 0.35),
+    "blow": VerbSense("push", 0.4),  # a gust: a push without a hand
     "flick": VerbSense("push", 0.3),
     "tap": VerbSense("push", 0.08),
     "sweep": VerbSense("push", 0.3),
@@ -426,9 +427,6 @@ POSITIONS: dict[str, tuple[str, int]] = {
     "uppermost": ("y", -1),
     "farthest-left": ("x", -1),
 }
-# "make the cup slide", "let the ball roll": the thing after these is what moves
-CAUSATIVES = {"make", "let", "have", "get", "watch", "see", "show"}
-
 DETERMINERS = {
     "the",
     "a",
@@ -584,6 +582,14 @@ SPIN_CCW = {"counterclockwise", "anticlockwise", "counter-clockwise", "anti-cloc
 SPIN_CW = {"clockwise", "cw"}
 # "tip over the vase", "pick up the cup": a particle right after the verb, not a preposition
 PARTICLES = {"over", "up", "down", "around", "away", "off", "back", "out", "aside"}
+
+
+def on_the_table(vec: tuple[float, float, float], side: bool) -> tuple[float, float, float]:
+    """A direction word's vector in the picture's terms. Seen from above, "away" (from the
+    camera, +z) is across the table to its far side -- up the picture -- and "closer" down
+    it; there is no depth to travel in, and moving into the table is meaningless."""
+    x, y, z = vec
+    return (x, y, z) if side else (x, y - z, 0.0)
 
 # Nouns that name the same kind of thing. A synonym ranks below an exact label: "the cup" is
 # the object labelled cup even when a mug stands beside it (resolver.py).
