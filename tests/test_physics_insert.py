@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from _physics_scenes import SceneBuilder, phys
 
@@ -276,3 +277,44 @@ def test_make_it_fall_pushes_a_thing_off_the_shelf_it_stands_on():
     ys = [s.y for f in traj.frames for s in f.objects if s.id == "bottle"]
     assert ys[-1] - ys[0] > 200  # on the floor
     assert report.passed, report.violations
+
+
+def test_a_box_that_cuts_an_object_leaves_its_top_unseen_there():
+    """GrabCut keeps nothing outside the given box: a mask that reaches the box's top row was
+    cut there (a temple's upper tiers above the box), so that straight line is no top."""
+    from physlayer_agent.perception.support_graph import CUT
+
+    m = np.zeros((H, W), bool)
+    m[81:300, 100:200] = True  # cut along the box top (row 80) in the middle ...
+    m[120:300, 60:100] = True  # ... its eaves lower down are seen
+    prof = top_profile(m, (60, 81, 200, 300), n=14, cut_row=80)
+    assert prof[:4] == [120.0] * 4 and set(prof[4:]) == {CUT}
+    assert top_profile(m, (60, 81, 200, 300), n=14)[4:] == [81.0] * 10  # without the box: a top
+
+
+def _floating_scene(profile_row):
+    """A roof-like block whose photographed top (its top profile) is ``profile_row`` px below
+    the outline the simulation gives it."""
+    b = SceneBuilder(W, H).box("roof", 250, 300, 410, 440, label="roof")
+    b.ground("floor", y=439.5, kind="floor")
+    _obj(b, "roof")["held_by"] = ["floor"]
+    _with_profiles(b)
+    _obj(b, "roof")["top_profile"] = [300.0 + profile_row] * len(_obj(b, "roof")["top_profile"])
+    return b
+
+
+@pytest.mark.parametrize("row, floats", [(0.0, False), (14.0, True)])
+def test_a_thing_resting_above_the_top_the_photo_shows_is_caught(row, floats):
+    b = _floating_scene(row)
+    _, report = _sim(b.scene(), drop_plan("roof", 330, 250, size=12.0, target_mass=5.0), b.masks)
+    hit = [v for v in report.violations if v.check == "lands_on" and "above" in str(v.observed)]
+    assert bool(hit) is floats, report.violations
+
+
+def test_a_thing_resting_on_the_line_its_targets_box_cut_is_caught():
+    from physlayer_agent.perception.support_graph import CUT
+
+    b = _floating_scene(0.0)
+    _obj(b, "roof")["top_profile"] = [CUT] * len(_obj(b, "roof")["top_profile"])
+    _, report = _sim(b.scene(), drop_plan("roof", 330, 250, size=12.0, target_mass=5.0), b.masks)
+    assert any(v.check == "lands_on" and "box" in str(v.observed) for v in report.violations), report.violations

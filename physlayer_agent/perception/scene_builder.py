@@ -385,10 +385,12 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
             model.scene.view_source = "estimated: no object would drop through another's outline seen from the side"
     scene, masks, depth_map, on_supports = model.scene, model.masks, model.depth_map, model.on_supports
     normals = model.normals
+    cut = _box_tops(options, objs)
     for so in scene.objects:  # after the settle, which may separate outlines; ~2 px a band, so a small
         # thing dropped on a big one finds where it can rest (a booster's nose is 10 px wide)
         bands = max(24, min(256, math.ceil(so.box.width / 2)))
-        so.top_profile = top_profile(masks[so.id], (so.box.x0, so.box.y0, so.box.x1, so.box.y1), bands)
+        so.top_profile = top_profile(masks[so.id], (so.box.x0, so.box.y0, so.box.x1, so.box.y1), bands,
+                                     cut_row=cut.get(so.id))
     sheet = scene_sheet(rgb, scene, masks, depth_map, background) if options.sheet else None
     timer.done("sheet", 0.85)
 
@@ -409,6 +411,17 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     if progress:
         progress(STAGE, 1.0, f"wrote {run.path / 'scene.json'}")
     return scene
+
+
+def _box_tops(options: AnalyzeOptions, objs: list[dict]) -> dict[str, float]:
+    """Per object given by a box that does not start at the picture's top, that box's top
+    row: a mask that reaches it was cut there by the box (GrabCut keeps nothing outside it),
+    so what it shows there is not the object's top."""
+    out = {}
+    for hint, o in zip(options.objects, objs, strict=False):
+        if hint.box is not None and hint.mask is None and hint.box[1] > 1:
+            out[o["id"]] = float(hint.box[1])
+    return out
 
 
 def _load_inputs(image, options: AnalyzeOptions) -> _Inputs:

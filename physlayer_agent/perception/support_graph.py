@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..schema.scene import Surface
+from ..schema.scene import TOP_CUT, Surface
 
 __all__ = ["SupportGraph", "support_graph", "set_floor", "base_profile", "contact_tolerance"]
 
@@ -81,9 +81,15 @@ def base_profile(mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return cols, low
 
 
-def top_profile(mask: np.ndarray, box: tuple[float, float, float, float], n: int = 24) -> list[float]:
+CUT = TOP_CUT  # a band whose top is the edge of the box the object was given by: not its top
+
+
+def top_profile(mask: np.ndarray, box: tuple[float, float, float, float], n: int = 24,
+                cut_row: float | None = None) -> list[float]:
     """The highest object row in each of ``n`` equal column bands across ``box`` (-1 where a
-    band is empty): the upper surface a dropped thing lands on."""
+    band is empty): the upper surface a dropped thing lands on. With ``cut_row`` (the top of
+    the box the user gave), a band whose top lies on it is ``CUT``: the object goes on above
+    the box there (a temple's upper tiers), so that straight line is no surface."""
     x0, x1 = max(0, int(box[0])), min(mask.shape[1], int(math.ceil(box[2])))
     if x1 <= x0 or not mask.any():
         return []
@@ -94,7 +100,8 @@ def top_profile(mask: np.ndarray, box: tuple[float, float, float, float], n: int
     for a, b in zip(edges[:-1], edges[1:], strict=True):
         band = top[a:max(b, a + 1)]
         band = band[band >= 0]
-        out.append(float(band.min()) if band.size else -1.0)
+        top_row = float(band.min()) if band.size else -1.0
+        out.append(CUT if cut_row is not None and 0 <= top_row <= cut_row + 2 else top_row)
     return out
 
 

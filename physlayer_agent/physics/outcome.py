@@ -588,6 +588,7 @@ def _visible(c: _Ctx, oid: str, path: Path) -> None:
               "speed or force", VISIBLE_S, "s")
 
 
+FLOAT_PX = 5.0  # a thing at rest this far above the top seen under it floats (a t=0 lift is a few px)
 SEEN_FRAC = 0.3  # of a thing's disc that must show for it to count as seen
 
 
@@ -730,6 +731,8 @@ def _insert(c: _Ctx) -> None:
             if left is None:
                 if _at_rest_in_view(c, oid, path):
                     _rests_stably(c, oid, path)
+                    _on_box_edge(c, oid, path)
+                    _floats(c, oid, path)
             else:
                 c.add(CheckName.lands_on, oid, left, f"left the picture at {left[1]:.2f} s",
                       "comes to rest in the picture (the instruction does not say off/out/away)",
@@ -804,6 +807,81 @@ def _at_rest_in_view(c: _Ctx, oid: str, path: Path) -> bool:
     return t >= 2 * VISIBLE_S
 
 
+def _seen_top(o) -> list[float]:
+    """``o``'s top profile with the bands its box cut at the box's top (the rest is judged
+    there; :func:`_on_box_edge` says it is the box's edge)."""
+    from ..schema.scene import TOP_CUT
+
+    return [o.box.y0 if t == TOP_CUT else t for t in o.top_profile]
+
+
+def _on_box_edge(c: _Ctx, oid: str, path: Path) -> None:
+    """An inserted thing at rest on the line where an object's box cut it (the temple's box
+    starts below its upper tiers: its mask's top there is the box's edge, not the roof) rests
+    on nothing the photo shows: the object goes on above it."""
+    from ..perception.support_graph import CUT
+
+    i, t, last = path[-1]
+    r = c.radius.get(oid, 0.0) * (last.scale or 1.0)
+    for o in c.scene.objects:
+        p = c.paths.get(o.id)
+        if o.id == oid or not p or not o.top_profile or CUT not in o.top_profile or o.id in c.removed:
+            continue
+        dx, dy = p[-1][2].x - p[0][2].x, p[-1][2].y - p[0][2].y
+        n, x = len(o.top_profile), last.x - dx
+        k = int((x - o.box.x0) / max(o.box.width, 1e-9) * n)
+        below = last.y + r - (o.box.y0 + dy)  # its base under the cut line (it may sink in a little)
+        tol = max(3.0, 0.5 * r)
+        if not 0 <= k < n or o.top_profile[k] != CUT or not -tol <= below <= r + tol:
+            continue
+        c.add(CheckName.lands_on, oid, (i, t), f"at rest on the top edge of {o.id!r}'s box (row {o.box.y0:.0f})",
+              "rests on a top the photo shows", f"{oid!r} lies on the line where {o.id!r}'s box cut it, and "
+              f"{o.id!r} goes on above it there: give {o.id!r} a box that takes in its top, or drop {oid!r} "
+              "where its top is seen", None, "px")
+        return
+
+
+def _floats(c: _Ctx, oid: str, path: Path) -> None:
+    """An inserted thing at rest touches what the photo shows under it: its base is within
+    a few pixels of the highest top seen across its width (or it lies on a floor, table or
+    shelf line). Resting higher, it is held by the simulation's simplified outline -- a hull
+    edge spanning a roof's slope -- and floats in the picture."""
+    import numpy as np
+
+    from .rest import Surface
+
+    i, t, last = path[-1]
+    r = c.radius.get(oid, 0.0) * (last.scale or 1.0)
+    if c.scene.view != "side" or c.traj.gravity_px_s2 <= 0 or r <= 0:
+        return
+    for s in getattr(c.scene, "surfaces", []):
+        holds = s.kind not in ("wall", "frame") and s.horizontal and (not s.layers or last.layer in s.layers)
+        ys = s.y_at(last.x) if holds else None
+        if ys is not None and abs(ys - s.segment.radius - (last.y + r)) <= max(3.0, 0.5 * r):
+            return
+    best, under = math.inf, None
+    for o in c.scene.objects:
+        p = c.paths.get(o.id)
+        if o.id == oid or not p or not o.top_profile or o.id in c.removed or p[-1][2].layer != last.layer:
+            continue
+        s0, s1 = p[0][2], p[-1][2]
+        if abs(s1.angle - s0.angle) > 0.05:
+            return  # a turned one keeps no top profile: no judgement
+        top = Surface.from_profile(_seen_top(o), o.box.x0, o.box.x1, s1.x - s0.x, s1.y - s0.y)
+        lo, hi = int(math.floor(last.x - r)) - top.x0, int(math.ceil(last.x + r)) - top.x0
+        rows = top.rows[max(lo, 0):max(hi, 0)]
+        if rows.size and not np.isnan(rows).all():
+            row = float(np.nanmin(rows))
+            if row < best:
+                best, under = row, o.id
+    gap, tol = best - (last.y + r), max(FLOAT_PX, 0.6 * r)
+    if under is not None and gap > tol:
+        c.add(CheckName.lands_on, oid, (i, t), f"at rest {gap:.0f} px above {under!r}'s top seen under it",
+              f"rests on what the photo shows (within {tol:.0f} px)",
+              f"{oid!r} floats above {under!r}: the outline it lies on is not what the photo shows there "
+              "(a hull across a slope); drop it where the top is flat", None, "px")
+
+
 def _rests_stably(c: _Ctx, oid: str, path: Path) -> None:
     """A round inserted object at rest on an object rests where a real one could: the top
     profile under it (of the objects of its layer, as they lie at the end) is no steeper
@@ -856,7 +934,7 @@ def _support_under(c: _Ctx, oid: str, last: ObjectState, r: float):
         if s1.layer != last.layer or abs(s1.angle - s0.angle) > 0.05 or not s1.visible:
             continue
         shift = (s1.x - s0.x, s1.y - s0.y)
-        top = Surface.from_profile(list(o.top_profile), o.box.x0, o.box.x1, *shift)
+        top = Surface.from_profile(_seen_top(o), o.box.x0, o.box.x1, *shift)
         row = top.seat(last.x, r)
         if not math.isnan(row) and (best is None or row < best[0]):
             best = (row, o.id, shift)

@@ -30,6 +30,7 @@ from ..schema.plan import (
     SpriteKind,
     TaskType,
 )
+from ..schema.scene import TOP_CUT
 from . import lexicon as L
 from .resolver import Obj, names
 from .sentence import NP, Unsupported
@@ -406,7 +407,11 @@ class Insertion:
         if scene is None:
             return []
         o = next((o for o in scene.objects if o.id == anchor.id), None)
-        return list(o.top_profile) if o is not None else []
+        if o is None:
+            return []
+        # where the user's box cut the object, its edge is the only top known: drop there (the
+        # outcome checks then say the box cut it, and how to give one that takes in its top)
+        return [o.box.y0 if t == TOP_CUT else t for t in o.top_profile]
 
     def _blocked(self, anchor: Obj, size: float) -> list[tuple[float, float]]:
         """x ranges over ``anchor`` where another object lies on top of it (with a margin: a

@@ -21,6 +21,7 @@ __all__ = [
     "ImageInfo",
     "Camera",
     "SceneObject",
+    "TOP_CUT",
     "Surface",
     "Support",
     "SettleAction",
@@ -84,6 +85,9 @@ class Camera(Model):
     height_source: str = Field(default="default", description="given | size_prior:<n objects> | default | imported")
 
 
+TOP_CUT = -2.0  # a top_profile band whose top is the edge of the box the object was given by
+
+
 class SceneObject(Model):
     id: str = Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.-]+$")
     label: str = Field(min_length=1, max_length=200, description="Words a planner can match, e.g. 'red round object'.")
@@ -103,8 +107,9 @@ class SceneObject(Model):
                                           "about (cx, cy), then shifted) to where it came to rest; the cut-out is "
                                           "drawn where the photo has it.")
     top_profile: list[float] = Field(default_factory=list, description="The mask's top row (px) in evenly spaced "
-                                     "columns across the box (column i at x0 + (i + 0.5) * width / n; -1 = empty): "
-                                     "where something dropped on it lands.")
+                                     "columns across the box (column i at x0 + (i + 0.5) * width / n; -1 = empty; -2 = "
+                                     "the top edge of the box the object was given by, which the object goes on above: "
+                                     "no surface): where something dropped on it lands.")
     layer: int = Field(default=0, ge=0, le=7)
     movable: bool = True
     material: str | None = Field(default=None, description="Material guess, e.g. 'ceramic', 'wood', 'rubber'.")

@@ -139,7 +139,7 @@ cases:
      verdict: [FROZEN], verdict_note: "the cat's top is the picture's top edge everywhere: the tennis ball lands above the frame and is never seen (the planner notes it; the checks say it ends outside the picture)", verdict_commit: 1fc9fae}
   - {id: china-drop-rock, scene: china, kind: outcome, text: drop a rock on the temple, task: insert,
      outcome: {$new: {lands_on: temple}},
-     verdict: [NONSENSE], appearance: [SMEAR], verdict_note: "looked at closely: the rock falls past the finial through the top roof tier (outside the case's box, which cuts the temple at y=80) and stops on the steep upper roof's tiles, held by the cut line of the mask; a rock there would tumble down the roof. The checks cannot see it (the mask's top is flat there): fix the box or the mask", verdict_commit: 1fc9fae}
+     verdict: [NONSENSE], appearance: [SMEAR], verdict_note: "looked at closely: the rock falls past the finial through the top roof tier (outside the case's box, which cuts the temple at y=80) and stops on the steep upper roof's tiles, held by the cut line of the mask; a rock there would tumble down the roof. Caught since the scene marks where a box cut its object (top_profile -2) and the checks say the thing rests on that line; the fix is a box that takes in the temple's top", verdict_commit: 1fc9fae}
   - {id: flower-drop-ball, scene: flower, kind: outcome, text: drop a ball on the flower, task: insert,
      outcome: {$new: {lands_on: flower}},
      verdict: right, verdict_note: "lands on the flat crown of the top petal and stays (petals hold it); the flower does not move", verdict_commit: 1fc9fae}
@@ -246,7 +246,7 @@ cases:
      verdict: right, verdict_note: "the pebble lands on the flat crown of the top petal and stays", verdict_commit: 1fc9fae}
   - {id: china-drop-tennis, scene: china, kind: outcome, text: drop a tennis ball on the temple, task: insert,
      outcome: {$new: {lands_on: temple}, temple: still},
-     verdict: [NONSENSE], appearance: [SMEAR], verdict_note: "looked at closely: the ball falls past the finial through the top roof tier (outside the case's box, which cuts the temple at y=80) and stops on the steep upper roof's tiles, held by the cut line of the mask; a tennis ball there would roll down the roof. The checks cannot see it (the mask's top is flat there): fix the box or the mask", verdict_commit: 1fc9fae}
+     verdict: [NONSENSE], appearance: [SMEAR], verdict_note: "looked at closely: the ball falls past the finial through the top roof tier (outside the case's box, which cuts the temple at y=80) and stops on the steep upper roof's tiles, held by the cut line of the mask; a tennis ball there would roll down the roof. Caught since the scene marks where a box cut its object (top_profile -2) and the checks say the thing rests on that line; the fix is a box that takes in the temple's top", verdict_commit: 1fc9fae}
   - {id: candle-drop-rock-red, scene: candle_books, kind: outcome, text: drop a rock on the red book, task: insert,
      outcome: {$new: {lands_on: red book}, candle: still},
      verdict: right, verdict_note: "the rock lands on the red book's free right end (the blue book covers the rest) and tumbles off onto the table; the books and candle stay", verdict_commit: 1fc9fae}
