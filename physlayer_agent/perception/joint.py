@@ -5,8 +5,10 @@ objects that touch, nest (a cup in its saucer) or stack overlap, so two masks cl
 pixels. Then, per object, GrabCut runs again with the other objects' uncontested pixels as
 fixed background: the saucer becomes a ring round the cup instead of a disc under it, a
 book loses the piggy bank standing on it. Pixels still claimed twice go to the object whose
-colour model (a Lab histogram of its own uncontested pixels) gives them the higher
-likelihood -- not to the smaller box -- smoothed so the split follows regions, not noise.
+colour model (a Lab histogram of its own uncontested pixels) explains them far better --
+not to the smaller box; where the claimants share their colours (a red cup in a red
+saucer), to the one they reach without crossing an edge (a watershed from each object's
+own pixels).
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from .segment import Segmentation, _clip_box, _grabcut_refine, mask_score, segme
 
 __all__ = ["segment_objects", "resolve_contested"]
 
+PAD = 8  # px of context round the contested pixels: each claimant's own pixels next to them
+DECISIVE = 3.0  # nats: one colour model explains a contested pixel this much better, it wins
 BINS = 12  # Lab histogram bins per channel: coarse enough to generalise from a few thousand pixels
 
 
@@ -45,7 +49,8 @@ def _colour_model(bins: np.ndarray, mask: np.ndarray) -> np.ndarray:
 
 
 def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray], boxes: list | None = None) -> list[np.ndarray]:
-    """Masks with each pixel claimed by several given to the best colour model among them.
+    """Masks with each pixel claimed by several given to one of them: to a far better colour
+    model, else along the edges between the claimants (``_edge_split``).
 
     With ``boxes``, an object whose box holds another claimant's box is behind it (the
     saucer under the cup) and gives way before any vote."""
@@ -59,8 +64,11 @@ def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray], boxes: list | No
     if not contested.any():
         return [m.copy() for m in masks]
     ys, xs = np.nonzero(contested)
-    y0, y1, x0, x1 = ys.min(), ys.max() + 1, xs.min(), xs.max() + 1
-    bins = _lab_bins(np.ascontiguousarray(rgb[y0:y1, x0:x1]))
+    h, w = contested.shape
+    y0, y1 = max(0, ys.min() - PAD), min(h, ys.max() + 1 + PAD)
+    x0, x1 = max(0, xs.min() - PAD), min(w, xs.max() + 1 + PAD)
+    crop = np.ascontiguousarray(rgb[y0:y1, x0:x1])
+    bins = _lab_bins(crop)
     full_bins = _lab_bins(rgb)
     score = np.full((n, y1 - y0, x1 - x0), -np.inf, np.float32)
     for i, m in enumerate(masks):
@@ -83,13 +91,47 @@ def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray], boxes: list | No
                 if _contains(boxes[j], boxes[i]):
                     score[j][both] = -np.inf
 
-    winner = np.argmax(score, axis=0)
     sub = contested[y0:y1, x0:x1]
+    winner = _edge_split(crop, [m[y0:y1, x0:x1] & ~sub for m in masks], sub, score)
     out = [m.copy() for m in masks]
     for i in range(n):
         region = out[i][y0:y1, x0:x1]
         region[sub & (winner != i)] = False
     return out
+
+
+def _edge_split(crop: np.ndarray, own: list[np.ndarray], contested: np.ndarray, score: np.ndarray) -> np.ndarray:
+    """The winner (object index) of each contested pixel of ``crop``.
+
+    Where one colour model explains a pixel clearly better (by DECISIVE nats), it wins. Where
+    the objects share their colours (a red cup standing in a red saucer) colour cannot tell
+    them apart, but the edge between them can: those pixels are flooded (watershed on the
+    image's edges) from each object's own uncontested pixels, so the split runs along the
+    strongest edge between the two (the cup's base), not through the middle of the cup.
+    """
+    import cv2
+
+    n = len(own)
+    order = np.sort(score, axis=0)
+    winner = np.argmax(score, axis=0)
+    if n < 2:
+        return winner
+    with np.errstate(invalid="ignore"):  # -inf - -inf: pixels no one claims
+        clear = (order[-1] - order[-2]) >= DECISIVE
+    markers = np.full(contested.shape, n + 1, np.int32)  # claimed by nobody: background
+    for i, m in enumerate(own):
+        markers[m] = i + 1
+    markers[contested] = 0
+    markers[contested & clear] = winner[contested & clear] + 1
+    if (markers == 0).any():
+        cv2.watershed(cv2.cvtColor(crop, cv2.COLOR_RGB2BGR), markers)
+        flooded = contested & ~clear & (markers >= 1) & (markers <= n)
+        fy, fx = np.nonzero(flooded)
+        lab = markers[fy, fx] - 1
+        # A claimant that does not claim the pixel cannot win it (it lost it to the box order).
+        ok = np.isfinite(score[lab, fy, fx])
+        winner[fy[ok], fx[ok]] = lab[ok]
+    return winner
 
 
 def _area(box) -> int:
@@ -184,6 +226,9 @@ def segment_objects(rgb: np.ndarray, hints: list, work_side: int = 192, iters: i
                 for i, m in zip(wave, pool.map(again, wave), strict=True):
                     if m.sum() >= 0.3 * segs[i].mask.sum():
                         segs[i] = Segmentation(mask=m, score=segs[i].score, box=segs[i].box)
+                    # What is in front is now cut against the objects it stands in front
+                    # of: the objects behind it take its mask as it is, unvoted.
+                    settled[i] = segs[i].mask
     final = resolve_contested(rgb, [s.mask for s in segs], [s.box for s in segs])
     for i, m in given.items():  # the user's masks win their pixels, whatever the colours say
         final = [f & ~m if j != i else m.copy() for j, f in enumerate(final)]
