@@ -292,6 +292,7 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
     else:
         fg = fg_small
     fg = _thin_path(crop, fg, (x0 - X0, y0 - Y0, x1 - X0, y1 - Y0), tight)
+    fg = _round_path(crop, fg, (x0 - X0, y0 - Y0, x1 - X0, y1 - Y0), tight)
     if other is not None:
         fg &= ~other
     fg = _fill_small_holes(_largest_parts(fg))
@@ -317,6 +318,26 @@ def _thin_path(crop: np.ndarray, fg: np.ndarray, rect: tuple[int, int, int, int]
         return fg
     out = np.zeros_like(fg)
     out[by0:by1, bx0:bx1] = tubes
+    return out
+
+
+def _round_path(crop: np.ndarray, fg: np.ndarray, rect: tuple[int, int, int, int], tight: bool) -> np.ndarray:
+    """``fg`` (crop-sized) with the inside of the round outline that spans the box ``rect``
+    added, where the box holds one (round_outline.py: a headlight's dark ring, which the
+    colour cut gives to the bike round it). Only for a box drawn round the object."""
+    import cv2
+
+    from .round_outline import round_outline
+
+    if not tight:
+        return fg
+    bx0, by0, bx1, by1 = rect
+    gray = cv2.cvtColor(np.ascontiguousarray(crop[by0:by1, bx0:bx1]), cv2.COLOR_RGB2GRAY)
+    inside = round_outline(gray)
+    if inside is None:
+        return fg
+    out = fg.copy()
+    out[by0:by1, bx0:bx1] |= inside
     return out
 
 
