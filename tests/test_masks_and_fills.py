@@ -57,10 +57,10 @@ def test_joint_masks_against_hand_drawn_truth(iou_table):
     boxes = np.array([r[3] for r in iou_table])
     print(f"mean {ious.mean():.3f} (box {boxes.mean():.3f}), min {ious.min():.3f}, "
           f"at or above the box: {(ious >= boxes).sum()}/{len(ious)}")
-    # Measured 0.917 mean, min 0.68 (the saucer; 0.892 and 0.15, the tripod, before the
-    # thin-structure path); the target (0.92, none below 0.80) is not reached yet:
-    # this guards what works (docs/masks_and_fills.md) against regressions.
-    assert ious.mean() >= 0.905 and ious.min() >= 0.65
+    # The target: mean >= 0.92, none below 0.80. Measured 0.943, min 0.803 (the
+    # tripod); 0.917 and 0.68 (the saucer) before contested pixels followed the edges between
+    # objects and round outlines were kept (docs/masks_and_fills.md).
+    assert ious.mean() >= 0.92 and ious.min() >= 0.80
     assert (ious >= boxes).all()
     assert np.median(ious) >= 0.93
 
@@ -90,12 +90,19 @@ def test_nested_objects_keep_their_own_pixels(iou_table, joint_masks):
     truth, masks = joint_masks["coffee"]
     # The saucer's box holds the whole cup and the spoon: its mask must not be the disc, and
     # the spoon, whose box takes in half the cup, must not take the cup's coffee. Measured:
-    # the saucer takes 21% of the cup (its red lower body, red on red: not solved yet), 5% of
-    # the spoon; the spoon 1% of the cup; the cup 9% of the spoon (the strip along its side).
-    for behind, front, most in [("saucer", "cup", 0.25), ("saucer", "spoon", 0.08), ("spoon", "cup", 0.04),
+    # the saucer takes 0.9% of the cup (21% -- its red lower body and handle, red on red --
+    # before the split followed the cup's base edge), 3% of the spoon; the spoon 0.5% of the
+    # cup; the cup 10% of the spoon (the strip along its side).
+    for behind, front, most in [("saucer", "cup", 0.03), ("saucer", "spoon", 0.05), ("spoon", "cup", 0.02),
                                 ("cup", "spoon", 0.12)]:
         assert (masks[behind] & truth[front]).sum() <= most * truth[front].sum(), (behind, front)
-    assert by[("coffee", "spoon")] > 0.8 and by[("coffee", "cup")] > 0.75
+    # The handle moves with the cup (no GHOST of it on the saucer): the cup's pixels below
+    # y=230 and left of x=260 (the handle and the body beside it), 87% in the cup's mask.
+    handle = truth["cup"].copy()
+    handle[:230] = False
+    handle[:, 260:] = False
+    assert (masks["cup"] & handle).sum() >= 0.8 * handle.sum()
+    assert by[("coffee", "spoon")] > 0.85 and by[("coffee", "cup")] > 0.9
     assert by[("astronaut", "name_tag")] > 0.9 and by[("astronaut", "helmet")] > 0.9  # touching
 
 
