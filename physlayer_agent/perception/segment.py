@@ -126,6 +126,9 @@ def gmm_loglik(model: np.ndarray, px: np.ndarray) -> np.ndarray:
 
 
 TIGHT_INSET = 0.08  # a user's box is drawn within this share of the object's size of its edges
+# A box-shaped object fills about half of its box's corners outside the inscribed ellipse
+# (with a user's 5% margin); a round one none: the colour cut may fill at most half of half.
+ROUND_CORNERS = 0.25
 MIN_MISSED = 0.03  # share of the box's rows + columns the mask must miss before seeds are added
 
 
@@ -334,7 +337,11 @@ def _round_path(crop: np.ndarray, fg: np.ndarray, rect: tuple[int, int, int, int
     bx0, by0, bx1, by1 = rect
     gray = cv2.cvtColor(np.ascontiguousarray(crop[by0:by1, bx0:bx1]), cv2.COLOR_RGB2GRAY)
     inside = round_outline(gray)
-    if inside is None:
+    box_fg = fg[by0:by1, bx0:bx1]
+    # A round object leaves its box's corners (outside the outline) to the background; a
+    # box-shaped one (a book, a block, a candle) fills them, and its sides only look like an
+    # ellipse's.
+    if inside is None or box_fg[~inside].mean() > ROUND_CORNERS:
         return fg
     out = fg.copy()
     out[by0:by1, bx0:bx1] |= inside
