@@ -139,11 +139,12 @@ def _area(box) -> int:
 
 
 def _contains(outer, inner, slack: float = 0.05) -> bool:
-    """``inner`` box lies within ``outer`` (give or take ``slack`` of outer's size): the
-    nested object (a cup in its saucer's box) is the one in front."""
+    """``inner`` box lies within ``outer`` (give or take ``slack`` of outer's size) but for its
+    top, which may rise above: the nested object, or one standing in or on the other (a cup
+    in its saucer, its rim well above the saucer's box), is the one in front."""
     sx, sy = slack * (outer[2] - outer[0]), slack * (outer[3] - outer[1])
-    return (inner[0] >= outer[0] - sx and inner[1] >= outer[1] - sy and inner[2] <= outer[2] + sx
-            and inner[3] <= outer[3] + sy and _area(inner) < _area(outer))
+    return (inner[0] >= outer[0] - sx and inner[2] <= outer[2] + sx and outer[1] <= inner[3] <= outer[3] + sy
+            and _area(inner) < _area(outer))
 
 
 def _others_background(segs: list[Segmentation], settled: list[np.ndarray], i: int) -> np.ndarray:
