@@ -106,6 +106,20 @@ def test_nested_objects_keep_their_own_pixels(iou_table, joint_masks):
     assert by[("astronaut", "name_tag")] > 0.9 and by[("astronaut", "helmet")] > 0.9  # touching
 
 
+def test_a_cup_rising_above_its_saucers_box_is_in_front():
+    # The corpus's own, looser boxes: the cup's rim rises 75 px above the saucer's box. The
+    # cup is still the one in front: its red body and handle are not the saucer's. Measured
+    # 0.906 and 0.929 (0.852 and 0.878 before, 0.706 and 0.810 with the edge split alone).
+    rgb = G.photo("coffee")
+    truth = G.masks_of("coffee", G.load()["coffee"], rgb.shape[:2])
+    boxes = {"cup": (170, 15, 415, 305), "saucer": (75, 90, 485, 392), "spoon": (320, 62, 428, 328)}
+    segs = segment_objects(rgb, [ObjectHint(k, box=b) for k, b in boxes.items()])
+    masks = {k: s.mask for k, s in zip(boxes, segs, strict=True)}
+    assert G.banded_iou(masks["cup"], truth["cup"]) > 0.88
+    assert G.banded_iou(masks["saucer"], truth["saucer"]) > 0.9
+    assert (masks["saucer"] & truth["cup"]).sum() <= 0.03 * truth["cup"].sum()
+
+
 @pytest.fixture(scope="module")
 def fills():
     rows = []
