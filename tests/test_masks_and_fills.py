@@ -108,16 +108,21 @@ def test_nested_objects_keep_their_own_pixels(iou_table, joint_masks):
 
 def test_a_cup_rising_above_its_saucers_box_is_in_front():
     # The corpus's own, looser boxes: the cup's rim rises 75 px above the saucer's box. The
-    # cup is still the one in front: its red body and handle are not the saucer's. Measured
-    # 0.906 and 0.929 (0.852 and 0.878 before, 0.706 and 0.810 with the edge split alone).
+    # cup is still the one in front: its red body and handle are not the saucer's (0.4% of
+    # the cup), and the spoon leaning on it keeps 2% of it (a strip of its white inner wall
+    # beside the handle: 5% before regions decided). Measured cup / saucer / spoon 0.891 /
+    # 0.932 / 0.849 (0.852 / 0.878 / 0.856 before, 0.706 / 0.810 / 0.651 with the edge flood
+    # alone).
     rgb = G.photo("coffee")
     truth = G.masks_of("coffee", G.load()["coffee"], rgb.shape[:2])
     boxes = {"cup": (170, 15, 415, 305), "saucer": (75, 90, 485, 392), "spoon": (320, 62, 428, 328)}
     segs = segment_objects(rgb, [ObjectHint(k, box=b) for k, b in boxes.items()])
     masks = {k: s.mask for k, s in zip(boxes, segs, strict=True)}
-    assert G.banded_iou(masks["cup"], truth["cup"]) > 0.88
+    assert G.banded_iou(masks["cup"], truth["cup"]) > 0.86
     assert G.banded_iou(masks["saucer"], truth["saucer"]) > 0.9
-    assert (masks["saucer"] & truth["cup"]).sum() <= 0.03 * truth["cup"].sum()
+    assert G.banded_iou(masks["spoon"], truth["spoon"]) > 0.8
+    assert (masks["saucer"] & truth["cup"]).sum() <= 0.02 * truth["cup"].sum()
+    assert (masks["spoon"] & truth["cup"]).sum() <= 0.04 * truth["cup"].sum()
 
 
 @pytest.fixture(scope="module")

@@ -22,8 +22,10 @@ from .segment import Segmentation, _clip_box, _grabcut_refine, mask_score, segme
 
 __all__ = ["segment_objects", "resolve_contested"]
 
-PAD = 8  # px of context round the contested pixels: each claimant's own pixels next to them
+CONTEXT = 0.25  # context round the contested pixels, of their extent: each claimant's own
+#   pixels next to them, and the whole of the colour regions they lie in
 DECISIVE = 3.0  # nats: one colour model explains a contested pixel this much better, it wins
+REGION_OWNED = 0.5  # a claimant owns a region: half its owned pixels, and they half of it
 BINS = 12  # Lab histogram bins per channel: coarse enough to generalise from a few thousand pixels
 
 
@@ -65,8 +67,9 @@ def resolve_contested(rgb: np.ndarray, masks: list[np.ndarray], boxes: list | No
         return [m.copy() for m in masks]
     ys, xs = np.nonzero(contested)
     h, w = contested.shape
-    y0, y1 = max(0, ys.min() - PAD), min(h, ys.max() + 1 + PAD)
-    x0, x1 = max(0, xs.min() - PAD), min(w, xs.max() + 1 + PAD)
+    pad = max(8, int(CONTEXT * max(np.ptp(ys), np.ptp(xs))))
+    y0, y1 = max(0, ys.min() - pad), min(h, ys.max() + 1 + pad)
+    x0, x1 = max(0, xs.min() - pad), min(w, xs.max() + 1 + pad)
     crop = np.ascontiguousarray(rgb[y0:y1, x0:x1])
     bins = _lab_bins(crop)
     full_bins = _lab_bins(rgb)
@@ -104,10 +107,12 @@ def _edge_split(crop: np.ndarray, own: list[np.ndarray], contested: np.ndarray, 
     """The winner (object index) of each contested pixel of ``crop``.
 
     Where one colour model explains a pixel clearly better (by DECISIVE nats), it wins. Where
-    the objects share their colours (a red cup standing in a red saucer) colour cannot tell
-    them apart, but the edge between them can: those pixels are flooded (watershed on the
-    image's edges) from each object's own uncontested pixels, so the split runs along the
-    strongest edge between the two (the cup's base), not through the middle of the cup.
+    the objects share their colours (a red cup standing in a red saucer, a metal spoon
+    mirroring the cup) colour cannot tell them apart, but the edges between them can: those
+    pixels are flooded (watershed on the image's edges) from each object's own uncontested
+    pixels, so the split runs along the strongest edge between the two (the spoon's bowl's
+    rim), not through the middle; and a colour region (no edge inside it) that one claimant
+    owns most of is that claimant's, however far its own pixels are (``_region_owners``).
     """
     import cv2
 
@@ -131,7 +136,30 @@ def _edge_split(crop: np.ndarray, own: list[np.ndarray], contested: np.ndarray, 
         # A claimant that does not claim the pixel cannot win it (it lost it to the box order).
         ok = np.isfinite(score[lab, fy, fx])
         winner[fy[ok], fx[ok]] = lab[ok]
+        _region_owners(crop, own, contested & ~clear, score, winner)
     return winner
+
+
+def _region_owners(crop: np.ndarray, own: list[np.ndarray], ambiguous: np.ndarray, score: np.ndarray,
+                   winner: np.ndarray) -> None:
+    """Ambiguous pixels of a colour region (graph segmentation: no edge inside it) that one
+    claimant owns most of go to that claimant (``winner``, in place): the cup's white inner
+    wall, all one region with the rest of its rim, is not the spoon's that leans beside it,
+    however far the flood from the cup's own pixels had to come."""
+    import cv2
+
+    gs = cv2.ximgproc.segmentation.createGraphSegmentation(sigma=0.8, k=300, min_size=50)
+    lab = gs.processImage(cv2.cvtColor(crop, cv2.COLOR_RGB2BGR))
+    k = int(lab.max()) + 1
+    owned = np.stack([np.bincount(lab[m], minlength=k) for m in own])  # claimant x region
+    size = np.bincount(lab.ravel(), minlength=k)
+    best = np.argmax(owned, axis=0)
+    total = owned.sum(axis=0)
+    strong = (owned.max(axis=0) >= REGION_OWNED * total) & (total >= REGION_OWNED * size)
+    ys, xs = np.nonzero(ambiguous & strong[lab])
+    cand = best[lab[ys, xs]]
+    ok = np.isfinite(score[cand, ys, xs])
+    winner[ys[ok], xs[ok]] = cand[ok]
 
 
 def _area(box) -> int:
