@@ -57,7 +57,7 @@ def test_joint_masks_against_hand_drawn_truth(iou_table):
     boxes = np.array([r[3] for r in iou_table])
     print(f"mean {ious.mean():.3f} (box {boxes.mean():.3f}), min {ious.min():.3f}, "
           f"at or above the box: {(ious >= boxes).sum()}/{len(ious)}")
-    # The target: mean >= 0.92, none below 0.80. Measured 0.943, min 0.803 (the
+    # The target: mean >= 0.92, none below 0.80. Measured 0.940, min 0.803 (the
     # tripod); 0.917 and 0.68 (the saucer) before contested pixels followed the edges between
     # objects and round outlines were kept (docs/masks_and_fills.md).
     assert ious.mean() >= 0.92 and ious.min() >= 0.80

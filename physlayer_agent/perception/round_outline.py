@@ -36,9 +36,9 @@ def round_outline(gray: np.ndarray) -> np.ndarray | None:
     crop), as a bool mask of its size, or None where no such outline is on the image edges.
 
     Inscribed ellipses (axes a little inside the box, centre a few px off) are scored by how
-    much of their outline lies on Canny edges; the best is refitted to the edge pixels along
-    it (fitEllipse: sub-pixel, and tilted where the object is) and kept if that fit stays the
-    size of the box and lies on edges for SUPPORT of its length."""
+    much of their outline lies on Canny edges; the best is refitted to the edge pixels that
+    run along it (``_refit``: sub-pixel, and tilted where the object is) and kept if that fit
+    stays the size of the box and lies on edges for SUPPORT of its length."""
     import cv2
 
     h, w = gray.shape
@@ -52,16 +52,36 @@ def round_outline(gray: np.ndarray) -> np.ndarray | None:
     ax, ay = w / 2 * (1 - kx), h / 2 * (1 - ky)
     cx, cy = w / 2 + ox - 0.5, h / 2 + oy - 0.5
     i = int(np.argmax(_support(dist, cx, cy, ax, ay)))
-    ring = np.zeros((h, w), np.uint8)
-    cv2.ellipse(ring, ((float(cx[i]), float(cy[i])), (float(2 * ax[i]), float(2 * ay[i])), 0.0), 1, 7)
-    ys, xs = np.nonzero((edges > 0) & (ring > 0))
-    if len(xs) < 10:
+    fit = _refit(gray, edges, (float(cx[i]), float(cy[i]), float(ax[i]), float(ay[i])))
+    if fit is None:
         return None
-    (fx, fy), (fw, fh), ang = cv2.fitEllipse(np.column_stack([xs, ys]).astype(np.float32))
+    (fx, fy), (fw, fh), ang = fit
     if not 0.75 <= (fw * fh) / (4 * ax[i] * ay[i]) <= 1.25:  # the fit left the box's size
         return None
     if _support(dist, fx, fy, np.float64(fw / 2), np.float64(fh / 2), ang) < SUPPORT:
         return None
     out = np.zeros((h, w), np.uint8)
-    cv2.ellipse(out, ((fx, fy), (fw, fh), ang), 1, -1)
+    # The fit runs through the edge pixels' centres, half a pixel outside the step between
+    # object and background; a filled ellipse also takes every pixel its outline touches.
+    cv2.ellipse(out, ((fx, fy), (max(1.0, fw - 1), max(1.0, fh - 1)), ang), 1, -1)
     return out.astype(bool)
+
+
+def _refit(gray: np.ndarray, edges: np.ndarray, cand: tuple[float, float, float, float]):
+    """fitEllipse to the edge pixels within 3 px of the candidate ellipse ``cand`` (cx, cy,
+    ax, ay) that run along it (gradient within 30 degrees of its normal: the wood grain or a
+    coin's relief next to the outline runs across it); None with too few."""
+    import cv2
+
+    cx, cy, ax, ay = cand
+    ring = np.zeros(gray.shape, np.uint8)
+    cv2.ellipse(ring, ((cx, cy), (2 * ax, 2 * ay), 0.0), 1, 7)
+    ys, xs = np.nonzero((edges > 0) & (ring > 0))
+    smooth = cv2.GaussianBlur(gray.astype(np.float32), (0, 0), 1.0)
+    gx, gy = cv2.Sobel(smooth, cv2.CV_32F, 1, 0)[ys, xs], cv2.Sobel(smooth, cv2.CV_32F, 0, 1)[ys, xs]
+    nx, ny = (xs - cx) / ax**2, (ys - cy) / ay**2
+    cos = np.abs(gx * nx + gy * ny) / (np.hypot(gx, gy) * np.hypot(nx, ny) + 1e-9)
+    keep = cos >= np.cos(np.radians(30))
+    if keep.sum() < 10:
+        return None
+    return cv2.fitEllipse(np.column_stack([xs[keep], ys[keep]]).astype(np.float32))

@@ -129,6 +129,7 @@ TIGHT_INSET = 0.08  # a user's box is drawn within this share of the object's si
 # A box-shaped object fills about half of its box's corners outside the inscribed ellipse
 # (with a user's 5% margin); a round one none: the colour cut may fill at most half of half.
 ROUND_CORNERS = 0.25
+ROUND_LOST = 0.05  # the share of a round outline the colour cut must miss before it is added
 MIN_MISSED = 0.03  # share of the box's rows + columns the mask must miss before seeds are added
 
 
@@ -343,6 +344,8 @@ def _round_path(crop: np.ndarray, fg: np.ndarray, rect: tuple[int, int, int, int
     # ellipse's.
     if inside is None or box_fg[~inside].mean() > ROUND_CORNERS:
         return fg
+    if (inside & ~box_fg).sum() < ROUND_LOST * inside.sum():
+        return fg  # a sliver along the outline: the colour cut has the object, to the pixel
     out = fg.copy()
     out[by0:by1, bx0:bx1] |= inside
     return out
