@@ -81,19 +81,32 @@ def _parts(masks: dict[str, np.ndarray], held_by: dict[str, list[str]], hole: np
     taken = np.zeros_like(hole)
     parts: dict[str, np.ndarray] = {}
     for oid in order:
-        for sid in held_by.get(oid, []):
-            if sid not in masks or sid == oid or oid not in masks:
-                continue
+        sids = [sid for sid in held_by.get(oid, []) if sid in masks and sid != oid and oid in masks]
+        near = _nearest_support(masks, sids, hole.shape)
+        for k, sid in enumerate(sids):
             if sid not in outlines:
                 outlines[sid] = completed_outline(masks[sid])
             # the support's own pixels are redrawn from the photo while it stays: not part
-            part = hole & dilate_hole(masks[oid], r) & outlines[sid] & ~masks[sid] & ~taken
+            part = hole & dilate_hole(masks[oid], r) & outlines[sid] & ~masks[sid] & ~taken & (near == k)
             if int(part.sum()) >= MIN_PART_PX:
                 taken |= part
                 parts[sid] = parts.get(sid, np.zeros_like(hole)) | part
     # supports lower in the stack first: what rests on them is filled from them afterwards
     rank = {oid: i for i, oid in enumerate(order)}
     return sorted(parts.items(), key=lambda kv: rank.get(kv[0], -1))
+
+
+def _nearest_support(masks: dict[str, np.ndarray], sids: list[str], shape: tuple[int, ...]) -> np.ndarray:
+    """Per pixel, the index in ``sids`` of the support whose own pixels are nearest. An object
+    resting on two (a spoon on its saucer, leaning on the cup) lies over the one whose
+    surface shows round it: the cup's completed outline (the hull over its handle) reaches
+    over the spoon's bowl, but the saucer's surface is what surrounds the bowl."""
+    import cv2
+
+    if len(sids) < 2:
+        return np.zeros(shape, np.int32)
+    dist = [cv2.distanceTransform((~masks[sid]).astype(np.uint8), cv2.DIST_L2, 3) for sid in sids]
+    return np.argmin(np.stack(dist), axis=0).astype(np.int32)
 
 
 def _crop(part: np.ndarray, k: float = 0.5) -> tuple[slice, slice]:
