@@ -117,6 +117,7 @@ class Insertion:
         self.new_id = self._new_id(self.thing.name.split()[-1] if self.cutout is None else np_.noun)
         self.exps: list[Expectation] = []
         self.vel = (0.0, 0.0, 0.0)
+        self._circle: tuple[float, float] | None = None  # a round target's (centre x, radius)
 
     # -- what --------------------------------------------------------------------------
     def _thing(self) -> materials.Thing:
@@ -285,39 +286,105 @@ class Insertion:
         return max((r for r in rows if r < top - 2), default=0.0)
 
     def _drop_column(self, anchor: Obj, size: float) -> tuple[float, float]:
-        """Where over ``anchor`` to drop: the column of its visible upper surface (the mask's
-        top, not its box) that is flat across the dropped thing's width, has room above it
-        inside the picture, and is near the middle; and the row it lands on there. Columns
-        with another object on top are left out (a ball dropped 'on the book' lands on the
-        book, not on the block lying on it)."""
+        """Where over ``anchor`` to drop: a column of its visible upper surface (the mask's
+        top, not its box) where the thing can rest -- flat across its footprint within its
+        rolling resistance (:mod:`..physics.rest`), not a peak it would balance on or a notch
+        it would wedge in -- with room above it inside the picture, near the middle; and the
+        row it lands on there. Where nothing is flat, a column it rolls off from towards the
+        picture's middle, off any peak (a drop right on an apex stays balanced only in a
+        perfectly symmetric simulation). Columns with another object on top are left out (a
+        ball dropped 'on the book' lands on the book, not on the block lying on it)."""
         x_clear = self._clear_column(anchor, size)
         prof = self._profile(anchor)
         if not prof or not self.sv.side:
             return x_clear, anchor.box[1]
-        n, (x0, _, x1, _) = len(prof), anchor.box
-        band = (x1 - x0) / n
-        half = max(1, round(size / 2 / band))  # bands under the dropped thing
+        from ..physics.rest import Surface
+
+        x0, x1 = anchor.box[0], anchor.box[2]
+        seen = Surface.from_profile(prof, x0, x1)
+        felt = self._round_top(anchor) or seen  # what the simulation's outline has there
+        r = size / 2
         blocked = self._blocked(anchor, size)
+        lo, hi = (x0 + r, x1 - r) if x1 - x0 > size else (x0, x1)
         best: tuple[float, float, float] | None = None
-        for i in range(n):
-            # its whole width over the target, where the target is the wider
-            if (i - half < 0 or i + half >= n) and n > 2 * half + 1:
+        for k in range(int(math.floor(lo)), int(math.ceil(hi)) + 1):
+            x = k + 0.5
+            if any(a < x < b for a, b in blocked):
                 continue
-            under = [prof[j] for j in range(max(0, i - half), min(n, i + half + 1)) if prof[j] >= 0]
-            x = x0 + (i + 0.5) * band
-            if len(under) <= half or prof[i] < 0 or any(lo < x < hi for lo, hi in blocked):
+            seat = felt.seat(x, r)
+            if math.isnan(seat) or self._covered(anchor, x, size, seat + r):
                 continue
-            top, bumps = min(under), max(under) - min(under)  # it lands on the highest point
-            if self._covered(anchor, x, size, top):
-                continue
+            top = seat + r
             fall = min(top - size, 0.5 * size)  # half a size of fall in the picture is seen; more is no better
-            # a landing at the frame's edge is out of sight: any seen one is better
-            cost = bumps / size + abs(x - (x0 + x1) / 2) / max(x1 - x0, 1.0) - fall / size + (10.0 if fall < 0 else 0.0)
+            # a landing at the frame's edge is out of sight: any seen one is better; one near the
+            # target's top is 'on' it, not one down at its foot
+            low = (top - anchor.box[1]) / max(anchor.box[3] - anchor.box[1], 1.0)
+            cost = (self._rest_cost(seen, felt, x, r) + abs(x - (x0 + x1) / 2) / max(x1 - x0, 1.0) - fall / size
+                    + 0.5 * low + (10.0 if fall < 0 else 0.0))
             if best is None or cost < best[0]:
                 best = (cost, x, top)
         if best is None:
             return x_clear, anchor.box[1]
         return best[1], best[2]
+
+    def _rest_cost(self, seen, felt, x: float, r: float) -> float:
+        """How badly a thing dropped at ``x`` rests on the target: under 0.5 where it is flat
+        under it both as the picture shows its top (``seen``) and as the simulation's outline
+        has it (``felt``: a round thing's circle), the flatter the less; more where it rolls
+        to a rest, rolls off (less towards the picture's middle than out at its edge) or
+        stops balanced or wedged."""
+        from ..physics.rest import PEAK, WEDGED, flat_tolerance, flat_under, judge, landing_reach, relief, roll
+
+        rolling = self._rolling()
+
+        circle = self._circle
+
+        def flat(at: float) -> bool:
+            if circle is not None:  # on a round thing it is held where its slope is within its rolling
+                # resistance, a drop's margin in from there (a marble on a ball's top: nowhere)
+                cx, R = circle
+                if abs(at - cx) + landing_reach(r) - r > (R + r) * rolling:
+                    return False
+            return flat_under(felt, at, r, rolling) and flat_under(seen, at, r, rolling)
+
+        if flat(x):
+            reach = landing_reach(r)
+            return 0.5 * relief(seen, x, reach) / flat_tolerance(reach, rolling)  # the flattest spot first
+        kind, end = roll(felt, x, r, rolling, felt.x0, felt.x0 + len(felt.rows))
+        if kind == "off":
+            # towards the picture's middle, where it has room to stop in sight, not out at the edge
+            half = self.sv.W / 2
+            edge = 0.5 * (1.0 - min(end, self.sv.W - end, half) / half) + (1.0 if end < 3 * self.size or
+                                                                             self.sv.W - end < 3 * self.size else 0.0)
+            # landing on a face, clear of the apex: it rolls off at once, not after teetering
+            teeter = 1.0 if judge(felt, x, r, rolling).kind == PEAK else 0.0
+            return 2.0 + edge + teeter
+        if kind in (PEAK, WEDGED) or not flat(end):
+            return 4.0  # it would stop perched or wedged where nothing real holds it
+        return 1.0 + min(1.0, abs(end - x) / max(4 * r, 1.0))
+
+    def _round_top(self, anchor: Obj):
+        """A round target's upper surface as the simulation has it: the circle of its area at
+        its centroid (physics/shapes.py makes a round mask one), not the mask's flattened top."""
+        from ..physics.rest import Surface
+
+        scene = self.sv.scene
+        o = next((o for o in scene.objects if o.id == anchor.id), None) if scene is not None else None
+        if o is None or o.shape != "round" or o.area_px <= 0:
+            return None
+        R, cx, cy = math.sqrt(o.area_px / math.pi), o.centroid.x, o.centroid.y
+        self._circle = (cx, R)
+        xs = [x0 + 0.5 for x0 in range(int(math.floor(cx - R)), int(math.ceil(cx + R)))]
+        rows = [cy - math.sqrt(max(0.0, R * R - (x - cx) ** 2)) for x in xs]
+        return Surface.from_profile(rows, xs[0] - 0.5, xs[-1] + 0.5)
+
+    def _rolling(self) -> float:
+        """The rolling resistance a landing spot must hold against: a ball's and its target's;
+        a flat-bottomed thing holds on what its friction holds."""
+        if self._primitive() != "sphere":
+            return 0.3
+        target = materials.rolling_resistance(self.anchor.material if self.anchor is not None else None)
+        return materials.rolling_resistance(self.thing.material) + target
 
     def _covered(self, anchor: Obj, x: float, size: float, top: float) -> bool:
         """Whether another object of the anchor's layer (the one the dropped thing falls in)
