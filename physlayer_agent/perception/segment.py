@@ -126,6 +126,10 @@ def gmm_loglik(model: np.ndarray, px: np.ndarray) -> np.ndarray:
 
 
 TIGHT_INSET = 0.08  # a user's box is drawn within this share of the object's size of its edges
+# A box-shaped object fills about half of its box's corners outside the inscribed ellipse
+# (with a user's 5% margin); a round one none: the colour cut may fill at most half of half.
+ROUND_CORNERS = 0.25
+ROUND_LOST = 0.05  # the share of a round outline the colour cut must miss before it is added
 MIN_MISSED = 0.03  # share of the box's rows + columns the mask must miss before seeds are added
 
 
@@ -292,6 +296,7 @@ def _grabcut_refine(rgb: np.ndarray, box, init: np.ndarray | None, work_side: in
     else:
         fg = fg_small
     fg = _thin_path(crop, fg, (x0 - X0, y0 - Y0, x1 - X0, y1 - Y0), tight)
+    fg = _round_path(crop, fg, (x0 - X0, y0 - Y0, x1 - X0, y1 - Y0), tight)
     if other is not None:
         fg &= ~other
     fg = _fill_small_holes(_largest_parts(fg))
@@ -317,6 +322,32 @@ def _thin_path(crop: np.ndarray, fg: np.ndarray, rect: tuple[int, int, int, int]
         return fg
     out = np.zeros_like(fg)
     out[by0:by1, bx0:bx1] = tubes
+    return out
+
+
+def _round_path(crop: np.ndarray, fg: np.ndarray, rect: tuple[int, int, int, int], tight: bool) -> np.ndarray:
+    """``fg`` (crop-sized) with the inside of the round outline that spans the box ``rect``
+    added, where the box holds one (round_outline.py: a headlight's dark ring, which the
+    colour cut gives to the bike round it). Only for a box drawn round the object."""
+    import cv2
+
+    from .round_outline import round_outline
+
+    if not tight:
+        return fg
+    bx0, by0, bx1, by1 = rect
+    gray = cv2.cvtColor(np.ascontiguousarray(crop[by0:by1, bx0:bx1]), cv2.COLOR_RGB2GRAY)
+    inside = round_outline(gray)
+    box_fg = fg[by0:by1, bx0:bx1]
+    # A round object leaves its box's corners (outside the outline) to the background; a
+    # box-shaped one (a book, a block, a candle) fills them, and its sides only look like an
+    # ellipse's.
+    if inside is None or box_fg[~inside].mean() > ROUND_CORNERS:
+        return fg
+    if (inside & ~box_fg).sum() < ROUND_LOST * inside.sum():
+        return fg  # a sliver along the outline: the colour cut has the object, to the pixel
+    out = fg.copy()
+    out[by0:by1, bx0:bx1] |= inside
     return out
 
 
