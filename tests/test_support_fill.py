@@ -176,4 +176,4 @@ def test_support_fill_on_the_real_saucer_continues_its_shading_without_blocks():
         mse = ((out[under].astype(float) - rgb[under].astype(float)) ** 2).mean()
         scores.append(10 * np.log10(255 ** 2 / mse))
     print("\nsupport fill PSNR per hole on the real saucer:", np.round(scores, 1))
-    assert np.mean(scores) >= 22.0 and min(scores) >= 20.0  # 26.4 and 23.7 now
+    assert np.mean(scores) >= 22.0 and min(scores) >= 20.0  # 28.2 and 22.5 now

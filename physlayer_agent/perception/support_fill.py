@@ -19,15 +19,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .inpaint import dilate_hole, patch_fill
+from .inpaint import dilate_hole
 
 __all__ = ["support_fill", "completed_outline"]
 
 SOURCE_ERODE_PX = 3  # the support's rim next to other objects (shadows, anti-aliasing) is no source
 ELLIPSE_INSIDE = 0.97  # share of the support's mask an ellipse fit must hold to complete it
 ELLIPSE_GROWTH = 1.25  # ...and at most this much area against the convex hull
-FILL_HOLE_PX = 1000  # the grain fill's working hole size
-FILL_ROUNDS = 1  # one voting round evens the copied grain
 MIN_PART_PX = 150  # a hole over a support smaller than this (a stray rim in a side view) keeps its fill
 MIN_SOURCE_PX = 200  # a support with less of its surface showing is too little to copy from
 
@@ -147,11 +145,38 @@ def _two_scale_fill(work: np.ndarray, part: np.ndarray, source: np.ndarray) -> n
     # the grain without its outliers: a speck of highlight copied into every patch is a pattern
     g = f - shading
     spread = float(np.median(np.abs(g[source]))) * 1.4826 + 1.0 if source.any() else 8.0
-    grain = np.clip(np.clip(g, -2.5 * spread, 2.5 * spread) + 128.0, 0, 255).astype(np.uint8)
-    grain[part] = 128
-    grain_in = patch_fill(grain, part, margin_k=0.5, hole_px=FILL_HOLE_PX, source=source & (wgt > 0.99),
-                          rounds=FILL_ROUNDS).astype(np.float32) - 128.0
+    grain = np.clip(np.clip(g, -3.0 * spread, 3.0 * spread) + 128.0, 0, 255).astype(np.uint8)
+    grain_in = _shifted_grain(grain.astype(np.float32) - 128.0, part, source & (wgt > 0.99))
     return np.clip(shading_in + grain_in, 0, 255).astype(np.uint8)
+
+
+def _shifted_grain(grain: np.ndarray, part: np.ndarray, source: np.ndarray) -> np.ndarray:
+    """The grain for ``part``: the grain of the support's surface a shift away -- shifts of
+    about a part's size in 8 directions, the one that finds most of the part on the surface
+    first, the next ones for what it left. The grain is noise-like and low: shifted copies
+    look like the surface, at no cost (patch matching on it cost ~0.1 s a part)."""
+    h, w = part.shape
+    ys, xs = np.nonzero(part)
+    ph, pw = int(np.ptp(ys)) + 1, int(np.ptp(xs)) + 1
+    shifts = []
+    for k in (1.0, 1.5, 0.6, 2.0):
+        for dy, dx in ((0, 1), (0, -1), (1, 0), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1)):
+            oy, ox = round(dy * k * ph), round(dx * k * pw)
+            ty, tx = ys + oy, xs + ox
+            ok = (ty >= 0) & (ty < h) & (tx >= 0) & (tx < w)
+            ok[ok] &= source[ty[ok], tx[ok]]
+            shifts.append((int(ok.sum()), oy, ox, ok))
+    out = np.zeros_like(grain)
+    todo = np.ones(len(ys), bool)
+    for n, oy, ox, ok in sorted(shifts, key=lambda t: -t[0]):
+        take = ok & todo
+        if n == 0 or not take.any():
+            continue
+        out[ys[take], xs[take]] = grain[ys[take] + oy, xs[take] + ox]
+        todo &= ~take
+        if not todo.any():
+            break
+    return out
 
 
 def support_fill(rgb: np.ndarray, background: np.ndarray, masks: dict[str, np.ndarray], held_by: dict[str, list[str]],
