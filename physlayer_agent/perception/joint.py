@@ -148,11 +148,8 @@ def _region_owners(crop: np.ndarray, own: list[np.ndarray], ambiguous: np.ndarra
     however far the flood from the cup's own pixels had to come."""
     import cv2
 
-    # regions are large by design (min 50 px): found at half size, a quarter of the work
-    h, w = crop.shape[:2]
-    half = cv2.resize(crop, (max(1, w // 2), max(1, h // 2)), interpolation=cv2.INTER_AREA)
-    gs = cv2.ximgproc.segmentation.createGraphSegmentation(sigma=0.8, k=300, min_size=13)
-    lab = cv2.resize(gs.processImage(cv2.cvtColor(half, cv2.COLOR_RGB2BGR)), (w, h), interpolation=cv2.INTER_NEAREST)
+    gs = cv2.ximgproc.segmentation.createGraphSegmentation(sigma=0.8, k=300, min_size=50)
+    lab = gs.processImage(cv2.cvtColor(crop, cv2.COLOR_RGB2BGR))
     k = int(lab.max()) + 1
     owned = np.stack([np.bincount(lab[m], minlength=k) for m in own])  # claimant x region
     size = np.bincount(lab.ravel(), minlength=k)

@@ -25,6 +25,7 @@ impact estimate ``(1 + e) * m_red * |v_rel . n|`` in N*s.
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -593,6 +594,9 @@ class World:
         self._event_pairs_this_step.clear()
 
 
+_VERTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # polygon -> its vertices (body frame)
+
+
 def _on_corner(arb, shape, first: bool) -> bool:
     """Whether the contact lies on a corner of polygon ``shape``: at one of its vertices, with
     a normal along neither edge's normal there."""
@@ -602,9 +606,12 @@ def _on_corner(arb, shape, first: bool) -> bool:
     pts = arb.contact_point_set.points
     if body is None or not pts:
         return False
-    p = pts[0].point_b if first else pts[0].point_a
-    n = arb.normal if first else -arb.normal
-    verts = [body.local_to_world(v) for v in shape.get_vertices()]
+    # in the shape's own frame: its vertices are fixed there (read once), the contact moves
+    p = body.world_to_local(pts[0].point_b if first else pts[0].point_a)
+    n = (arb.normal if first else -arb.normal).rotated(-body.angle)
+    verts = _VERTS.get(shape)
+    if verts is None:
+        verts = _VERTS[shape] = list(shape.get_vertices())
     k = len(verts)
     for i, v in enumerate(verts):
         if (p - v).length > shape.radius + 0.75:

@@ -308,7 +308,8 @@ class Insertion:
         blocked = self._blocked(anchor, size)
         lo, hi = (x0 + r, x1 - r) if x1 - x0 > size else (x0, x1)
         best: tuple[float, float, float] | None = None
-        for k in range(int(math.floor(lo)), int(math.ceil(hi)) + 1):
+        step = max(1, int(r // 3))  # a third of its radius: finer finds no better spot, a big ball costs less
+        for k in range(int(math.floor(lo)), int(math.ceil(hi)) + 1, step):
             x = k + 0.5
             if any(a < x < b for a, b in blocked):
                 continue
