@@ -385,12 +385,13 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
             model.scene.view_source = "estimated: no object would drop through another's outline seen from the side"
     scene, masks, depth_map, on_supports = model.scene, model.masks, model.depth_map, model.on_supports
     normals = model.normals
-    cut = _box_tops(options, objs)
+    cut = _box_tops(rgb, options, objs)
     for so in scene.objects:  # after the settle, which may separate outlines; ~2 px a band, so a small
         # thing dropped on a big one finds where it can rest (a booster's nose is 10 px wide)
         bands = max(24, min(256, math.ceil(so.box.width / 2)))
+        row, runs_on = cut.get(so.id, (None, None))
         so.top_profile = top_profile(masks[so.id], (so.box.x0, so.box.y0, so.box.x1, so.box.y1), bands,
-                                     cut_row=cut.get(so.id))
+                                     cut_row=row, cut_cols=runs_on)
     sheet = scene_sheet(rgb, scene, masks, depth_map, background) if options.sheet else None
     timer.done("sheet", 0.85)
 
@@ -413,15 +414,34 @@ def analyze(image, out: RunDir | str | Path, options: AnalyzeOptions | None = No
     return scene
 
 
-def _box_tops(options: AnalyzeOptions, objs: list[dict]) -> dict[str, float]:
-    """Per object given by a box that does not start at the picture's top, that box's top
-    row: a mask that reaches it was cut there by the box (GrabCut keeps nothing outside it),
-    so what it shows there is not the object's top."""
+def _box_tops(rgb: np.ndarray, options: AnalyzeOptions, objs: list[dict]) -> dict[str, tuple[float, np.ndarray]]:
+    """Per object given by a box that does not start at the picture's top: that box's top
+    row, and the columns where the picture runs on across it. A mask reaching the box's top
+    was cut there (GrabCut keeps nothing outside the box) unless the box was drawn tight on
+    the object's own top edge: where the colour across the box's edge changes no more than
+    twice what it does inside the object just below (and under CUT_EDGE_DE), no edge is there
+    and the object goes on above."""
+    import cv2
+
+    h = rgb.shape[0]
+    lab = None
     out = {}
     for hint, o in zip(options.objects, objs, strict=False):
-        if hint.box is not None and hint.mask is None and hint.box[1] > 1:
-            out[o["id"]] = float(hint.box[1])
+        if hint.box is None or hint.mask is not None or not 3 <= hint.box[1] < h - 12:
+            continue
+        if lab is None:
+            lab = cv2.cvtColor(rgb, cv2.COLOR_RGB2LAB).astype(np.float32)
+        y0 = int(round(hint.box[1]))
+        rows = [lab[a:a + 3].mean(axis=0) for a in (y0 - 3, y0 + 1, y0 + 4, y0 + 7)]
+        across = np.linalg.norm(rows[0] - rows[1], axis=1)
+        inside = np.linalg.norm(rows[2] - rows[3], axis=1)
+        k = np.ones(7, np.float32) / 7  # a few columns together: one column is noisy
+        across, inside = np.convolve(across, k, "same"), np.convolve(inside, k, "same")
+        out[o["id"]] = (float(hint.box[1]), across < np.maximum(CUT_EDGE_DE, 2.0 * inside))
     return out
+
+
+CUT_EDGE_DE = 10.0  # Lab difference across a box's top below which no top edge lies there
 
 
 def _load_inputs(image, options: AnalyzeOptions) -> _Inputs:

@@ -85,11 +85,13 @@ CUT = TOP_CUT  # a band whose top is the edge of the box the object was given by
 
 
 def top_profile(mask: np.ndarray, box: tuple[float, float, float, float], n: int = 24,
-                cut_row: float | None = None) -> list[float]:
+                cut_row: float | None = None, cut_cols: np.ndarray | None = None) -> list[float]:
     """The highest object row in each of ``n`` equal column bands across ``box`` (-1 where a
     band is empty): the upper surface a dropped thing lands on. With ``cut_row`` (the top of
     the box the user gave), a band whose top lies on it is ``CUT``: the object goes on above
-    the box there (a temple's upper tiers), so that straight line is no surface."""
+    the box there (a temple's upper tiers), so that straight line is no surface -- where
+    ``cut_cols`` (per image column) says the picture runs on across it (no top edge there:
+    a box drawn tight on a book's top is the book's top)."""
     x0, x1 = max(0, int(box[0])), min(mask.shape[1], int(math.ceil(box[2])))
     if x1 <= x0 or not mask.any():
         return []
@@ -101,7 +103,10 @@ def top_profile(mask: np.ndarray, box: tuple[float, float, float, float], n: int
         band = top[a:max(b, a + 1)]
         band = band[band >= 0]
         top_row = float(band.min()) if band.size else -1.0
-        out.append(CUT if cut_row is not None and 0 <= top_row <= cut_row + 2 else top_row)
+        cut = cut_row is not None and 0 <= top_row <= cut_row + 2
+        if cut and cut_cols is not None:
+            cut = bool(cut_cols[x0 + a:x0 + max(b, a + 1)].mean() > 0.5)
+        out.append(CUT if cut else top_row)
     return out
 
 

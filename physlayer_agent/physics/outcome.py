@@ -829,10 +829,11 @@ def _on_box_edge(c: _Ctx, oid: str, path: Path) -> None:
             continue
         dx, dy = p[-1][2].x - p[0][2].x, p[-1][2].y - p[0][2].y
         n, x = len(o.top_profile), last.x - dx
-        k = int((x - o.box.x0) / max(o.box.width, 1e-9) * n)
+        ks = range(int((x - r - o.box.x0) / max(o.box.width, 1e-9) * n),
+                   int((x + r - o.box.x0) / max(o.box.width, 1e-9) * n) + 1)  # the bands under it
         below = last.y + r - (o.box.y0 + dy)  # its base under the cut line (it may sink in a little)
         tol = max(3.0, 0.5 * r)
-        if not 0 <= k < n or o.top_profile[k] != CUT or not -tol <= below <= r + tol:
+        if not any(0 <= k < n and o.top_profile[k] == CUT for k in ks) or not -tol <= below <= r + tol:
             continue
         c.add(CheckName.lands_on, oid, (i, t), f"at rest on the top edge of {o.id!r}'s box (row {o.box.y0:.0f})",
               "rests on a top the photo shows", f"{oid!r} lies on the line where {o.id!r}'s box cut it, and "
