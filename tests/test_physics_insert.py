@@ -263,14 +263,19 @@ def test_a_box_pushed_behind_a_nearer_panel_is_not_seen_to_move(vx, hidden):
     assert bool(seen) is hidden, report.violations
 
 
+def _on_a_shelf(oid, box, label, shelf_x0):
+    """``oid`` standing on a shelf (row 200, from ``shelf_x0`` to 560) above a floor."""
+    b = SceneBuilder(W, H).box(oid, *box, label=label)
+    b.ground("shelf", y=199.5, kind="shelf", x0=shelf_x0, x1=560).ground("floor", y=479.5, kind="floor")
+    _obj(b, oid)["held_by"] = ["shelf"]
+    return _with_profiles(b)
+
+
 def test_make_it_fall_pushes_a_thing_off_the_shelf_it_stands_on():
     """'make the bottle fall': it stands on a shelf, so it can only fall over an edge -- the
     planner pushes it off the nearer end and it drops to the floor (it used to wait for a fall
     that nothing allowed, and fail three times)."""
-    b = SceneBuilder(W, H).box("bottle", 200, 140, 220, 200, label="yellow bottle")
-    b.ground("shelf", y=199.5, kind="shelf", x0=150, x1=560).ground("floor", y=479.5, kind="floor")
-    _obj(b, "bottle")["held_by"] = ["shelf"]
-    _with_profiles(b)
+    b = _on_a_shelf("bottle", (200, 140, 220, 200), "yellow bottle", 150)
     res = plan_instruction(b.scene(), "make the bottle fall")
     assert res.plan is not None and "off shelf" in res.plan.rationale
     traj, report = _sim(b.scene(), res.plan, b.masks)
@@ -318,3 +323,18 @@ def test_a_thing_resting_on_the_line_its_targets_box_cut_is_caught():
     _obj(b, "roof")["top_profile"] = [CUT] * len(_obj(b, "roof")["top_profile"])
     _, report = _sim(b.scene(), drop_plan("roof", 330, 250, size=12.0, target_mass=5.0), b.masks)
     assert any(v.check == "lands_on" and "box" in str(v.observed) for v in report.violations), report.violations
+
+
+def test_roll_a_ball_along_the_shelf_starts_on_it_and_rolls_along_it():
+    """No object named, a surface is: the ball is set on the shelf's left end and rolls right
+    along it, stopping against the box that stands on it (it was dropped from the top of the
+    picture, fell 6 px onto the shelf and lay there, failing three times)."""
+    b = _on_a_shelf("box", (420, 140, 470, 200), "box", 100)
+    res = plan_instruction(b.scene(), "roll a ball along the shelf")
+    assert res.plan is not None and "rolled along shelf" in res.plan.rationale
+    assert res.plan.insert.position.x < 130  # at the shelf's left end, on it
+    traj, report = _sim(b.scene(), res.plan, b.masks)
+    ball = [s for f in traj.frames for s in f.objects if s.id == res.plan.insert.object_id]
+    assert ball[-1].x - ball[0].x > 100 and abs(ball[-1].y - ball[0].y) < 3  # along it, still on it
+    assert ball[-1].x < 420  # the box stops it
+    assert report.passed, report.violations

@@ -201,12 +201,65 @@ class Insertion:
             (x, y), how = self._dropped_on(anchor)
         elif anchor is not None:
             (x, y), depth, how = self._beside(anchor)
+        elif (along := self._along_surface()) is not None:
+            (x, y), depth, how = along
         else:
             self._refuse_unknown_place()
             how = self._free(x, y)
         if anchor is not None:
             targets.append(anchor.id)
         return OfflineResult(plan=self._assemble(x, y, depth, targets, how), notes=self.pl.notes)
+
+    def _along_surface(self) -> tuple[tuple[float, float], float | None, str] | None:
+        """'roll a ball along the shelf', 'across the table': no object named, a surface is --
+        the thing starts on it at one end (the left, or the end the direction words say it
+        leaves from) and rolls along it, at the speed its rolling resistance stops about two
+        thirds of the way along (past the end it falls, as it would)."""
+        from ..physics.world import ROLL_SURFACE
+
+        sv = self.sv
+        n = next((r for r in self.refs if r.kind == "support" and r.prep in ("along", "across", "on", "onto", "over")),
+                 None)
+        if not sv.side or not self.throwing or n is None or sv.scene is None:
+            return None
+        kind = L.SUPPORT_WORDS.get(n.noun, n.noun)
+        named = [s for s in sv.scene.surfaces if s.horizontal and s.kind not in ("wall", "frame")
+                 and (str(s.kind) == kind or n.noun in (s.label or "").lower().split())]
+        mods = [m for m in n.mods if m not in L.DETERMINERS]
+        named = [s for s in named if all(m in (s.label or "").lower() for m in mods)] or named
+        if not named:
+            return None
+
+        def span(s) -> tuple[float, float]:
+            a, b = s.segment.a.x, s.segment.b.x
+            return max(min(a, b), 0.0), min(max(a, b), float(sv.W))
+
+        surf = max(named, key=lambda s: span(s)[1] - span(s)[0])
+        lo, hi = span(surf)
+        r = self.size / 2
+        words = self.pl._direction_words()
+        sx = -1.0 if words is not None and words[0][0] < 0 else 1.0
+        x = lo + r + 2 if sx > 0 else hi - r - 2
+        top = surf.y_at(x)
+        if top is None or hi - lo < 4 * self.size:
+            return None
+        y = top - surf.segment.radius - r - 0.5
+        probe = Obj(self.new_id, self.thing.name, (x - r, y - r, x + r, y + r), surf.depth or 1.0, 0, True,
+                    None, None, None)
+        ppm = self.pl.ppm(probe)
+        c = materials.rolling_resistance(self.thing.material) + ROLL_SURFACE
+        d_m = 0.65 * (hi - lo - self.size) / ppm
+        # set down sliding, it first loses a third of its speed to friction as it starts to
+        # roll (a disc rolls at 2/3 of a slide's speed): 1.5 x the rolling speed that stops there
+        v = 1.5 * math.sqrt(2 * c * G * d_m) * self.pl.adverb() * self.pl.strength
+        self.vel = (round(sx * v, 4), 0.0, 0.0)
+        # what stands on the surface in its way stops it (a bottle on the shelf): it must get that far
+        ahead = [o.box[0] - x - r if sx > 0 else x - o.box[2] - r for o in sv.objects
+                 if surf.id in (sv.scene.object(o.id).held_by if o.id in sv.scene.object_ids else [])]
+        gap = min([g for g in ahead if g > 0] + [0.65 * (hi - lo)])
+        self.exps = [Expectation(kind=ExpectKind.moves, object_id=self.new_id, direction=Vec3(x=sx, y=0.0, z=0.0),
+                                 min_distance_px=round(max(3.0, 0.25 * gap), 1))]
+        return (x, y), surf.depth, f"rolled along {surf.id} from x={x:.0f}"
 
     def _refuse_unknown_place(self) -> None:
         """'drop a ball on the astronaut' where no astronaut was found: say so and ask for it,
