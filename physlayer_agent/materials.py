@@ -351,14 +351,14 @@ def _object_words(text: str) -> list[str]:
     ]
 
 
+def _named(table: dict[str, float], text: str | None) -> float | None:
+    """``table``'s value for the first of the label's object words it has."""
+    return next((table[w] for w in _object_words(text) if w in table), None) if text else None
+
+
 def typical_height(text: str | None) -> float | None:
     """The typical height in metres of the object a label names, when it is a standard size."""
-    if not text:
-        return None
-    for w in _object_words(text):
-        if w in TYPICAL_HEIGHT_M:
-            return TYPICAL_HEIGHT_M[w]
-    return None
+    return _named(TYPICAL_HEIGHT_M, text)
 
 
 # Typical mass (kg) of everyday objects whose weight varies little, for scene objects a
@@ -371,12 +371,7 @@ TYPICAL_MASS_KG: dict[str, float] = {
 
 def typical_mass(text: str | None) -> float | None:
     """The typical mass in kg of the object a label names, when its weight varies little."""
-    if not text:
-        return None
-    for w in _object_words(text):
-        if w in TYPICAL_MASS_KG:
-            return TYPICAL_MASS_KG[w]
-    return None
+    return _named(TYPICAL_MASS_KG, text)
 
 
 def clamp(value: float, lo_hi: tuple[float, float]) -> float:

@@ -842,6 +842,17 @@ def _on_box_edge(c: _Ctx, oid: str, path: Path) -> None:
         return
 
 
+def _on_surface_line(c: _Ctx, last: ObjectState, r: float, tol: float) -> bool:
+    """Whether a thing of radius ``r`` at ``last`` lies on a floor, table or shelf line of its
+    layer (its base within ``tol`` of the line's top)."""
+    for s in getattr(c.scene, "surfaces", []):
+        holds = s.kind not in ("wall", "frame") and s.horizontal and (not s.layers or last.layer in s.layers)
+        ys = s.y_at(last.x) if holds else None
+        if ys is not None and abs(ys - s.segment.radius - (last.y + r)) <= tol:
+            return True
+    return False
+
+
 def _floats(c: _Ctx, oid: str, path: Path) -> None:
     """An inserted thing at rest touches what the photo shows under it: its base is within
     a few pixels of the highest top seen across its width (or it lies on a floor, table or
@@ -855,11 +866,8 @@ def _floats(c: _Ctx, oid: str, path: Path) -> None:
     r = c.radius.get(oid, 0.0) * (last.scale or 1.0)
     if c.scene.view != "side" or c.traj.gravity_px_s2 <= 0 or r <= 0:
         return
-    for s in getattr(c.scene, "surfaces", []):
-        holds = s.kind not in ("wall", "frame") and s.horizontal and (not s.layers or last.layer in s.layers)
-        ys = s.y_at(last.x) if holds else None
-        if ys is not None and abs(ys - s.segment.radius - (last.y + r)) <= max(3.0, 0.5 * r):
-            return
+    if _on_surface_line(c, last, r, max(3.0, 0.5 * r)):
+        return
     best, under = math.inf, None
     for o in c.scene.objects:
         p = c.paths.get(o.id)
@@ -921,11 +929,8 @@ def _support_under(c: _Ctx, oid: str, last: ObjectState, r: float):
     under it; None when it rests on a surface line or on none of them."""
     from .rest import Surface
 
-    for s in getattr(c.scene, "surfaces", []):
-        holds = s.kind not in ("wall", "frame") and s.horizontal and (not s.layers or last.layer in s.layers)
-        ys = s.y_at(last.x) if holds else None
-        if ys is not None and abs(ys - s.segment.radius - (last.y + r)) <= max(2.0, 0.3 * r):
-            return None  # on a floor, table or shelf line: flat by construction
+    if _on_surface_line(c, last, r, max(2.0, 0.3 * r)):
+        return None  # on a floor, table or shelf line: flat by construction
     tops, best = [], None
     for o in c.scene.objects:
         path = c.paths.get(o.id)
